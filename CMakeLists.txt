@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.20)
+project(focustune VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FOCUSTUNE_BUILD_TESTS "Build the unit tests" ON)
+option(FOCUSTUNE_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark and OpenBLAS)" ON)
+option(FOCUSTUNE_WERROR "Treat warnings as errors" ON)
+
+# -Wno-missing-field-initializers: the Vulkan idiom `VkFoo info{VK_STRUCTURE_TYPE_FOO};` value-
+# initialises every other member by the language rule; warning on it would only add noise.
+set(FOCUSTUNE_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
+if(FOCUSTUNE_WERROR)
+  list(APPEND FOCUSTUNE_WARNINGS -Werror)
+endif()
+
+find_package(Vulkan REQUIRED)
+find_package(Threads REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+
+include(cmake/Shaders.cmake)
+focustune_embed_shaders(focustune_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+
+# The library: everything but the command-line front end.
+file(GLOB_RECURSE FOCUSTUNE_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER FOCUSTUNE_SOURCES EXCLUDE REGEX "/src/cli/")
+add_library(focustune STATIC ${FOCUSTUNE_SOURCES})
+target_include_directories(focustune
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(focustune PUBLIC Vulkan::Vulkan Threads::Threads PRIVATE focustune_shaders)
+target_compile_options(focustune PRIVATE ${FOCUSTUNE_WARNINGS})
+
+# Where the shared data (weights, datasets) lives unless FOCUSTUNE_SHARED says otherwise.
+target_compile_definitions(focustune PRIVATE
+  FOCUSTUNE_DEFAULT_SHARED="${CMAKE_CURRENT_SOURCE_DIR}/../shared")
+
+execute_process(COMMAND git describe --always --dirty --tags
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+  OUTPUT_VARIABLE FOCUSTUNE_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT FOCUSTUNE_GIT_REVISION)
+  set(FOCUSTUNE_GIT_REVISION "unknown")
+endif()
+
+find_package(CLI11 CONFIG QUIET)
+file(GLOB FOCUSTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(focustune_cli ${FOCUSTUNE_CLI_SOURCES})
+set_target_properties(focustune_cli PROPERTIES OUTPUT_NAME focustune)
+target_include_directories(focustune_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(focustune_cli PRIVATE focustune)
+target_compile_options(focustune_cli PRIVATE ${FOCUSTUNE_WARNINGS})
+target_compile_definitions(focustune_cli PRIVATE
+  FOCUSTUNE_VERSION="${PROJECT_VERSION}" FOCUSTUNE_GIT_REVISION="${FOCUSTUNE_GIT_REVISION}")
+if(TARGET CLI11::CLI11)
+  target_link_libraries(focustune_cli PRIVATE CLI11::CLI11)
+endif()
+
+if(FOCUSTUNE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(FOCUSTUNE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

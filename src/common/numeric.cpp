@@ -1,0 +1,44 @@
+#include "common/numeric.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "nn/dtype.h"
+
+namespace focustune {
+
+std::vector<float> random_vector(size_t n, uint32_t seed, float lo, float hi) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> dist(lo, hi);
+  std::vector<float> v(n);
+  for (auto& x : v) x = dist(rng);
+  return v;
+}
+
+std::vector<float> round_to_half(std::vector<float> v) {
+  for (auto& x : v) x = nn::half_to_float(nn::float_to_half(x));
+  return v;
+}
+
+double max_relative_error(const std::vector<float>& got, const std::vector<float>& want, double floor) {
+  if (got.size() != want.size()) return INFINITY;
+  double worst = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    const double d = std::fabs(double(got[i]) - want[i]) / std::max<double>(std::fabs(want[i]), floor);
+    if (!(d <= worst)) worst = std::isnan(d) ? INFINITY : d;
+  }
+  return worst;
+}
+
+double max_abs_error(const std::vector<float>& got, const std::vector<float>& want) {
+  if (got.size() != want.size()) return INFINITY;
+  double worst = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    const double d = std::fabs(double(got[i]) - want[i]);
+    if (!(d <= worst)) worst = std::isnan(d) ? INFINITY : d;
+  }
+  return worst;
+}
+
+}  // namespace focustune

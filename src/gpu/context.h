@@ -1,0 +1,107 @@
+#pragma once
+// The Vulkan context: one instance, one device, one compute queue, and what hangs off them
+// (memory, pipelines, validation, profiling, hazard state). Not thread-safe: one thread drives a
+// Context, as one thread drives a GPU queue.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "gpu/device_info.h"
+#include "gpu/hazards.h"
+#include "gpu/memory.h"
+#include "gpu/pipeline.h"
+#include "gpu/profiler.h"
+
+namespace focustune::gpu {
+
+struct ContextOptions {
+  // Device selector: empty = $FOCUSTUNE_DEVICE, and when that is unset the best device by type
+  // (discrete > integrated > virtual > CPU). A decimal index or a substring of the device name.
+  std::string device;
+  // Khronos validation layer; also turned on by $FOCUSTUNE_VALIDATION=1 (or =sync).
+  bool validation = false;
+  // Synchronization validation on top of it (implies validation); $FOCUSTUNE_VALIDATION=sync.
+  bool sync_validation = false;
+  // Per-kernel GPU timestamps (read back with profiler()); $FOCUSTUNE_PROFILE=1.
+  bool profile = false;
+  // Always upload and download through staging buffers, even where device memory is mapped
+  // directly: exercises the discrete-GPU path on unified-memory devices (tests).
+  bool force_staging = false;
+  // A Stream submits (and waits) after this many dispatches: long submits cause device loss on
+  // mobile GPUs, and bounded submits bound descriptor and query memory.
+  uint32_t max_dispatches_per_submit = 256;
+};
+
+// Instance-level helpers, usable without creating a device (focustune devices).
+std::vector<DeviceInfo> list_devices();
+
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = {});
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const DeviceInfo& info() const { return info_; }
+  const ContextOptions& options() const { return options_; }
+  VkDevice device() const { return device_; }
+  VkQueue queue() const { return queue_; }
+  VkCommandPool command_pool() const { return command_pool_; }
+
+  MemoryAllocator& memory() { return *memory_; }
+  PipelineCache& pipelines() { return *pipelines_; }
+  Profiler& profiler() { return profiler_; }
+  HazardTracker& hazards() { return hazards_; }
+
+  Buffer create_buffer(VkDeviceSize bytes, const std::string& name) {
+    return memory_->create_buffer(bytes, MemoryUsage::Device, name);
+  }
+  const Pipeline& pipeline(const PipelineDesc& desc) { return pipelines_->get(desc); }
+
+  // Synchronous transfers between host memory and a buffer: a plain memcpy where the buffer is
+  // mapped (unified memory) and staging is not forced, else a staging buffer and a copy submit.
+  // Every Stream that touched the buffer must have been submitted.
+  void upload(Buffer& dst, const void* src, VkDeviceSize bytes, VkDeviceSize dst_offset = 0);
+  void download(const Buffer& src, void* dst, VkDeviceSize bytes, VkDeviceSize src_offset = 0);
+
+  // Submits one recorded command buffer and waits on its fence. Maps a lost device or a timeout
+  // to Error(DeviceLost).
+  void submit_and_wait(VkCommandBuffer cb);
+
+  // Validation messages (warnings and errors) seen since creation or the last clear.
+  bool validation_enabled() const { return validation_; }
+  size_t validation_message_count() const;
+  std::vector<std::string> validation_messages() const;
+  void clear_validation_messages();
+
+ private:
+  static VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                       VkDebugUtilsMessageTypeFlagsEXT types,
+                                                       const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                       void* user);
+  void destroy();
+
+  ContextOptions options_;
+  bool validation_ = false;
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_ = VK_NULL_HANDLE;
+  DeviceInfo info_;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  VkCommandPool command_pool_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  std::unique_ptr<MemoryAllocator> memory_;
+  std::unique_ptr<PipelineCache> pipelines_;
+  Profiler profiler_;
+  HazardTracker hazards_;
+  mutable std::mutex messages_mutex_;  // the layer may call back from driver threads
+  std::vector<std::string> messages_;
+};
+
+}  // namespace focustune::gpu

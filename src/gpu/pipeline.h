@@ -1,0 +1,57 @@
+#pragma once
+// Compute pipelines from embedded SPIR-V. Work-group size and tiles are specialization constants
+// (ggml, uVkCompute): ids 0, 1, 2 are local_size_x/y/z, ids 3... are the kernel's own constants.
+// Everything is checked against the device limits and the shader's declared interface before
+// vkCreateComputePipelines, so a mismatch fails loudly with a message instead of a driver crash.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace focustune::gpu {
+
+struct DeviceInfo;
+
+struct PipelineDesc {
+  std::string shader;                     // variant name in the embedded registry
+  uint32_t local_size[3] = {1, 1, 1};     // specialization ids 0, 1, 2
+  std::vector<uint32_t> constants;        // specialization ids 3, 4, ...
+  uint32_t shared_bytes = 0;              // workgroup memory used with these constants
+  uint32_t bindings = 0;                  // storage buffers at set 0, bindings 0 .. bindings-1
+  uint32_t push_constant_bytes = 0;       // must equal the shader's push-constant block size
+};
+
+struct Pipeline {
+  std::string name;
+  VkPipeline handle = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+  uint32_t bindings = 0;
+  uint32_t push_constant_bytes = 0;
+  uint32_t local_size[3] = {1, 1, 1};
+};
+
+class PipelineCache {
+ public:
+  PipelineCache(VkDevice device, const DeviceInfo& info);
+  ~PipelineCache();
+  PipelineCache(const PipelineCache&) = delete;
+  PipelineCache& operator=(const PipelineCache&) = delete;
+
+  // Created on first use, then cached by (shader, local size, constants). Throws
+  // Error(Unsupported) when the work group or shared memory exceeds the device's limits, and
+  // Error(Internal) when the description does not match the shader's interface.
+  const Pipeline& get(const PipelineDesc& desc);
+  size_t size() const { return cache_.size(); }
+
+ private:
+  VkDevice device_;
+  const DeviceInfo& info_;
+  VkPipelineCache vk_cache_ = VK_NULL_HANDLE;
+  std::map<std::string, std::unique_ptr<Pipeline>> cache_;
+};
+
+}  // namespace focustune::gpu

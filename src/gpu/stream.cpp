@@ -1,0 +1,230 @@
+#include "gpu/stream.h"
+
+#include <algorithm>
+
+#include "common/error.h"
+#include "gpu/context.h"
+#include "gpu/vk_check.h"
+
+namespace focustune::gpu {
+
+namespace {
+constexpr uint32_t kSetsPerPool = 256;
+constexpr uint32_t kDescriptorsPerPool = kSetsPerPool * 8;
+
+// One memory barrier covering every kind of access a Stream records: dispatches (shader
+// read/write) and copies/fills (transfer read/write).
+constexpr VkPipelineStageFlags kStages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+constexpr VkAccessFlags kWrites = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+constexpr VkAccessFlags kAll = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT |
+                               VK_ACCESS_TRANSFER_WRITE_BIT;
+}  // namespace
+
+GroupCount fold_groups(uint64_t groups, const Context& ctx) {
+  const uint64_t max_x = ctx.info().max_workgroup_count[0];
+  const uint64_t max_y = ctx.info().max_workgroup_count[1];
+  if (groups == 0) groups = 1;
+  if (groups <= max_x) return {static_cast<uint32_t>(groups), 1, 1};
+  const uint64_t y = (groups + max_x - 1) / max_x;
+  if (y > max_y) fail(ErrorCode::InvalidArgument, "dispatch of " + std::to_string(groups) + " work groups is too large");
+  return {static_cast<uint32_t>(max_x), static_cast<uint32_t>(y), 1};
+}
+
+Stream::Stream(Context& ctx) : ctx_(ctx) {
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = ctx_.command_pool();
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  FT_VK(vkAllocateCommandBuffers(ctx_.device(), &ai, &cb_));
+  if (ctx_.options().profile && ctx_.info().timestamps) {
+    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qi.queryCount = 2 * ctx_.options().max_dispatches_per_submit;
+    FT_VK(vkCreateQueryPool(ctx_.device(), &qi, nullptr, &queries_));
+  }
+}
+
+Stream::~Stream() {
+  if (recording_) {
+    // Abandoned recording (an exception unwound past us): nothing was submitted, just end it.
+    vkEndCommandBuffer(cb_);
+  }
+  for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(ctx_.device(), p, nullptr);
+  if (queries_) vkDestroyQueryPool(ctx_.device(), queries_, nullptr);
+  vkFreeCommandBuffers(ctx_.device(), ctx_.command_pool(), 1, &cb_);
+}
+
+void Stream::begin_if_needed() {
+  if (recording_) return;
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+  FT_VK(vkBeginCommandBuffer(cb_, &bi));
+  if (queries_) vkCmdResetQueryPool(cb_, queries_, 0, 2 * ctx_.options().max_dispatches_per_submit);
+  recording_ = true;
+  dispatches_ = 0;
+}
+
+Stream::Resolved Stream::resolve(const Arg& a, bool descriptor) const {
+  const Buffer* b = a.range.buffer;
+  if (!b || !b->valid()) fail(ErrorCode::InvalidArgument, "a kernel argument is an empty buffer");
+  const VkDeviceSize offset = a.range.offset;
+  if (offset >= b->size())
+    fail(ErrorCode::InvalidArgument, "offset " + std::to_string(offset) + " is past the end of buffer '" + b->name() + "'");
+  const VkDeviceSize size = a.range.size == VK_WHOLE_SIZE ? b->size() - offset : a.range.size;
+  if (size == 0 || size > b->size() - offset)
+    fail(ErrorCode::InvalidArgument, "range of " + std::to_string(size) + " bytes at " + std::to_string(offset) +
+                                         " overruns buffer '" + b->name() + "' (" + std::to_string(b->size()) + " bytes)");
+  if (descriptor) {
+    if (size > ctx_.info().max_storage_buffer_range)
+      fail(ErrorCode::InvalidArgument, "binding " + std::to_string(size) + " bytes of buffer '" + b->name() +
+                                           "' exceeds the device's maxStorageBufferRange (" +
+                                           std::to_string(ctx_.info().max_storage_buffer_range) +
+                                           "); bind it in chunks");
+    if (offset % ctx_.info().min_storage_buffer_offset_alignment != 0)
+      fail(ErrorCode::InvalidArgument, "binding offset " + std::to_string(offset) + " of buffer '" + b->name() +
+                                           "' is not a multiple of minStorageBufferOffsetAlignment");
+  }
+  return {b->handle(), b->id(), offset, size, a.access};
+}
+
+void Stream::order(const std::vector<Resolved>& accesses) {
+  HazardTracker& h = ctx_.hazards();
+  bool hazard = false;
+  for (const Resolved& r : accesses) hazard = hazard || h.conflicts(r.id, r.offset, r.size, r.access);
+  if (hazard) {
+    VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    mb.srcAccessMask = kWrites;
+    mb.dstAccessMask = kAll;
+    vkCmdPipelineBarrier(cb_, kStages, kStages, 0, 1, &mb, 0, nullptr, 0, nullptr);
+    h.clear();
+    barriers_++;
+  }
+  for (const Resolved& r : accesses) h.record(r.id, r.offset, r.size, r.access);
+}
+
+void Stream::dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args, const void* push,
+                      uint32_t push_bytes, GroupCount groups) {
+  if (args.size() != pipeline.bindings)
+    fail(ErrorCode::Internal, "kernel '" + pipeline.name + "' takes " + std::to_string(pipeline.bindings) +
+                                  " buffers, " + std::to_string(args.size()) + " given");
+  if (push_bytes != pipeline.push_constant_bytes)
+    fail(ErrorCode::Internal, "kernel '" + pipeline.name + "' takes " + std::to_string(pipeline.push_constant_bytes) +
+                                  " bytes of push constants, " + std::to_string(push_bytes) + " given");
+  const DeviceInfo& info = ctx_.info();
+  if (groups.x > info.max_workgroup_count[0] || groups.y > info.max_workgroup_count[1] ||
+      groups.z > info.max_workgroup_count[2])
+    fail(ErrorCode::Internal, "kernel '" + pipeline.name + "': work-group count exceeds the device limit; use fold_groups");
+
+  std::vector<Resolved> accesses;
+  accesses.reserve(args.size());
+  for (const Arg& a : args) accesses.push_back(resolve(a, true));
+
+  if (recording_ && dispatches_ >= ctx_.options().max_dispatches_per_submit) submit();
+  begin_if_needed();
+
+  if (sets_in_pool_ == 0 || sets_in_pool_ >= kSetsPerPool || pools_.empty()) {
+    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kDescriptorsPerPool};
+    VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pi.maxSets = kSetsPerPool;
+    pi.poolSizeCount = 1;
+    pi.pPoolSizes = &size;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    FT_VK(vkCreateDescriptorPool(ctx_.device(), &pi, nullptr, &pool));
+    pools_.push_back(pool);
+    sets_in_pool_ = 0;
+  }
+  if (args.size() > 8) fail(ErrorCode::Internal, "kernels take at most 8 buffers");
+  VkDescriptorSetAllocateInfo si{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  si.descriptorPool = pools_.back();
+  si.descriptorSetCount = 1;
+  si.pSetLayouts = &pipeline.set_layout;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  FT_VK(vkAllocateDescriptorSets(ctx_.device(), &si, &set));
+  sets_in_pool_++;
+
+  std::vector<VkDescriptorBufferInfo> infos(accesses.size());
+  std::vector<VkWriteDescriptorSet> writes(accesses.size());
+  for (size_t i = 0; i < accesses.size(); ++i) {
+    infos[i] = {accesses[i].buffer, accesses[i].offset, accesses[i].size};
+    writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    writes[i].dstSet = set;
+    writes[i].dstBinding = static_cast<uint32_t>(i);
+    writes[i].descriptorCount = 1;
+    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    writes[i].pBufferInfo = &infos[i];
+  }
+  vkUpdateDescriptorSets(ctx_.device(), static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+
+  order(accesses);
+  vkCmdBindPipeline(cb_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.handle);
+  vkCmdBindDescriptorSets(cb_, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline.layout, 0, 1, &set, 0, nullptr);
+  if (push_bytes) vkCmdPushConstants(cb_, pipeline.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
+  if (queries_) {
+    vkCmdWriteTimestamp(cb_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_, 2 * dispatches_);
+  }
+  vkCmdDispatch(cb_, groups.x, groups.y, groups.z);
+  if (queries_) {
+    vkCmdWriteTimestamp(cb_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 2 * dispatches_ + 1);
+    query_labels_.push_back(pipeline.name);
+  }
+  dispatches_++;
+}
+
+void Stream::copy(BufferRange src, BufferRange dst) {
+  Resolved s = resolve({src, Access::Read}, false);
+  Resolved d = resolve({dst, Access::Write}, false);
+  if (s.size != d.size && src.size != VK_WHOLE_SIZE && dst.size != VK_WHOLE_SIZE)
+    fail(ErrorCode::InvalidArgument, "copy between ranges of different sizes");
+  const VkDeviceSize bytes = std::min(s.size, d.size);
+  s.size = d.size = bytes;
+  if (s.id == d.id && s.offset < d.offset + bytes && d.offset < s.offset + bytes)
+    fail(ErrorCode::InvalidArgument, "copy between overlapping ranges of one buffer");
+  begin_if_needed();
+  order({s, d});
+  VkBufferCopy region{s.offset, d.offset, bytes};
+  vkCmdCopyBuffer(cb_, s.buffer, d.buffer, 1, &region);
+}
+
+void Stream::fill(BufferRange dst, uint32_t value) {
+  Resolved d = resolve({dst, Access::Write}, false);
+  if (d.offset % 4 || d.size % 4) fail(ErrorCode::InvalidArgument, "fill needs a 4-byte aligned range");
+  begin_if_needed();
+  order({d});
+  vkCmdFillBuffer(cb_, d.buffer, d.offset, d.size, value);
+}
+
+void Stream::submit() {
+  if (!recording_) return;
+  // Make every write of this submit visible to the host: downloads read mapped memory directly.
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = kWrites;
+  mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(cb_, kStages, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
+  FT_VK(vkEndCommandBuffer(cb_));
+  recording_ = false;
+  ctx_.submit_and_wait(cb_);
+  submits_++;
+  flush_timestamps();
+  FT_VK(vkResetCommandBuffer(cb_, 0));
+  for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(ctx_.device(), p, nullptr);
+  pools_.clear();
+  sets_in_pool_ = 0;
+  dispatches_ = 0;
+}
+
+void Stream::flush_timestamps() {
+  if (!queries_ || query_labels_.empty()) return;
+  std::vector<uint64_t> stamps(2 * query_labels_.size());
+  FT_VK(vkGetQueryPoolResults(ctx_.device(), queries_, 0, static_cast<uint32_t>(stamps.size()),
+                              stamps.size() * sizeof(uint64_t), stamps.data(), sizeof(uint64_t),
+                              VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  const uint32_t bits = ctx_.info().timestamp_valid_bits;
+  const uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+  for (size_t i = 0; i < query_labels_.size(); ++i) {
+    const uint64_t ticks = (stamps[2 * i + 1] - stamps[2 * i]) & mask;
+    ctx_.profiler().add(query_labels_[i], double(ticks) * ctx_.info().timestamp_period_ns * 1e-6);
+  }
+  query_labels_.clear();
+}
+
+}  // namespace focustune::gpu

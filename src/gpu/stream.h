@@ -1,0 +1,96 @@
+#pragma once
+// Command recording: a Stream collects dispatches and copies into one command buffer, inserts the
+// barriers itself from what each command declares it reads and writes (gpu/hazards.h), and submits
+// with one fence. Callers never write a barrier. After max_dispatches_per_submit dispatches it
+// submits on its own and goes on recording, so no single submit runs unboundedly long.
+#include <vulkan/vulkan.h>
+
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "gpu/hazards.h"
+#include "gpu/memory.h"
+#include "gpu/pipeline.h"
+
+namespace focustune::gpu {
+
+class Context;
+
+// A byte range of a buffer; size VK_WHOLE_SIZE means "to the end".
+struct BufferRange {
+  const Buffer* buffer = nullptr;
+  VkDeviceSize offset = 0;
+  VkDeviceSize size = VK_WHOLE_SIZE;
+};
+
+struct Arg {
+  BufferRange range;
+  Access access;
+};
+inline Arg in(const Buffer& b) { return {{&b, 0, VK_WHOLE_SIZE}, Access::Read}; }
+inline Arg out(const Buffer& b) { return {{&b, 0, VK_WHOLE_SIZE}, Access::Write}; }
+inline Arg inout(const Buffer& b) { return {{&b, 0, VK_WHOLE_SIZE}, Access::ReadWrite}; }
+inline Arg in(BufferRange r) { return {r, Access::Read}; }
+inline Arg out(BufferRange r) { return {r, Access::Write}; }
+inline Arg inout(BufferRange r) { return {r, Access::ReadWrite}; }
+
+// Work-group counts for `groups` groups in total, folded into 2D when they exceed
+// maxComputeWorkGroupCount[0] (which can be 65535). Shaders recover the flat index with
+// flat_workgroup_index() from shaders/include/common.glsl and skip indices >= the total.
+struct GroupCount {
+  uint32_t x = 1, y = 1, z = 1;
+};
+GroupCount fold_groups(uint64_t groups, const Context& ctx);
+
+class Stream {
+ public:
+  explicit Stream(Context& ctx);
+  ~Stream();
+  Stream(const Stream&) = delete;
+  Stream& operator=(const Stream&) = delete;
+
+  void dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args, const void* push, uint32_t push_bytes,
+                GroupCount groups);
+  template <class Push>
+  void dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args, const Push& push, GroupCount groups) {
+    static_assert(sizeof(Push) <= 128, "push constants are limited to 128 bytes");
+    static_assert(sizeof(Push) % 4 == 0, "push constants are 32-bit scalars");
+    dispatch(pipeline, args, &push, sizeof(Push), groups);
+  }
+  void copy(BufferRange src, BufferRange dst);
+  void fill(BufferRange dst, uint32_t value);
+
+  // Submits what was recorded and waits for it; a no-op when nothing was recorded.
+  void submit();
+
+  Context& context() { return ctx_; }
+  uint32_t barriers_recorded() const { return barriers_; }
+  uint32_t submits() const { return submits_; }
+
+ private:
+  struct Resolved {
+    VkBuffer buffer;
+    uint64_t id;
+    VkDeviceSize offset, size;
+    Access access;
+  };
+  Resolved resolve(const Arg& a, bool descriptor) const;
+  void begin_if_needed();
+  void order(const std::vector<Resolved>& accesses);
+  void flush_timestamps();
+
+  Context& ctx_;
+  VkCommandBuffer cb_ = VK_NULL_HANDLE;
+  bool recording_ = false;
+  uint32_t dispatches_ = 0;  // in the command buffer being recorded
+  uint32_t barriers_ = 0;
+  uint32_t submits_ = 0;
+  std::vector<VkDescriptorPool> pools_;
+  uint32_t sets_in_pool_ = 0;
+  VkQueryPool queries_ = VK_NULL_HANDLE;
+  std::vector<std::string> query_labels_;
+};
+
+}  // namespace focustune::gpu

@@ -1,0 +1,23 @@
+#include "nn/ops/elementwise.h"
+
+#include "common/error.h"
+#include "nn/ops/launch.h"
+
+namespace focustune::nn {
+
+void add(gpu::Stream& s, gpu::BufferRange a, gpu::BufferRange b, gpu::BufferRange c, uint32_t n, DType dtype,
+         bool relu) {
+  if (n == 0) return;
+  struct Push {
+    uint32_t n, relu;
+  } push{n, relu ? 1u : 0u};
+  gpu::Context& ctx = s.context();
+  require_dtype(ctx, dtype, "add");
+  const uint32_t local = local_size_1d(ctx);
+  const VkDeviceSize bytes = VkDeviceSize(n) * dtype_bytes(dtype);
+  a.size = b.size = c.size = bytes;
+  const gpu::Pipeline& p = ctx.pipeline({std::string("add_") + dtype_suffix(dtype), {local, 1, 1}, {}, 0, 3, sizeof(Push)});
+  s.dispatch(p, {gpu::in(a), gpu::in(b), gpu::out(c)}, push, gpu::fold_groups(ceil_div(n, local), ctx));
+}
+
+}  // namespace focustune::nn

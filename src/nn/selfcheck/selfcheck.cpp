@@ -1,0 +1,22 @@
+#include "common/error.h"
+#include "nn/selfcheck/checks.h"
+
+namespace focustune::nn::selfcheck {
+
+Results run_all(gpu::Context& ctx) {
+  using Check = void (*)(gpu::Context&, Results&);
+  const std::pair<const char*, Check> families[] = {
+      {"elementwise", check_elementwise},
+  };
+  Results out;
+  for (const auto& [family, check] : families) {
+    try {
+      check(ctx, out);
+    } catch (const Error& e) {
+      out.push_back({family, "", 0, 0, false, e.what()});
+    }
+  }
+  return out;
+}
+
+}  // namespace focustune::nn::selfcheck
