@@ -1,2 +1,39 @@
-#include <cstdio>
-int main() { std::puts("focustune"); return 0; }
+// The focustune command. Each subcommand lives in its own cmd_*.cpp.
+#include <CLI/CLI.hpp>
+
+#include "cli/common.h"
+
+using namespace focustune::cli;
+
+int main(int argc, char** argv) {
+  CLI::App app{"focustune: visual relocalization (FocusTune on ACE) on any Vulkan GPU"};
+  app.set_version_flag("--version", std::string("focustune ") + FOCUSTUNE_VERSION + " (" + FOCUSTUNE_GIT_REVISION + ")");
+  app.require_subcommand(1);
+  app.footer(
+      "Exit codes: 0 ok, 1 the job ran and failed (e.g. a self-check), 2 bad command line,\n"
+      "3 bad input (files, arguments), 4 no usable Vulkan device or feature, 5 GPU error\n"
+      "(out of memory, device lost), 6 internal error.\n"
+      "Environment: FOCUSTUNE_DEVICE (device index or name), FOCUSTUNE_VALIDATION=1|sync,\n"
+      "FOCUSTUNE_PROFILE=1, FOCUSTUNE_SHARED (data and weights folder).");
+
+  GlobalOptions g;
+  app.add_option("--device", g.device, "Vulkan device by index or name substring (default: best by type)");
+  app.add_flag("--validation", g.validation, "Enable the Khronos validation layer");
+  app.add_flag("--profile", g.profile, "Print per-kernel GPU times at the end");
+  app.add_flag("-q,--quiet", g.quiet, "Print only results and errors");
+  app.add_flag("-v,--verbose", g.verbose, "Print more detail");
+
+  int code = kExitOk;
+  app.add_subcommand("devices", "List Vulkan devices, their limits, and the one focustune would use")
+      ->callback([&] { code = run_guarded([&] { return cmd_devices(g); }); });
+  app.add_subcommand("selfcheck", "Run every GPU kernel once against its CPU reference")
+      ->callback([&] { code = run_guarded([&] { return cmd_selfcheck(g); }); });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kExitOk : kExitUsage;
+  }
+  return code;
+}

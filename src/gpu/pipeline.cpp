@@ -38,10 +38,7 @@ static std::string cache_key(const PipelineDesc& d) {
   return key;
 }
 
-const Pipeline& PipelineCache::get(const PipelineDesc& desc) {
-  const std::string key = cache_key(desc);
-  if (auto it = cache_.find(key); it != cache_.end()) return *it->second;
-
+void PipelineCache::validate(const PipelineDesc& desc, const ShaderInterface& iface) const {
   const std::string& n = desc.shader;
   const uint64_t invocations = uint64_t(desc.local_size[0]) * desc.local_size[1] * desc.local_size[2];
   if (invocations == 0 || invocations > info_.max_workgroup_invocations)
@@ -59,8 +56,6 @@ const Pipeline& PipelineCache::get(const PipelineDesc& desc) {
   if (desc.push_constant_bytes > 128 || desc.push_constant_bytes > info_.max_push_constants_size)
     fail(ErrorCode::Unsupported, "kernel '" + n + "': push constants larger than 128 bytes");
 
-  const EmbeddedShader& shader = find_shader(n);
-  const ShaderInterface iface = reflect_spirv(shader.code, shader.words, n);
   std::vector<uint32_t> expected(desc.bindings);
   for (uint32_t i = 0; i < desc.bindings; ++i) expected[i] = i;
   if (iface.storage_buffer_bindings != expected || !iface.other_descriptor_sets.empty())
@@ -78,9 +73,27 @@ const Pipeline& PipelineCache::get(const PipelineDesc& desc) {
     if (id >= spec_count)
       fail(ErrorCode::Internal, "kernel '" + n + "' declares specialization constant " + std::to_string(id) +
                                     " but the host passes only ids 0.." + std::to_string(spec_count - 1));
+}
+
+const Pipeline& PipelineCache::get(const PipelineDesc& desc) {
+  const std::string key = cache_key(desc);
+  if (auto it = cache_.find(key); it != cache_.end()) {
+    const Pipeline& cached = *it->second;
+    // The key holds only what specialises the code; the rest of the description must still agree.
+    if (desc.bindings != cached.bindings || desc.push_constant_bytes != cached.push_constant_bytes ||
+        desc.shared_bytes > info_.max_shared_memory)
+      validate(desc, cached.interface);
+    return cached;
+  }
+
+  const std::string& n = desc.shader;
+  const EmbeddedShader& shader = find_shader(n);
+  const ShaderInterface iface = reflect_spirv(shader.code, shader.words, n);
+  validate(desc, iface);
 
   auto p = std::make_unique<Pipeline>();
   p->name = n;
+  p->interface = iface;
   p->bindings = desc.bindings;
   p->push_constant_bytes = desc.push_constant_bytes;
   std::copy(desc.local_size, desc.local_size + 3, p->local_size);

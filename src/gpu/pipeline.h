@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "gpu/spirv_reflect.h"
+
 namespace focustune::gpu {
 
 struct DeviceInfo;
@@ -32,6 +34,7 @@ struct Pipeline {
   uint32_t bindings = 0;
   uint32_t push_constant_bytes = 0;
   uint32_t local_size[3] = {1, 1, 1};
+  ShaderInterface interface;  // as reflected from the SPIR-V
 };
 
 class PipelineCache {
@@ -48,6 +51,8 @@ class PipelineCache {
   size_t size() const { return cache_.size(); }
 
  private:
+  void validate(const PipelineDesc& desc, const ShaderInterface& iface) const;
+
   VkDevice device_;
   const DeviceInfo& info_;
   VkPipelineCache vk_cache_ = VK_NULL_HANDLE;

@@ -1,0 +1,57 @@
+#include "cli/common.h"
+
+#include <cstdio>
+#include <iostream>
+
+namespace focustune::cli {
+
+int exit_code_for(ErrorCode code) {
+  switch (code) {
+    case ErrorCode::InvalidArgument:
+    case ErrorCode::Io:
+    case ErrorCode::Format: return kExitInput;
+    case ErrorCode::NoDevice:
+    case ErrorCode::Unsupported: return kExitNoDevice;
+    case ErrorCode::OutOfMemory:
+    case ErrorCode::DeviceLost:
+    case ErrorCode::Vulkan: return kExitDevice;
+    case ErrorCode::Internal: return kExitInternal;
+  }
+  return kExitInternal;
+}
+
+gpu::ContextOptions context_options(const GlobalOptions& g) {
+  gpu::ContextOptions o;
+  o.device = g.device;
+  o.validation = g.validation;
+  o.profile = g.profile;
+  return o;
+}
+
+int run_guarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const Error& e) {
+    std::fprintf(stderr, "focustune: %s: %s\n", error_code_name(e.code()), e.what());
+    return exit_code_for(e.code());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "focustune: out of host memory\n");
+    return kExitDevice;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "focustune: internal error: %s\n", e.what());
+    return kExitInternal;
+  }
+}
+
+void print_profile(gpu::Context& ctx, const GlobalOptions& g) {
+  if (!g.profile) return;
+  if (!ctx.info().timestamps) {
+    std::fprintf(stderr, "focustune: --profile: %s has no timestamp queries on its compute queue\n",
+                 ctx.info().name.c_str());
+    return;
+  }
+  std::cerr << "\nGPU time per kernel (" << ctx.info().name << "):\n";
+  ctx.profiler().print(std::cerr);
+}
+
+}  // namespace focustune::cli

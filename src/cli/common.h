@@ -1,0 +1,45 @@
+#pragma once
+// Shared by the subcommands: global options, the exit-code contract, and the one place where an
+// Error becomes a message on stderr and an exit code.
+#include <functional>
+#include <string>
+
+#include "common/error.h"
+#include "gpu/context.h"
+
+namespace focustune::cli {
+
+// Exit codes (documented in the README and in `focustune --help`).
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitFailed = 1,        // the job ran and its result is negative (e.g. a self-check failed)
+  kExitUsage = 2,         // bad command line
+  kExitInput = 3,         // unreadable or malformed input files, invalid arguments
+  kExitNoDevice = 4,      // no usable Vulkan device, or a missing device feature
+  kExitDevice = 5,        // GPU out of memory, device lost, other Vulkan failures
+  kExitInternal = 6,      // a bug: please report it
+};
+
+int exit_code_for(ErrorCode code);
+
+struct GlobalOptions {
+  std::string device;      // --device
+  bool validation = false; // --validation
+  bool profile = false;    // --profile
+  bool quiet = false;      // --quiet
+  bool verbose = false;    // --verbose
+};
+
+gpu::ContextOptions context_options(const GlobalOptions& g);
+
+// Runs `body`, turning an Error (or any exception) into "focustune: <message>" on stderr and
+// the matching exit code.
+int run_guarded(const std::function<int()>& body);
+
+// Prints the per-kernel GPU time table when --profile was given.
+void print_profile(gpu::Context& ctx, const GlobalOptions& g);
+
+int cmd_devices(const GlobalOptions& g);
+int cmd_selfcheck(const GlobalOptions& g);
+
+}  // namespace focustune::cli

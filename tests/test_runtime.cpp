@@ -1,0 +1,317 @@
+// The Vulkan runtime itself: device selection, memory, pipelines and their checks, hazard
+// tracking, bounded submits, transfers, profiling, and that validation messages are caught.
+#include <gtest/gtest.h>
+
+#include "common/error.h"
+#include "gpu/device_info.h"
+#include "gpu/hazards.h"
+#include "gpu/shader_registry.h"
+#include "gpu/spirv_reflect.h"
+#include "gpu_test.h"
+#include "nn/ops/elementwise.h"
+#include "nn/reference/elementwise.h"
+
+namespace focustune::test {
+
+using gpu::Access;
+using nn::DType;
+
+static gpu::DeviceInfo fake_device(uint32_t index, VkPhysicalDeviceType type, const char* name) {
+  gpu::DeviceInfo d;
+  d.index = index;
+  d.type = type;
+  d.name = name;
+  return d;
+}
+
+TEST(DeviceSelection, PrefersDiscreteThenIntegratedThenVirtualThenCpu) {
+  std::vector<gpu::DeviceInfo> devs = {fake_device(0, VK_PHYSICAL_DEVICE_TYPE_CPU, "llvmpipe"),
+                                       fake_device(1, VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU, "virtio"),
+                                       fake_device(2, VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU, "Mali-G710"),
+                                       fake_device(3, VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU, "Radeon RX")};
+  EXPECT_EQ(gpu::select_device(devs, "").index, 3u);
+  devs.pop_back();
+  EXPECT_EQ(gpu::select_device(devs, "").index, 2u);
+  devs.pop_back();
+  EXPECT_EQ(gpu::select_device(devs, "").index, 1u);
+  devs.pop_back();
+  EXPECT_EQ(gpu::select_device(devs, "").index, 0u);
+}
+
+TEST(DeviceSelection, ByIndexOrCaseInsensitiveName) {
+  std::vector<gpu::DeviceInfo> devs = {fake_device(0, VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU, "NVIDIA RTX"),
+                                       fake_device(1, VK_PHYSICAL_DEVICE_TYPE_CPU, "llvmpipe (LLVM 15)")};
+  EXPECT_EQ(gpu::select_device(devs, "1").index, 1u);
+  EXPECT_EQ(gpu::select_device(devs, "LLVMPIPE").index, 1u);
+  EXPECT_EQ(gpu::select_device(devs, "rtx").index, 0u);
+  try {
+    gpu::select_device(devs, "adreno");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::NoDevice);
+    EXPECT_NE(std::string(e.what()).find("llvmpipe"), std::string::npos) << "the message lists the devices";
+  }
+}
+
+TEST(HazardTracker, DetectsReadAfterWriteWriteAfterReadAndWriteAfterWrite) {
+  gpu::HazardTracker h;
+  h.record(1, 0, 100, Access::Write);
+  EXPECT_TRUE(h.conflicts(1, 50, 10, Access::Read));    // RAW
+  EXPECT_TRUE(h.conflicts(1, 99, 10, Access::Write));   // WAW, overlapping by one byte
+  EXPECT_FALSE(h.conflicts(1, 100, 10, Access::Read));  // disjoint range of the same buffer
+  EXPECT_FALSE(h.conflicts(2, 0, 100, Access::Read));   // another buffer
+  h.clear();
+  h.record(1, 0, 100, Access::Read);
+  EXPECT_FALSE(h.conflicts(1, 0, 100, Access::Read));  // read after read needs no barrier
+  EXPECT_TRUE(h.conflicts(1, 0, 100, Access::Write));  // WAR
+}
+
+TEST(SpirvReflection, ReadsBindingsPushConstantsAndSpecIds) {
+  const auto& s = gpu::find_shader("add_f32");
+  const auto iface = gpu::reflect_spirv(s.code, s.words, "add_f32");
+  EXPECT_EQ(iface.storage_buffer_bindings, (std::vector<uint32_t>{0, 1, 2}));
+  EXPECT_EQ(iface.push_constant_bytes, 8u);
+  EXPECT_TRUE(iface.push_constants_are_32bit_scalars);
+  EXPECT_EQ(iface.spec_ids, (std::vector<uint32_t>{0, 1, 2}));
+}
+
+class RuntimeTest : public GpuTest {};
+
+TEST_F(RuntimeTest, ValidationMessagesAreCaught) {
+  // A zero-sized buffer violates VUID-VkBufferCreateInfo-size-00912: the layer must report it,
+  // otherwise "no validation message" in every other test would prove nothing.
+  VkBufferCreateInfo bi{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  bi.size = 0;
+  bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  VkBuffer b = VK_NULL_HANDLE;
+  vkCreateBuffer(ctx().device(), &bi, nullptr, &b);
+  if (b) vkDestroyBuffer(ctx().device(), b, nullptr);
+  EXPECT_GE(ctx().validation_message_count(), 1u);
+  const auto messages = ctx().validation_messages();
+  EXPECT_NE(messages.front().find("size"), std::string::npos) << messages.front();
+  ctx().clear_validation_messages();
+}
+
+TEST_F(RuntimeTest, SmallBuffersShareOneDeviceAllocation) {
+  const auto before = ctx().memory().stats();
+  std::vector<gpu::Buffer> buffers;
+  for (int i = 0; i < 100; ++i) buffers.push_back(ctx().create_buffer(1000 + i, "small"));
+  const auto during = ctx().memory().stats();
+  EXPECT_LE(during.device_memory_allocations - before.device_memory_allocations, 1u);
+  EXPECT_EQ(during.live_buffers - before.live_buffers, 100u);
+  // Distinct, non-overlapping memory: write a pattern to each, read all back.
+  for (int i = 0; i < 100; ++i) {
+    std::vector<uint8_t> v(buffers[i].size(), uint8_t(i));
+    ctx().upload(buffers[i], v.data(), v.size());
+  }
+  for (int i = 0; i < 100; ++i) {
+    std::vector<uint8_t> v(buffers[i].size());
+    ctx().download(buffers[i], v.data(), v.size());
+    EXPECT_EQ(std::count(v.begin(), v.end(), uint8_t(i)), long(v.size())) << "buffer " << i;
+  }
+  buffers.clear();
+  EXPECT_EQ(ctx().memory().stats().used_bytes, before.used_bytes);
+  EXPECT_EQ(ctx().memory().stats().device_memory_allocations, before.device_memory_allocations);
+}
+
+TEST_F(RuntimeTest, FreedRangesAreCoalescedAndReused) {
+  const auto base = ctx().memory().stats();
+  gpu::Buffer keep = ctx().create_buffer(4096, "keep");  // holds the block open
+  {
+    std::vector<gpu::Buffer> tmp;
+    for (int i = 0; i < 8; ++i) tmp.push_back(ctx().create_buffer(1 << 20, "tmp"));
+  }
+  // Eight freed 1 MiB ranges coalesce into one range that fits an 8 MiB buffer in the same block.
+  gpu::Buffer big = ctx().create_buffer(8 << 20, "big");
+  EXPECT_EQ(ctx().memory().stats().device_memory_allocations - base.device_memory_allocations, 1u);
+}
+
+TEST_F(RuntimeTest, OversizedBufferIsRejectedWithAMessage) {
+  try {
+    ctx().create_buffer(ctx().info().max_memory_allocation_size + 1, "training buffer");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::InvalidArgument);
+    EXPECT_NE(std::string(e.what()).find("training buffer"), std::string::npos);
+  }
+}
+
+TEST_F(RuntimeTest, BindingBeyondMaxStorageBufferRangeIsRejected) {
+  const uint64_t range = ctx().info().max_storage_buffer_range;
+  if (range >= ctx().info().max_memory_allocation_size) GTEST_SKIP() << "device binds whole allocations";
+  gpu::Buffer big = ctx().create_buffer(range + 256, "big");
+  gpu::Stream s(ctx());
+  try {
+    nn::add(s, {&big}, {&big}, {&big}, uint32_t((range + 256) / 4), DType::F32);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("maxStorageBufferRange"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(RuntimeTest, PipelineDescriptionsAreCheckedAgainstShaderAndDevice) {
+  auto expect_error = [&](gpu::PipelineDesc d, ErrorCode code, const char* what) {
+    try {
+      ctx().pipeline(d);
+      ADD_FAILURE() << "expected an error: " << what;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), code) << what << ": " << e.what();
+    }
+  };
+  const gpu::PipelineDesc good{"add_f32", {64, 1, 1}, {}, 0, 3, 8};
+  EXPECT_NO_THROW(ctx().pipeline(good));
+  auto d = good;
+  d.bindings = 2;
+  expect_error(d, ErrorCode::Internal, "binding count");
+  d = good;
+  d.push_constant_bytes = 12;
+  expect_error(d, ErrorCode::Internal, "push-constant size");
+  d = good;
+  d.local_size[0] = ctx().info().max_workgroup_invocations + 1;
+  expect_error(d, ErrorCode::Unsupported, "work-group size");
+  d = good;
+  d.shared_bytes = ctx().info().max_shared_memory + 1;
+  expect_error(d, ErrorCode::Unsupported, "shared memory");
+  d = good;
+  d.shader = "no_such_kernel";
+  expect_error(d, ErrorCode::Internal, "unknown shader");
+  d = good;
+  d.constants = {};
+  EXPECT_EQ(&ctx().pipeline(d), &ctx().pipeline(good)) << "pipelines are cached";
+}
+
+TEST_F(RuntimeTest, BarriersOnlyWhereAHazardExists) {
+  const uint32_t n = 1000;
+  gpu::Buffer a = upload(random_vector(n, 1)), b = upload(random_vector(n, 2));
+  gpu::Buffer c = ctx().create_buffer(n * 4, "c"), d = ctx().create_buffer(n * 4, "d");
+  gpu::Buffer e = ctx().create_buffer(n * 4, "e");
+  gpu::Stream s(ctx());
+  nn::add(s, {&a}, {&b}, {&c}, n, DType::F32);  // reads a, b
+  nn::add(s, {&a}, {&b}, {&d}, n, DType::F32);  // independent: no barrier
+  EXPECT_EQ(s.barriers_recorded(), 0u);
+  nn::add(s, {&c}, {&d}, {&e}, n, DType::F32);  // reads c and d: RAW
+  EXPECT_EQ(s.barriers_recorded(), 1u);
+  nn::add(s, {&a}, {&b}, {&c}, n, DType::F32);  // overwrites c, just read: WAR
+  EXPECT_EQ(s.barriers_recorded(), 2u);
+  s.submit();
+  const auto ha = download(a, n), hb = download(b, n);
+  const auto sum = nn::ref::add(ha, hb, false);
+  EXPECT_EQ(max_abs_error(download(e, n), nn::ref::add(sum, sum, false)), 0.0);
+}
+
+TEST(Runtime, LongStreamsAreSplitIntoBoundedSubmits) {
+  gpu::ContextOptions o;
+  o.validation = true;
+  o.sync_validation = true;
+  o.max_dispatches_per_submit = 4;
+  gpu::Context ctx(o);
+  const uint32_t n = 257;
+  const auto one = std::vector<float>(n, 1.0f);
+  gpu::Buffer ones = nn::upload_floats(ctx, one, DType::F32, "ones");
+  gpu::Buffer acc = nn::upload_floats(ctx, std::vector<float>(n, 0.0f), DType::F32, "acc");
+  gpu::Buffer tmp = ctx.create_buffer(n * 4, "tmp");
+  gpu::Stream s(ctx);
+  for (int i = 0; i < 10; ++i) {  // acc += 1 twice per round, through tmp: a chain of 20 dependent dispatches
+    nn::add(s, {&acc}, {&ones}, {&tmp}, n, DType::F32);
+    nn::add(s, {&tmp}, {&ones}, {&acc}, n, DType::F32);
+  }
+  s.submit();
+  EXPECT_EQ(s.submits(), 5u);  // 20 dispatches, 4 per submit
+  EXPECT_EQ(max_abs_error(nn::download_floats(ctx, acc, n, DType::F32), std::vector<float>(n, 20.0f)), 0.0);
+  EXPECT_EQ(ctx.validation_message_count(), 0u);
+}
+
+TEST_F(RuntimeTest, LargeDispatchesAreFoldedInto2D) {
+  const uint64_t max_x = ctx().info().max_workgroup_count[0];
+  const auto g = gpu::fold_groups(max_x * 3 + 1, ctx());
+  EXPECT_EQ(g.x, max_x);
+  EXPECT_EQ(g.y, 4u);
+  EXPECT_EQ(gpu::fold_groups(17, ctx()).y, 1u);
+  // A real dispatch beyond the 1D limit: every element is computed, none twice.
+  if (max_x > 70000) GTEST_SKIP() << "device allows " << max_x << " groups in x; the fold is not exercised";
+  const uint32_t n = uint32_t(max_x * 128 + 77);
+  const auto a = random_vector(n, 5), b = random_vector(n, 6);
+  gpu::Buffer ga = upload(a), gb = upload(b), gc = ctx().create_buffer(size_t(n) * 4, "c");
+  gpu::Stream s(ctx());
+  nn::add(s, {&ga}, {&gb}, {&gc}, n, DType::F32);
+  s.submit();
+  EXPECT_EQ(max_abs_error(download(gc, n), nn::ref::add(a, b, false)), 0.0);
+}
+
+TEST(Runtime, StagingPathMatchesDirectMapping) {
+  gpu::ContextOptions o;
+  o.validation = true;
+  o.sync_validation = true;
+  o.force_staging = true;  // the discrete-GPU path, on any device
+  gpu::Context ctx(o);
+  const uint32_t n = 4099;
+  const auto a = random_vector(n, 7), b = random_vector(n, 8);
+  gpu::Buffer ga = nn::upload_floats(ctx, a, DType::F32, "a"), gb = nn::upload_floats(ctx, b, DType::F32, "b");
+  gpu::Buffer gc = ctx.create_buffer(n * 4, "c");
+  gpu::Stream s(ctx);
+  nn::add(s, {&ga}, {&gb}, {&gc}, n, DType::F32);
+  s.submit();
+  EXPECT_EQ(max_abs_error(nn::download_floats(ctx, gc, n, DType::F32), nn::ref::add(a, b, false)), 0.0);
+  // Partial transfers at an offset.
+  std::vector<float> part(10, 42.0f), back(10);
+  ctx.upload(gc, part.data(), 40, 400);
+  ctx.download(gc, back.data(), 40, 400);
+  EXPECT_EQ(back, part);
+  EXPECT_EQ(ctx.validation_message_count(), 0u);
+}
+
+TEST_F(RuntimeTest, TransfersOutsideTheBufferAreRejected) {
+  gpu::Buffer b = ctx().create_buffer(64, "tiny");
+  std::vector<uint8_t> v(65);
+  EXPECT_THROW(ctx().upload(b, v.data(), 65), Error);
+  EXPECT_THROW(ctx().download(b, v.data(), 8, 60), Error);
+}
+
+TEST(Runtime, ProfilerRecordsKernelTimes) {
+  gpu::ContextOptions o;
+  o.profile = true;
+  o.validation = true;
+  gpu::Context ctx(o);
+  if (!ctx.info().timestamps) GTEST_SKIP() << "no timestamps on this device";
+  const uint32_t n = 100000;
+  gpu::Buffer a = nn::upload_floats(ctx, random_vector(n, 1), DType::F32, "a");
+  gpu::Buffer c = ctx.create_buffer(n * 4, "c");
+  gpu::Stream s(ctx);
+  nn::add(s, {&a}, {&a}, {&c}, n, DType::F32);
+  nn::add(s, {&c}, {&a}, {&c}, n, DType::F32);
+  s.submit();
+  const auto& entries = ctx.profiler().entries();
+  ASSERT_EQ(entries.count("add_f32"), 1u);
+  EXPECT_EQ(entries.at("add_f32").count, 2u);
+  EXPECT_GT(entries.at("add_f32").total_ms, 0.0);
+  EXPECT_EQ(ctx.validation_message_count(), 0u);
+}
+
+}  // namespace focustune::test
+
+namespace focustune::test {
+
+TEST_F(RuntimeTest, SynchronizationValidationIsActive) {
+  // Two fills of one buffer with no barrier between them are a write-after-write hazard that only
+  // synchronisation validation reports; Streams never record this, so record it by hand.
+  gpu::Buffer b = ctx().create_buffer(256, "hazard");
+  VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ai.commandPool = ctx().command_pool();
+  ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ai.commandBufferCount = 1;
+  VkCommandBuffer cb = VK_NULL_HANDLE;
+  ASSERT_EQ(vkAllocateCommandBuffers(ctx().device(), &ai, &cb), VK_SUCCESS);
+  VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  vkBeginCommandBuffer(cb, &bi);
+  vkCmdFillBuffer(cb, b.handle(), 0, 256, 1);
+  vkCmdFillBuffer(cb, b.handle(), 0, 256, 2);
+  vkEndCommandBuffer(cb);
+  ctx().submit_and_wait(cb);
+  vkFreeCommandBuffers(ctx().device(), ctx().command_pool(), 1, &cb);
+  const auto messages = ctx().validation_messages();
+  ASSERT_FALSE(messages.empty()) << "synchronisation validation did not report a WAW hazard";
+  EXPECT_NE(messages.front().find("SYNC-HAZARD-WRITE-AFTER-WRITE"), std::string::npos) << messages.front();
+  ctx().clear_validation_messages();
+}
+
+}  // namespace focustune::test
