@@ -22,6 +22,14 @@ endif()
 
 find_package(Vulkan REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# ONNX's protobuf bindings read XFeat's .onnx; libzip opens PyTorch's .pt archives.
+find_package(Protobuf REQUIRED)
+find_package(ONNX CONFIG REQUIRED)
+# Debian's libzip CMake config wants the zipcmp tools installed; pkg-config does not.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 include(cmake/Shaders.cmake)
@@ -35,7 +43,9 @@ add_library(focustune STATIC ${FOCUSTUNE_SOURCES})
 target_include_directories(focustune
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(focustune PUBLIC Vulkan::Vulkan Threads::Threads PRIVATE focustune_shaders)
+target_link_libraries(focustune
+  PUBLIC Vulkan::Vulkan Threads::Threads
+  PRIVATE focustune_shaders Eigen3::Eigen ${OpenCV_LIBS} onnx_proto PkgConfig::LIBZIP)
 target_compile_options(focustune PRIVATE ${FOCUSTUNE_WARNINGS})
 
 # Where the shared data (weights, datasets) lives unless FOCUSTUNE_SHARED says otherwise.

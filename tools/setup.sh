@@ -8,8 +8,9 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   glslang-tools spirv-tools
   libeigen3-dev libopencv-dev libglm-dev
-  libcli11-dev
+  libcli11-dev libonnx-dev libprotobuf-dev libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopenblas-dev
+  python3-torch python3-onnx python3-numpy
 )
 
 missing=()
