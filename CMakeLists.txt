@@ -44,8 +44,8 @@ target_include_directories(focustune
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(focustune
-  PUBLIC Vulkan::Vulkan Threads::Threads
-  PRIVATE focustune_shaders Eigen3::Eigen ${OpenCV_LIBS} onnx_proto PkgConfig::LIBZIP)
+  PUBLIC Vulkan::Vulkan Threads::Threads Eigen3::Eigen
+  PRIVATE focustune_shaders ${OpenCV_LIBS} onnx_proto PkgConfig::LIBZIP)
 target_compile_options(focustune PRIVATE ${FOCUSTUNE_WARNINGS})
 
 # Where the shared data (weights, datasets) lives unless FOCUSTUNE_SHARED says otherwise.
