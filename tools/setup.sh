@@ -10,7 +10,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libglm-dev
   libcli11-dev libonnx-dev libprotobuf-dev libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopenblas-dev
-  python3-torch python3-onnx python3-numpy
+  python3-torch python3-onnx python3-numpy python3-pil
 )
 
 missing=()
