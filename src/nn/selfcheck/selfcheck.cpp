@@ -7,6 +7,8 @@ Results run_all(gpu::Context& ctx) {
   using Check = void (*)(gpu::Context&, Results&);
   const std::pair<const char*, Check> families[] = {
       {"elementwise", check_elementwise},
+      {"pool_resize", check_pool_resize},
+      {"normalize_reduce", check_normalize_reduce},
   };
   Results out;
   for (const auto& [family, check] : families) {

@@ -1,0 +1,46 @@
+#include "nn/ops/resize.h"
+
+#include <string>
+
+#include "common/error.h"
+#include "nn/ops/checked_args.h"
+#include "nn/ops/launch.h"
+
+namespace focustune::nn {
+
+void resize_bilinear(gpu::Stream& s, gpu::BufferRange in, gpu::BufferRange out, uint32_t batch, uint32_t channels,
+                     uint32_t height, uint32_t width, uint32_t out_height, uint32_t out_width, DType in_type,
+                     DType out_type) {
+  const std::string op = "resize_bilinear";
+  if (height == 0 || width == 0 || out_height == 0 || out_width == 0)
+    fail(ErrorCode::InvalidArgument, op + ": sizes must be at least 1 (got " + std::to_string(height) + "x" +
+                                         std::to_string(width) + " -> " + std::to_string(out_height) + "x" +
+                                         std::to_string(out_width) + ")");
+  const uint64_t planes = uint64_t(batch) * channels;
+  if (planes == 0) return;
+  const uint64_t n_in = planes * height * width, n_out = planes * out_height * out_width;
+  checked_count(n_in, op, "input");
+  checked_count(n_out, op, "output");
+  in = checked_range(in, n_in * dtype_bytes(in_type), op, "input");
+  out = checked_range(out, n_out * dtype_bytes(out_type), op, "output");
+
+  gpu::Context& ctx = s.context();
+  require_dtype(ctx, in_type, "resize_bilinear");
+  require_dtype(ctx, out_type, "resize_bilinear");
+  const ElementBinding bin = element_binding(ctx, in, dtype_bytes(in_type), op, "input");
+  const ElementBinding bout = element_binding(ctx, out, dtype_bytes(out_type), op, "output");
+  struct Push {
+    uint32_t planes, in_h, in_w, out_h, out_w;
+    float scale_y, scale_x;
+    uint32_t in_base, out_base;
+  };
+  // fp32 scales, as PyTorch computes them for fp32 tensors, so sample positions agree bit for bit.
+  const Push push{uint32_t(planes), height, width, out_height, out_width, float(height) / float(out_height),
+                  float(width) / float(out_width), bin.first, bout.first};
+  const uint32_t local = local_size_1d(ctx);
+  const gpu::Pipeline& p =
+      ctx.pipeline({io_variant("resize_bilinear", in_type, out_type), {local, 1, 1}, {}, 0, 2, sizeof(Push)});
+  s.dispatch(p, {gpu::in(bin.range), gpu::out(bout.range)}, push, gpu::fold_groups(ceil_div(n_out, local), ctx));
+}
+
+}  // namespace focustune::nn
