@@ -1,0 +1,33 @@
+#include "nn/ops/copy_window.h"
+
+#include "nn/ops/checked_args.h"
+#include "nn/ops/launch.h"
+
+namespace focustune::nn {
+
+void copy_window(gpu::Stream& s, const WindowArgs& a) {
+  const std::string op = "copy_window";
+  if (a.planes == 0 || a.in_h == 0 || a.in_w == 0 || a.out_h == 0 || a.out_w == 0)
+    fail(ErrorCode::InvalidArgument, op + ": empty shape");
+  gpu::Context& ctx = s.context();
+  require_dtype(ctx, a.in_type, "copy_window");
+  require_dtype(ctx, a.out_type, "copy_window");
+  const uint32_t in_count = checked_count(uint64_t(a.planes) * a.in_h * a.in_w, op, "input");
+  const uint32_t out_count = checked_count(uint64_t(a.planes) * a.out_h * a.out_w, op, "output");
+  const auto in = element_binding(ctx, checked_range(a.input, uint64_t(in_count) * dtype_bytes(a.in_type), op, "input"),
+                                  dtype_bytes(a.in_type), op, "input");
+  const auto out = element_binding(
+      ctx, checked_range(a.output, uint64_t(out_count) * dtype_bytes(a.out_type), op, "output"),
+      dtype_bytes(a.out_type), op, "output");
+  struct Push {
+    uint32_t planes, in_h, in_w, out_h, out_w;
+    int32_t oy, ox;
+    uint32_t in_base, out_base;
+  } push{a.planes, a.in_h, a.in_w, a.out_h, a.out_w, a.origin_y, a.origin_x, in.first, out.first};
+  const uint32_t local = local_size_1d(ctx);
+  const gpu::Pipeline& p =
+      ctx.pipeline({io_variant("copy_window", a.in_type, a.out_type), {local, 1, 1}, {}, 0, 2, sizeof(Push)});
+  s.dispatch(p, {gpu::in(in.range), gpu::out(out.range)}, push, gpu::fold_groups(ceil_div(out_count, local), ctx));
+}
+
+}  // namespace focustune::nn
