@@ -1,7 +1,7 @@
 #version 450
 // Decoded RGBA8 image -> grayscale float image of another size, through an affine warp (resize,
 // in-plane rotation), with a tent filter (bilinear at radius 1, antialiased when shrinking),
-// reflection at the borders, a validity mask (1 where the output pixel maps inside the source
+// reflection padding where the warp looks outside the source, a validity mask (1 where the output pixel maps inside the source
 // frame), brightness/contrast jitter and an affine normalisation (g - offset) * scale.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -24,12 +24,15 @@ float gray_at(int x, int y) {
   return p.luma != 0u ? dot(c, vec3(0.299, 0.587, 0.114)) : (c.r + c.g + c.b) * (1.0 / 3.0);
 }
 
-// numpy's "reflect": mirror about the edge pixel without repeating it (d c b | a b c d | c b a).
-int reflect_index(int i, int n) {
-  if (n == 1) return 0;
-  const int period = 2 * (n - 1);
-  i = abs(i) % period;
-  return i >= n ? period - i : i;
+// numpy's "reflect" (d c b | a b c d | c b a) on a continuous pixel-index coordinate: the sample
+// position is mirrored about the centres of the edge pixels. The filter then drops the taps that
+// fall outside the image and renormalises, as PIL and PyTorch's antialiased resize do, so an
+// unrotated resize matches theirs at the borders too.
+float reflect_coord(float u, int n) {
+  if (n == 1) return 0.0;
+  const float period = float(2 * (n - 1));
+  u = mod(abs(u), period);
+  return u > float(n - 1) ? period - u : u;
 }
 
 void main() {
@@ -38,18 +41,17 @@ void main() {
   const vec2 o = vec2(float(ox) + 0.5, float(oy) + 0.5);
   const vec2 s = vec2(p.a00 * o.x + p.a01 * o.y + p.b0, p.a10 * o.x + p.a11 * o.y + p.b1);
   const bool inside = s.x >= 0.0 && s.y >= 0.0 && s.x <= float(p.src_w) && s.y <= float(p.src_h);
-  const vec2 u = s - 0.5;  // in pixel-index space
-  const int x0 = int(ceil(u.x - p.radius)), x1 = int(floor(u.x + p.radius));
-  const int y0 = int(ceil(u.y - p.radius)), y1 = int(floor(u.y + p.radius));
+  const vec2 u = vec2(reflect_coord(s.x - 0.5, int(p.src_w)), reflect_coord(s.y - 0.5, int(p.src_h)));
+  const int x0 = max(int(ceil(u.x - p.radius)), 0), x1 = min(int(floor(u.x + p.radius)), int(p.src_w) - 1);
+  const int y0 = max(int(ceil(u.y - p.radius)), 0), y1 = min(int(floor(u.y + p.radius)), int(p.src_h) - 1);
   float sum = 0.0, wsum = 0.0;
   for (int y = y0; y <= y1; ++y) {
     const float wy = max(0.0, 1.0 - abs(float(y) - u.y) / p.radius);
     if (wy == 0.0) continue;
-    const int ry = reflect_index(y, int(p.src_h));
     for (int x = x0; x <= x1; ++x) {
       const float w = wy * max(0.0, 1.0 - abs(float(x) - u.x) / p.radius);
       if (w == 0.0) continue;
-      sum += w * gray_at(reflect_index(x, int(p.src_w)), ry);
+      sum += w * gray_at(x, y);
       wsum += w;
     }
   }

@@ -10,7 +10,8 @@ target_link_libraries(focustune_tests PRIVATE focustune GTest::gtest_main GTest:
 target_compile_options(focustune_tests PRIVATE ${FOCUSTUNE_WARNINGS})
 target_compile_definitions(focustune_tests PRIVATE
   FOCUSTUNE_TEST_SHARED="${CMAKE_SOURCE_DIR}/../shared"
-  FOCUSTUNE_CLI_PATH="$<TARGET_FILE:focustune_cli>")
+  FOCUSTUNE_CLI_PATH="$<TARGET_FILE:focustune_cli>"
+  FOCUSTUNE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(focustune_tests focustune_cli)
 
 # Tests run on lavapipe (Mesa's Vulkan-on-CPU) with the Khronos validation layer and

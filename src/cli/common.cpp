@@ -43,6 +43,17 @@ int run_guarded(const std::function<int()>& body) {
   }
 }
 
+nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision) {
+  if (precision == "fp32") return nn::DType::F32;
+  if (precision == "auto") return ctx.info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
+  if (precision == "fp16") {
+    if (!ctx.info().storage_16bit)
+      fail(ErrorCode::Unsupported, "--precision fp16: " + ctx.info().name + " has no 16-bit storage buffers");
+    return nn::DType::F16;
+  }
+  fail(ErrorCode::InvalidArgument, "--precision must be fp32, fp16 or auto, not '" + precision + "'");
+}
+
 void print_profile(gpu::Context& ctx, const GlobalOptions& g) {
   if (!g.profile) return;
   if (!ctx.info().timestamps) {

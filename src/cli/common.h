@@ -6,6 +6,7 @@
 
 #include "common/error.h"
 #include "gpu/context.h"
+#include "nn/dtype.h"
 
 namespace focustune::cli {
 
@@ -28,6 +29,16 @@ struct GlobalOptions {
   bool profile = false;    // --profile
   bool quiet = false;      // --quiet
   bool verbose = false;    // --verbose
+  std::string shared;      // --shared: the data and weights folder
+};
+
+struct FeaturesOptions {
+  std::string image, out;
+  std::string backbone = "xfeat";
+  std::string weights;  // default for xfeat: <shared>/weights/xfeat/xfeat.onnx
+  uint32_t height = 480;
+  bool normalize = false;
+  std::string precision = "fp32";  // of stored activations: fp32, fp16 or auto
 };
 
 gpu::ContextOptions context_options(const GlobalOptions& g);
@@ -39,7 +50,12 @@ int run_guarded(const std::function<int()>& body);
 // Prints the per-kernel GPU time table when --profile was given.
 void print_profile(gpu::Context& ctx, const GlobalOptions& g);
 
+// --precision: "fp32", "fp16" (Error(Unsupported) without 16-bit storage) or "auto" (fp16 where
+// the device has 16-bit storage).
+nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision);
+
 int cmd_devices(const GlobalOptions& g);
+int cmd_features(const GlobalOptions& g, const FeaturesOptions& o);
 int cmd_selfcheck(const GlobalOptions& g);
 
 }  // namespace focustune::cli

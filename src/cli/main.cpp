@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
       "3 bad input (files, arguments), 4 no usable Vulkan device or feature, 5 GPU error\n"
       "(out of memory, device lost), 6 internal error.\n"
       "Environment: FOCUSTUNE_DEVICE (device index or name), FOCUSTUNE_VALIDATION=1|sync,\n"
-      "FOCUSTUNE_PROFILE=1, FOCUSTUNE_SHARED (data and weights folder).");
+      "FOCUSTUNE_PROFILE=1, FOCUSTUNE_SHARED (data and weights folder, like --shared).");
 
   GlobalOptions g;
   app.add_option("--device", g.device, "Vulkan device by index or name substring (default: best by type)");
@@ -22,12 +22,25 @@ int main(int argc, char** argv) {
   app.add_flag("--profile", g.profile, "Print per-kernel GPU times at the end");
   app.add_flag("-q,--quiet", g.quiet, "Print only results and errors");
   app.add_flag("-v,--verbose", g.verbose, "Print more detail");
+  app.add_option("--shared", g.shared, "Folder with the shared weights and data (default: $FOCUSTUNE_SHARED, else ../shared)");
 
   int code = kExitOk;
   app.add_subcommand("devices", "List Vulkan devices, their limits, and the one focustune would use")
       ->callback([&] { code = run_guarded([&] { return cmd_devices(g); }); });
   app.add_subcommand("selfcheck", "Run every GPU kernel once against its CPU reference")
       ->callback([&] { code = run_guarded([&] { return cmd_selfcheck(g); }); });
+
+  FeaturesOptions fo;
+  CLI::App* features = app.add_subcommand("features", "Write one image's descriptor map as a .npy (C x H x W, float32)");
+  features->add_option("image", fo.image, "Image file (anything OpenCV decodes)")->required();
+  features->add_option("-o,--out", fo.out, "Output .npy file")->required();
+  features->add_option("--backbone", fo.backbone, "xfeat (default) or ace")->check(CLI::IsMember({"xfeat", "ace"}));
+  features->add_option("--weights", fo.weights, "Weights file (xfeat: .onnx, default <shared>/weights/xfeat/xfeat.onnx; ace: .pt)");
+  features->add_option("--height", fo.height, "Resize to this many rows first (default 480)")->check(CLI::Range(8u, 8192u));
+  features->add_flag("--normalize", fo.normalize, "L2-normalise each descriptor (as XFeat does for matching)");
+  features->add_option("--precision", fo.precision, "Activation storage: fp32 (default), fp16 or auto")
+      ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
+  features->callback([&] { code = run_guarded([&] { return cmd_features(g, fo); }); });
 
   try {
     app.parse(argc, argv);

@@ -6,11 +6,13 @@
 
 namespace focustune::image::ref {
 
-static int reflect_index(int i, int n) {
+// Mirrors the sample position about the edge pixels' centres (numpy's "reflect"); taps outside
+// the image are then dropped, as PIL and PyTorch do.
+static double reflect_coord(double u, int n) {
   if (n == 1) return 0;
-  const int period = 2 * (n - 1);
-  i = std::abs(i) % period;
-  return i >= n ? period - i : i;
+  const double period = 2.0 * (n - 1);
+  u = std::fmod(std::abs(u), period);
+  return u > n - 1 ? period - u : u;
 }
 
 WarpResult warp_to_gray(const RgbaImage& img, const WarpPlan& p, const GrayConversion& conv) {
@@ -27,13 +29,14 @@ WarpResult warp_to_gray(const RgbaImage& img, const WarpPlan& p, const GrayConve
     for (uint32_t ox = 0; ox < p.width; ++ox) {
       const Eigen::Vector2d s = p.inverse_linear * Eigen::Vector2d(ox + 0.5, oy + 0.5) + p.inverse_offset;
       const bool inside = s.x() >= 0 && s.y() >= 0 && s.x() <= img.width && s.y() <= img.height;
-      const double ux = s.x() - 0.5, uy = s.y() - 0.5, r = p.filter_radius;
+      const double ux = reflect_coord(s.x() - 0.5, int(img.width)), uy = reflect_coord(s.y() - 0.5, int(img.height));
+      const double r = p.filter_radius;
       double sum = 0, wsum = 0;
-      for (int y = int(std::ceil(uy - r)); y <= int(std::floor(uy + r)); ++y)
-        for (int x = int(std::ceil(ux - r)); x <= int(std::floor(ux + r)); ++x) {
+      for (int y = std::max(int(std::ceil(uy - r)), 0); y <= std::min(int(std::floor(uy + r)), int(img.height) - 1); ++y)
+        for (int x = std::max(int(std::ceil(ux - r)), 0); x <= std::min(int(std::floor(ux + r)), int(img.width) - 1); ++x) {
           const double w = std::max(0.0, 1 - std::abs(y - uy) / r) * std::max(0.0, 1 - std::abs(x - ux) / r);
           if (w == 0) continue;
-          sum += w * gray_at(reflect_index(x, int(img.width)), reflect_index(y, int(img.height)));
+          sum += w * gray_at(x, y);
           wsum += w;
         }
       double g = wsum > 0 ? sum / wsum : 0;

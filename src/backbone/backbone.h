@@ -1,0 +1,56 @@
+#pragma once
+// A frozen, scene-agnostic backbone: normalised grayscale image -> dense descriptors at 1/8
+// resolution (DESIGN.md section 3). Weights are uploaded once; the forward pass is recorded into
+// the caller's Stream and its features stay on the GPU for the next stage (sampling or the head).
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "gpu/stream.h"
+#include "image/preprocess.h"
+#include "nn/dtype.h"
+
+namespace focustune::backbone {
+
+struct FeatureSize {
+  uint32_t height = 0, width = 0;
+};
+
+struct BackboneOptions {
+  std::string name = "xfeat";  // "xfeat" (ONNX weights) or "ace" (ACE's encoder .pt)
+  std::string weights;         // path
+  // Storage of activations and features: fp16 halves memory traffic where the device has 16-bit
+  // storage; fp32 is exact to ~1e-6. Arithmetic is fp32 either way.
+  nn::DType activations = nn::DType::F32;
+};
+
+class Backbone {
+ public:
+  virtual ~Backbone() = default;
+  virtual const std::string& name() const = 0;
+  virtual uint32_t channels() const = 0;
+  // How images are turned gray and normalised before forward() (the warp kernel applies it).
+  virtual image::GrayConversion gray_conversion() const = 0;
+  // ceil(h / 8) x ceil(w / 8) for both backbones.
+  FeatureSize feature_size(uint32_t h, uint32_t w) const { return {(h + 7) / 8, (w + 7) / 8}; }
+  nn::DType feature_dtype() const { return activations_; }
+  // Hash of the weights as loaded (FNV-1a 64 over names, shapes and values): maps record it so a
+  // map is never used with other weights.
+  uint64_t weights_hash() const { return weights_hash_; }
+
+  // Records the forward pass: `gray` holds h x w fp32 values (already normalised by
+  // gray_conversion()); `features` receives channels() x feature_size() values of feature_dtype().
+  // Intermediate buffers are owned by the backbone and reused across calls of the same size, so
+  // submit the stream before calling forward() again.
+  virtual void forward(gpu::Stream& s, gpu::BufferRange gray, uint32_t h, uint32_t w, gpu::BufferRange features) = 0;
+
+ protected:
+  nn::DType activations_ = nn::DType::F32;
+  uint64_t weights_hash_ = 0;
+};
+
+// Loads the weights (Error(Io/Format) naming the file and what differs from the architecture) and
+// uploads them. Error(Unsupported) for fp16 activations on a device without 16-bit storage.
+std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& options);
+
+}  // namespace focustune::backbone

@@ -1,0 +1,15 @@
+#include "backbone/ace_encoder.h"
+#include "backbone/backbone.h"
+#include "backbone/xfeat.h"
+#include "common/error.h"
+
+namespace focustune::backbone {
+
+std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& o) {
+  if (o.weights.empty()) fail(ErrorCode::InvalidArgument, "backbone '" + o.name + "': no weights file given");
+  if (o.name == "xfeat") return create_xfeat(ctx, io::load_xfeat_onnx(o.weights), o.activations);
+  if (o.name == "ace") return create_ace_encoder(ctx, load_ace_encoder_weights(o.weights), o.activations);
+  fail(ErrorCode::InvalidArgument, "unknown backbone '" + o.name + "' (expected xfeat or ace)");
+}
+
+}  // namespace focustune::backbone

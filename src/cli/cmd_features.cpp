@@ -1,0 +1,41 @@
+// `focustune features`: one image's descriptor map as a NumPy .npy (C x H x W, float32), for
+// users who inspect features and for tests that compare against PyTorch.
+#include <chrono>
+#include <cstdio>
+
+#include "backbone/features.h"
+#include "cli/common.h"
+#include "common/shared_data.h"
+#include "io/npy.h"
+
+namespace focustune::cli {
+
+int cmd_features(const GlobalOptions& g, const FeaturesOptions& o) {
+  backbone::BackboneOptions bo;
+  bo.name = o.backbone;
+  bo.weights = o.weights;
+  if (bo.weights.empty()) {
+    if (o.backbone != "xfeat")
+      fail(ErrorCode::InvalidArgument, "--backbone " + o.backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
+    bo.weights = find_shared_file("weights/xfeat/xfeat.onnx", g.shared);
+  }
+  // Read the input before any GPU work, so a bad file is reported at once.
+  const image::RgbaImage img = image::load_image(o.image);
+
+  gpu::Context ctx(context_options(g));
+  bo.activations = activation_dtype(ctx, o.precision);
+  auto net = backbone::create_backbone(ctx, bo);
+  const auto t0 = std::chrono::steady_clock::now();
+  backbone::FeatureMap map = backbone::compute_features(ctx, *net, img, o.height);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (o.normalize) backbone::l2_normalize_descriptors(map);
+  io::write_npy(o.out, {map.channels, map.height, map.width}, map.values);
+  if (!g.quiet)
+    std::printf("%s features %ux%ux%u (image %ux%u, %s activations) in %.1f ms -> %s\n", net->name().c_str(),
+                map.channels, map.height, map.width, map.image_width, map.image_height,
+                net->feature_dtype() == nn::DType::F16 ? "fp16" : "fp32", ms, o.out.c_str());
+  print_profile(ctx, g);
+  return kExitOk;
+}
+
+}  // namespace focustune::cli

@@ -1,0 +1,20 @@
+#pragma once
+// Plain C++ forward passes of both backbones, composed from the nn::ref kernels: the independent
+// reference the GPU backbones are tested against.
+#include <cstdint>
+#include <vector>
+
+#include "io/onnx_model.h"
+
+namespace focustune::test {
+
+// gray: h x w, already normalised as the backbone expects. Returns C x ceil(h/8) x ceil(w/8).
+std::vector<float> reference_xfeat(const io::XFeatWeights& w, const std::vector<float>& gray, uint32_t h, uint32_t wd);
+std::vector<float> reference_ace_encoder(const std::vector<io::ConvLayer>& layers, const std::vector<float>& gray,
+                                         uint32_t h, uint32_t w);
+
+// Random weights of the given architecture, scaled (He initialisation) so activations stay O(1).
+io::XFeatWeights random_xfeat_weights(uint32_t seed);
+std::vector<io::ConvLayer> random_ace_encoder_weights(uint32_t seed);
+
+}  // namespace focustune::test
