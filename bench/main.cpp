@@ -34,30 +34,39 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::string impl = name.substr(slash + 1);
       const auto extra = impl.find('/');
       if (extra != std::string::npos) impl = impl.substr(0, extra);
-      rows_[name.substr(0, slash)][impl] = gflops;
+      const double ms = r.iterations ? r.real_accumulated_time / double(r.iterations) * 1e3 : 0.0;
+      rows_[name.substr(0, slash)][impl] = {gflops, ms};
     }
   }
 
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\n%-34s %14s %14s %10s %8s\n", "case", "focustune", "reference", "ref", "ratio");
+    // Every focustune variant ("focustune", "focustune_fp16", ...) against every reference; the
+    // ratio is ours / reference in GFLOP/s, i.e. > 1 means faster than the reference.
+    std::printf("\n%-30s %-15s %10s %10s %-9s %10s %10s %7s\n", "case", "ours", "GF/s", "ms", "reference", "GF/s",
+                "ms", "ratio");
     for (const auto& [kase, impls] : rows_) {
-      auto ours = impls.find("focustune");
-      if (ours == impls.end()) continue;
-      bool printed = false;
-      for (const auto& [impl, g] : impls) {
-        if (impl == "focustune") continue;
-        std::printf("%-34s %10.2f GF/s %10.2f GF/s %10s %8.3f\n", kase.c_str(), ours->second, g, impl.c_str(),
-                    ours->second / g);
-        printed = true;
+      for (const auto& [mine, ours] : impls) {
+        if (mine.rfind("focustune", 0) != 0) continue;
+        bool printed = false;
+        for (const auto& [impl, ref] : impls) {
+          if (impl.rfind("focustune", 0) == 0) continue;
+          std::printf("%-30s %-15s %10.2f %10.3f %-9s %10.2f %10.3f %7.3f\n", kase.c_str(), mine.c_str(), ours.gflops,
+                      ours.ms, impl.c_str(), ref.gflops, ref.ms, ours.gflops / ref.gflops);
+          printed = true;
+        }
+        if (!printed)
+          std::printf("%-30s %-15s %10.2f %10.3f %-9s\n", kase.c_str(), mine.c_str(), ours.gflops, ours.ms, "-");
       }
-      if (!printed) std::printf("%-34s %10.2f GF/s %14s %10s %8s\n", kase.c_str(), ours->second, "-", "-", "-");
     }
     std::printf("\ndevice: %s\n", context().info().name.c_str());
   }
 
  private:
-  std::map<std::string, std::map<std::string, double>> rows_;
+  struct Cell {
+    double gflops = 0, ms = 0;
+  };
+  std::map<std::string, std::map<std::string, Cell>> rows_;
 };
 
 }  // namespace

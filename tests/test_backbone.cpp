@@ -33,6 +33,7 @@ class BackboneTest : public GpuTest {
     gpu::Stream s(ctx());
     net.forward(s, {&in}, h, w, {&out});
     s.submit();
+    EXPECT_EQ(s.submits(), 1u) << "the forward pass is one submit";
     return download(out, n, net.feature_dtype());
   }
 };
@@ -72,6 +73,15 @@ TEST_F(BackboneTest, AceEncoderMatchesReference) {
 }
 
 // The real weights on a real frame (resized on the CPU to 128 x 96 to stay quick under validation).
+TEST_F(BackboneTest, AceEncoderFp16ActivationsStayClose) {
+  skip_without_fp16();
+  const auto layers = random_ace_encoder_weights(13);
+  auto net = backbone::create_ace_encoder(ctx(), layers, DType::F16);
+  const uint32_t h = 40, w = 24;
+  const auto gray = random_vector(size_t(h) * w, 6, -1.6f, 2.4f);
+  EXPECT_LE(map_relative_error(run(*net, gray, h, w), reference_ace_encoder(layers, gray, h, w)), 1e-2);
+}
+
 TEST_F(BackboneTest, XFeatRealWeightsOnARedkitchenFrame) {
   const std::string path = shared_path("weights/xfeat/xfeat.onnx");
   const std::string frame = shared_path("data/7scenes_redkitchen/test/rgb/frame-000100.color.jpg");
