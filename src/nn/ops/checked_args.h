@@ -11,6 +11,7 @@
 #include "gpu/context.h"
 #include "gpu/stream.h"
 #include "nn/dtype.h"
+#include "nn/ops/launch.h"
 
 namespace focustune::nn {
 
@@ -55,6 +56,15 @@ inline uint32_t checked_count(uint64_t n, const std::string& op, const char* wha
     fail(ErrorCode::InvalidArgument,
          op + ": " + what + " of " + std::to_string(n) + " elements exceeds 32-bit indexing; split the tensor");
   return static_cast<uint32_t>(n);
+}
+
+// Everything above for one tensor argument of `count` elements stored as `dtype`: 32-bit
+// indexable, supported by the device, held by the range; returns its binding.
+inline ElementBinding checked_tensor(const gpu::Context& ctx, gpu::BufferRange r, uint64_t count, DType dtype,
+                                     const std::string& op, const char* what) {
+  checked_count(count, op, what);
+  require_dtype(ctx, dtype, op.c_str());
+  return element_binding(ctx, checked_range(r, count * dtype_bytes(dtype), op, what), dtype_bytes(dtype), op, what);
 }
 
 // Variant names of kernels built for every (input, output) storage pair: "op_f32", "op_f16",

@@ -10,15 +10,9 @@ void copy_window(gpu::Stream& s, const WindowArgs& a) {
   if (a.planes == 0 || a.in_h == 0 || a.in_w == 0 || a.out_h == 0 || a.out_w == 0)
     fail(ErrorCode::InvalidArgument, op + ": empty shape");
   gpu::Context& ctx = s.context();
-  require_dtype(ctx, a.in_type, "copy_window");
-  require_dtype(ctx, a.out_type, "copy_window");
-  const uint32_t in_count = checked_count(uint64_t(a.planes) * a.in_h * a.in_w, op, "input");
-  const uint32_t out_count = checked_count(uint64_t(a.planes) * a.out_h * a.out_w, op, "output");
-  const auto in = element_binding(ctx, checked_range(a.input, uint64_t(in_count) * dtype_bytes(a.in_type), op, "input"),
-                                  dtype_bytes(a.in_type), op, "input");
-  const auto out = element_binding(
-      ctx, checked_range(a.output, uint64_t(out_count) * dtype_bytes(a.out_type), op, "output"),
-      dtype_bytes(a.out_type), op, "output");
+  const uint64_t out_count = uint64_t(a.planes) * a.out_h * a.out_w;
+  const auto in = checked_tensor(ctx, a.input, uint64_t(a.planes) * a.in_h * a.in_w, a.in_type, op, "input");
+  const auto out = checked_tensor(ctx, a.output, out_count, a.out_type, op, "output");
   struct Push {
     uint32_t planes, in_h, in_w, out_h, out_w;
     int32_t oy, ox;

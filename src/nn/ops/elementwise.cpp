@@ -1,6 +1,7 @@
 #include "nn/ops/elementwise.h"
 
 #include "common/error.h"
+#include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
 
 namespace focustune::nn {
@@ -12,10 +13,12 @@ void add(gpu::Stream& s, gpu::BufferRange a, gpu::BufferRange b, gpu::BufferRang
     uint32_t n, relu;
   } push{n, relu ? 1u : 0u};
   gpu::Context& ctx = s.context();
-  require_dtype(ctx, dtype, "add");
   const uint32_t local = local_size_1d(ctx);
-  const VkDeviceSize bytes = VkDeviceSize(n) * dtype_bytes(dtype);
-  a.size = b.size = c.size = bytes;
+  const std::string op = "add";
+  a = checked_range(a, uint64_t(n) * dtype_bytes(dtype), op, "a");
+  b = checked_range(b, uint64_t(n) * dtype_bytes(dtype), op, "b");
+  c = checked_range(c, uint64_t(n) * dtype_bytes(dtype), op, "c");
+  require_dtype(ctx, dtype, "add");
   const gpu::Pipeline& p = ctx.pipeline({std::string("add_") + dtype_suffix(dtype), {local, 1, 1}, {}, 0, 3, sizeof(Push)});
   s.dispatch(p, {gpu::in(a), gpu::in(b), gpu::out(c)}, push, gpu::fold_groups(ceil_div(n, local), ctx));
 }

@@ -24,15 +24,9 @@ void avg_pool2d(gpu::Stream& s, gpu::BufferRange in, gpu::BufferRange out, uint3
   const uint64_t planes = uint64_t(batch) * channels;
   if (planes == 0) return;
   const uint64_t n_in = planes * height * width, n_out = planes * out_h * out_w;
-  checked_count(n_in, op, "input");
-  in = checked_range(in, n_in * dtype_bytes(in_type), op, "input");
-  out = checked_range(out, n_out * dtype_bytes(out_type), op, "output");
-
   gpu::Context& ctx = s.context();
-  require_dtype(ctx, in_type, "avg_pool2d");
-  require_dtype(ctx, out_type, "avg_pool2d");
-  const ElementBinding bin = element_binding(ctx, in, dtype_bytes(in_type), op, "input");
-  const ElementBinding bout = element_binding(ctx, out, dtype_bytes(out_type), op, "output");
+  const ElementBinding bin = checked_tensor(ctx, in, n_in, in_type, op, "input");
+  const ElementBinding bout = checked_tensor(ctx, out, n_out, out_type, op, "output");
   struct Push {
     uint32_t planes, in_h, in_w, out_h, out_w, kernel, stride;
     float inv_area;
