@@ -26,6 +26,8 @@ void check_gemm(gpu::Context& ctx, Results& out);
 void check_conv2d(gpu::Context& ctx, Results& out);
 void check_pool_resize(gpu::Context& ctx, Results& out);
 void check_normalize_reduce(gpu::Context& ctx, Results& out);
+void check_copy_window(gpu::Context& ctx, Results& out);
+void check_image_warp(gpu::Context& ctx, Results& out);
 
 // Runs all of the above; a thrown error becomes a failed result for that family.
 Results run_all(gpu::Context& ctx);

@@ -9,6 +9,8 @@ Results run_all(gpu::Context& ctx) {
       {"elementwise", check_elementwise},
       {"pool_resize", check_pool_resize},
       {"normalize_reduce", check_normalize_reduce},
+      {"copy_window", check_copy_window},
+      {"image_warp", check_image_warp},
   };
   Results out;
   for (const auto& [family, check] : families) {
