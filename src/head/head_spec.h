@@ -1,0 +1,58 @@
+#pragma once
+// The ACE scene-coordinate head (DESIGN.md section 2): 1x1 convolutions over the backbone's
+// descriptors, i.e. an MLP applied to every feature cell. Its layers carry ACE's state_dict
+// names, so maps and ACE's own head files describe the same thing.
+//
+//   res = input                                        (C channels)
+//   x = relu(res3_conv3(relu(res3_conv2(relu(res3_conv1(res))))))
+//   res = head_skip(res) + x                           (head_skip: identity when C == width)
+//   per block b: x = relu(bc2(relu(bc1(relu(bc0(res)))))); res = res + x
+//   o = fc3(relu(fc2(relu(fc1(res)))))                 (4 outputs: homogeneous, else 3)
+//   h = min(softplus(o3; beta) + 1 / max_scale, 1 / min_scale),  beta = ln 2 / (1 - 1 / max_scale)
+//   scene coordinate = o[0:3] / h + mean
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace focustune::head {
+
+struct HeadSpec {
+  uint32_t in_channels = 64;  // the backbone's descriptor size
+  uint32_t width = 512;
+  uint32_t blocks = 1;        // ACE's num_head_blocks
+  bool homogeneous = true;
+  double max_scale = 4.0, min_scale = 0.01;
+  double beta_override = 0;  // > 0: use this softplus beta (ACE's files store it, rounded to fp16)
+
+  uint32_t outputs() const { return homogeneous ? 4 : 3; }
+  bool has_skip_projection() const { return in_channels != width; }
+  double beta() const;  // ln 2 / (1 - 1 / max_scale), so that softplus(0) + 1/max_scale == 1
+};
+
+// One 1x1 convolution: weight [out][in] row-major, bias [out].
+struct Layer {
+  std::string name;  // "res3_conv1", "head_skip", "0c0", "fc3", ...
+  uint32_t in = 0, out = 0;
+  bool relu = true;
+  std::vector<float> weight, bias;
+};
+
+struct HeadParams {
+  HeadSpec spec;
+  std::vector<Layer> layers;     // head_layer_order(): the order forward() runs them
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();  // added to every scene coordinate
+
+  const Layer& layer(const std::string& name) const;  // Error(InvalidArgument) if unknown
+  Layer& layer(const std::string& name);
+  size_t parameter_count() const;
+};
+
+// Names and shapes in forward order: head_skip (if projecting), res3_conv1-3, <b>c0-2, fc1-3.
+std::vector<Layer> head_layer_shapes(const HeadSpec& spec);
+
+// PyTorch's default initialisation of a conv layer, as ACE uses it: weights and biases
+// U(-1/sqrt(fan_in), 1/sqrt(fan_in)); deterministic given the seed (counter-based, per layer).
+HeadParams init_head(const HeadSpec& spec, uint64_t seed);
+
+}  // namespace focustune::head
