@@ -56,6 +56,7 @@ nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision
 
 int cmd_devices(const GlobalOptions& g);
 int cmd_features(const GlobalOptions& g, const FeaturesOptions& o);
+int cmd_info(const GlobalOptions& g, const std::string& map_path);
 int cmd_selfcheck(const GlobalOptions& g);
 
 }  // namespace focustune::cli

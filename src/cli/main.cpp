@@ -42,6 +42,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
   features->callback([&] { code = run_guarded([&] { return cmd_features(g, fo); }); });
 
+  std::string info_map;
+  CLI::App* info = app.add_subcommand("info", "Print what a map file holds (backbone, head, clusters, mapping stats)");
+  info->add_option("map", info_map, "Map file")->required();
+  info->callback([&] { code = run_guarded([&] { return cmd_info(g, info_map); }); });
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,34 @@
+// `focustune info MAP`: what a map holds, without a GPU.
+#include <sys/stat.h>
+
+#include <cinttypes>
+#include <cstdio>
+
+#include "cli/common.h"
+#include "map/map_file.h"
+
+namespace focustune::cli {
+
+int cmd_info(const GlobalOptions&, const std::string& path) {
+  const map::Map m = map::read_map(path);
+  struct stat st {};
+  ::stat(path.c_str(), &st);
+  const head::HeadSpec& s = m.clusters[0].spec;
+  std::printf("map            %s (%lld bytes, format version %u)\n", path.c_str(), static_cast<long long>(st.st_size),
+              map::kMapVersion);
+  std::printf("backbone       %s (weights hash %016" PRIx64 "), images %u rows high, gray = %s\n", m.backbone.c_str(),
+              m.backbone_hash, m.image_height, m.gray_mode.c_str());
+  std::printf("head           %u -> %u%s, %u residual block(s), %s output, %zu parameters per head (fp16)\n",
+              s.in_channels, s.width, s.has_skip_projection() ? " (projected skip)" : "", s.blocks,
+              s.homogeneous ? "homogeneous" : "3-d", m.clusters[0].parameter_count());
+  if (s.homogeneous)
+    std::printf("               scale clamp [%g, %g], softplus beta %.6g\n", s.min_scale, s.max_scale, s.beta());
+  std::printf("clusters       %zu\n", m.clusters.size());
+  for (size_t i = 0; i < m.clusters.size(); ++i)
+    std::printf("  %-3zu mean (%.4f, %.4f, %.4f)\n", i, m.clusters[i].mean.x(), m.clusters[i].mean.y(),
+                m.clusters[i].mean.z());
+  for (const auto& [k, v] : m.metadata) std::printf("%-14s %s\n", k.c_str(), v.c_str());
+  return kExitOk;
+}
+
+}  // namespace focustune::cli

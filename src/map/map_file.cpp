@@ -1,0 +1,251 @@
+#include "map/map_file.h"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "common/error.h"
+#include "io/atomic_file.h"
+#include "nn/dtype.h"
+
+namespace focustune::map {
+
+namespace {
+
+constexpr char kMagic[8] = {'F', 'T', 'M', 'A', 'P', 0, 0, 0};
+constexpr uint32_t kMeta = 0x4154454d, kHead = 0x44414548, kCluster = 0x54534c43;  // "META" "HEAD" "CLST"
+
+class Writer {
+ public:
+  void u32(uint32_t v) { raw(&v, 4); }
+  void u64(uint64_t v) { raw(&v, 8); }
+  void f64(double v) { raw(&v, 8); }
+  void str(const std::string& s) {
+    u32(uint32_t(s.size()));
+    out_ += s;
+  }
+  void raw(const void* p, size_t n) { out_.append(static_cast<const char*>(p), n); }
+  std::string& bytes() { return out_; }
+
+ private:
+  std::string out_;
+};
+
+class Reader {
+ public:
+  Reader(const std::string& bytes, size_t begin, size_t end, std::string name)
+      : b_(bytes), pos_(begin), end_(end), name_(std::move(name)) {}
+  uint32_t u32() { return get<uint32_t>(); }
+  uint64_t u64() { return get<uint64_t>(); }
+  double f64() { return get<double>(); }
+  std::string str() {
+    const uint32_t n = u32();
+    need(n, "a string");
+    std::string s = b_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  const char* take(size_t n, const char* what) {
+    need(n, what);
+    const char* p = b_.data() + pos_;
+    pos_ += n;
+    return p;
+  }
+  size_t pos() const { return pos_; }
+  bool done() const { return pos_ >= end_; }
+  [[noreturn]] void bad(const std::string& what) const {
+    fail(ErrorCode::Format, name_ + ": byte " + std::to_string(pos_) + ": " + what);
+  }
+
+ private:
+  template <class T>
+  T get() {
+    need(sizeof(T), "a number");
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  void need(size_t n, const char* what) const {
+    if (n > end_ - pos_) bad(std::string("truncated while reading ") + what);
+  }
+  const std::string& b_;
+  size_t pos_, end_;
+  std::string name_;
+};
+
+void section(Writer& w, uint32_t tag, const std::string& payload) {
+  w.u32(tag);
+  w.u64(payload.size());
+  w.raw(payload.data(), payload.size());
+}
+
+bool same_spec(const head::HeadSpec& a, const head::HeadSpec& b) {
+  return a.in_channels == b.in_channels && a.width == b.width && a.blocks == b.blocks &&
+         a.homogeneous == b.homogeneous && a.max_scale == b.max_scale && a.min_scale == b.min_scale &&
+         a.beta() == b.beta();
+}
+
+}  // namespace
+
+uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
+  return h;
+}
+
+std::string encode_map(const Map& m) {
+  if (m.clusters.empty()) fail(ErrorCode::InvalidArgument, "map: no heads to write");
+  const head::HeadSpec& spec = m.clusters[0].spec;
+  for (const auto& c : m.clusters)
+    if (!same_spec(c.spec, spec)) fail(ErrorCode::InvalidArgument, "map: the clusters' heads differ in configuration");
+
+  Writer meta;
+  std::map<std::string, std::string> kv = m.metadata;
+  kv["backbone"] = m.backbone;
+  kv["backbone_hash"] = std::to_string(m.backbone_hash);
+  kv["image_height"] = std::to_string(m.image_height);
+  kv["gray_mode"] = m.gray_mode;
+  meta.u32(uint32_t(kv.size()));
+  for (const auto& [k, v] : kv) {
+    meta.str(k);
+    meta.str(v);
+  }
+  Writer hs;
+  hs.u32(spec.in_channels);
+  hs.u32(spec.width);
+  hs.u32(spec.blocks);
+  hs.u32(spec.homogeneous ? 1 : 0);
+  hs.f64(spec.max_scale);
+  hs.f64(spec.min_scale);
+  hs.f64(spec.beta());
+
+  Writer w;
+  w.raw(kMagic, 8);
+  w.u32(kMapVersion);
+  w.u32(uint32_t(2 + m.clusters.size()));
+  section(w, kMeta, meta.bytes());
+  section(w, kHead, hs.bytes());
+  const std::vector<head::Layer> shapes = head::head_layer_shapes(spec);
+  for (const auto& c : m.clusters) {
+    Writer cw;
+    for (int k = 0; k < 3; ++k) cw.f64(c.mean[k]);
+    cw.u32(uint32_t(c.layers.size()));
+    for (size_t i = 0; i < c.layers.size(); ++i) {
+      const head::Layer& l = c.layers[i];
+      if (i >= shapes.size() || l.name != shapes[i].name || l.weight.size() != size_t(l.in) * l.out ||
+          l.bias.size() != l.out || l.in != shapes[i].in || l.out != shapes[i].out)
+        fail(ErrorCode::InvalidArgument, "map: layer " + l.name + " does not match the head configuration");
+      cw.str(l.name);
+      for (const std::vector<float>* v : {&l.weight, &l.bias})
+        for (float x : *v) {
+          if (!std::isfinite(x)) fail(ErrorCode::InvalidArgument, "map: layer " + l.name + " holds a non-finite weight");
+          const uint16_t h = nn::float_to_half(x);
+          cw.raw(&h, 2);
+        }
+    }
+    section(w, kCluster, cw.bytes());
+  }
+  const uint64_t sum = fnv1a64(w.bytes().data(), w.bytes().size());
+  w.u64(sum);
+  return std::move(w.bytes());
+}
+
+void write_map(const std::string& path, const Map& map) { io::write_file_atomically(path, encode_map(map)); }
+
+Map decode_map(const std::string& b, const std::string& name) {
+  if (b.size() < 8 + 4 + 4 + 8 || std::memcmp(b.data(), kMagic, 8) != 0)
+    fail(ErrorCode::Format, name + ": not a focustune map (no FTMAP header)");
+  const size_t body = b.size() - 8;
+  uint64_t stored;
+  std::memcpy(&stored, b.data() + body, 8);
+  Reader r(b, 8, body, name);
+  const uint32_t version = r.u32();
+  if (version > kMapVersion)
+    fail(ErrorCode::Format, name + ": map version " + std::to_string(version) + " is newer than this focustune (" +
+                                std::to_string(kMapVersion) + "); upgrade focustune");
+  if (version == 0) r.bad("map version 0 is invalid");
+  if (fnv1a64(b.data(), body) != stored)
+    fail(ErrorCode::Format, name + ": checksum mismatch: the file is damaged or truncated");
+  const uint32_t sections = r.u32();
+  Map m;
+  bool have_meta = false, have_head = false;
+  head::HeadSpec spec;
+  for (uint32_t s = 0; s < sections; ++s) {
+    const uint32_t tag = r.u32();
+    const uint64_t len = r.u64();
+    const size_t start = r.pos();
+    r.take(len, "a section");
+    Reader sr(b, start, start + len, name);
+    if (tag == kMeta) {
+      const uint32_t n = sr.u32();
+      for (uint32_t i = 0; i < n; ++i) {
+        std::string k = sr.str();
+        m.metadata[k] = sr.str();
+      }
+      have_meta = true;
+    } else if (tag == kHead) {
+      spec.in_channels = sr.u32();
+      spec.width = sr.u32();
+      spec.blocks = sr.u32();
+      spec.homogeneous = sr.u32() != 0;
+      spec.max_scale = sr.f64();
+      spec.min_scale = sr.f64();
+      spec.beta_override = sr.f64();
+      if (spec.in_channels == 0 || spec.width == 0 || spec.in_channels > 65536 || spec.width > 65536 ||
+          spec.blocks > 64 || !(spec.max_scale > 0) || !(spec.min_scale > 0) || !(spec.beta_override > 0))
+        sr.bad("implausible head configuration");
+      have_head = true;
+    } else if (tag == kCluster) {
+      if (!have_head) sr.bad("a cluster before the head configuration");
+      head::HeadParams h;
+      h.spec = spec;
+      for (int k = 0; k < 3; ++k) h.mean[k] = sr.f64();
+      h.layers = head::head_layer_shapes(spec);
+      if (sr.u32() != h.layers.size()) sr.bad("the cluster's layer count does not match the head configuration");
+      for (head::Layer& l : h.layers) {
+        if (sr.str() != l.name) sr.bad("expected layer " + l.name);
+        for (std::vector<float>* v : {&l.weight, &l.bias}) {
+          v->resize(v == &l.weight ? size_t(l.in) * l.out : l.out);
+          const char* p = sr.take(v->size() * 2, "weights");
+          for (size_t i = 0; i < v->size(); ++i) {
+            uint16_t hv;
+            std::memcpy(&hv, p + 2 * i, 2);
+            (*v)[i] = nn::half_to_float(hv);
+          }
+        }
+      }
+      if (!sr.done()) sr.bad("trailing bytes in a cluster section");
+      m.clusters.push_back(std::move(h));
+    }  // unknown sections are skipped
+  }
+  if (!r.done()) r.bad("trailing bytes after the last section");
+  if (!have_meta || !have_head || m.clusters.empty()) fail(ErrorCode::Format, name + ": incomplete map (missing sections)");
+  auto take = [&](const char* key) {
+    auto it = m.metadata.find(key);
+    if (it == m.metadata.end()) fail(ErrorCode::Format, name + ": map metadata lacks '" + key + "'");
+    std::string v = it->second;
+    m.metadata.erase(it);
+    return v;
+  };
+  m.backbone = take("backbone");
+  m.gray_mode = take("gray_mode");
+  try {
+    m.backbone_hash = std::stoull(take("backbone_hash"));
+    m.image_height = uint32_t(std::stoul(take("image_height")));
+  } catch (const std::logic_error&) {
+    fail(ErrorCode::Format, name + ": map metadata holds a malformed number");
+  }
+  return m;
+}
+
+Map read_map(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) fail(ErrorCode::Io, path + ": cannot open: " + std::strerror(errno));
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (f.bad()) fail(ErrorCode::Io, path + ": read error");
+  return decode_map(bytes, path);
+}
+
+}  // namespace focustune::map

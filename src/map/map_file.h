@@ -1,0 +1,44 @@
+#pragma once
+// The map: what `focustune map` writes and `localize` / `eval` read. A versioned little-endian
+// binary file:
+//
+//   "FTMAP\0\0\0" | u32 version | u32 section count | sections... | u64 FNV-1a checksum of all before
+//   section = u32 tag | u64 byte length | payload
+//
+// Sections: META (key/value strings: backbone, its weights hash, image height, gray conversion,
+// mapping settings and stats), HEAD (the head configuration), CLST (one per cluster: its mean and
+// every layer's weights and biases in fp16). Readers skip unknown sections, so later versions can
+// add some without breaking old readers; a changed meaning of an existing section bumps the version.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "head/head_spec.h"
+
+namespace focustune::map {
+
+constexpr uint32_t kMapVersion = 1;
+
+struct Map {
+  std::string backbone;           // "xfeat" or "ace"
+  uint64_t backbone_hash = 0;     // Backbone::weights_hash() of the weights it was mapped with
+  uint32_t image_height = 480;
+  std::string gray_mode = "mean"; // "mean" or "luma": how images were turned gray for the backbone
+  std::vector<head::HeadParams> clusters;  // one head per cluster, all with the same spec
+  std::map<std::string, std::string> metadata;  // mapping settings and stats, for `focustune info`
+};
+
+// Writes atomically (io/atomic_file.h); weights are rounded to fp16. Error(InvalidArgument) for an
+// empty map or clusters with different specs; Error(Io) naming the path.
+void write_map(const std::string& path, const Map& map);
+std::string encode_map(const Map& map);
+
+// Error(Io) when unreadable; Error(Format) naming the file and what is wrong: not a map, a newer
+// version, a checksum mismatch (a damaged file), truncation, a section that contradicts itself.
+Map read_map(const std::string& path);
+Map decode_map(const std::string& bytes, const std::string& name);
+
+uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h = 0xcbf29ce484222325ull);
+
+}  // namespace focustune::map
