@@ -1,0 +1,121 @@
+// Pose files and accuracy metrics: hand-computed cases, a round trip, and ACE's own output for
+// the redkitchen test split re-scored against the ground truth.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "common/error.h"
+#include "eval/metrics.h"
+#include "io/ace_dataset.h"
+#include "io/pose_file.h"
+#include "shared_data.h"
+#include "test_files.h"
+
+namespace focustune::test {
+namespace {
+
+geometry::Pose pose(const Eigen::Matrix3d& r, const Eigen::Vector3d& centre) {
+  geometry::Pose p = geometry::Pose::Identity();
+  p.topLeftCorner<3, 3>() = r;
+  p.topRightCorner<3, 1>() = centre;
+  return p;
+}
+
+TEST(Metrics, HandComputedErrorsAndShares) {
+  const geometry::Pose gt = pose(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix(), {1, 2, 3});
+  // 3 deg about another axis and 4 cm along x.
+  const geometry::Pose est = pose(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                                      Eigen::AngleAxisd(3 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix(),
+                                  {1.04, 2, 3});
+  const eval::PoseError e = eval::pose_error(est, gt);
+  EXPECT_NEAR(e.rotation_deg, 3.0, 1e-9);
+  EXPECT_NEAR(e.translation_m, 0.04, 1e-12);
+
+  // Five frames: medians are the sorted element n/2 (the third).
+  const std::vector<eval::PoseError> errs{{0.5, 0.005}, {1.5, 0.015}, {3, 0.04}, {6, 0.03}, {INFINITY, INFINITY}};
+  const eval::Accuracy a = eval::summarize(errs);
+  EXPECT_EQ(a.frames, 5u);
+  EXPECT_DOUBLE_EQ(a.median_rotation_deg, 3);
+  EXPECT_DOUBLE_EQ(a.median_translation_cm, 3);
+  EXPECT_DOUBLE_EQ(a.pct_10cm_5deg, 60);  // frames 1-3 (frame 4 fails 5 deg)
+  EXPECT_DOUBLE_EQ(a.pct_5cm_5deg, 60);
+  EXPECT_DOUBLE_EQ(a.pct_2cm_2deg, 40);
+  EXPECT_DOUBLE_EQ(a.pct_1cm_1deg, 20);
+  // Strictly below the thresholds: exactly 5 cm is not within 5 cm.
+  EXPECT_DOUBLE_EQ(eval::summarize({{1, 0.05}}).pct_5cm_5deg, 0);
+}
+
+TEST(PoseFile, RoundTripKeepsPosesAndConvertsToWorldToCamera) {
+  std::vector<io::PoseRecord> recs;
+  for (int i = 0; i < 4; ++i)
+    recs.push_back({"seq/frame-" + std::to_string(i) + ".png",
+                    pose(Eigen::AngleAxisd(0.7 * i + 0.1, Eigen::Vector3d(1, -2, 0.5 * i).normalized()).toRotationMatrix(),
+                         {0.1 * i, -1, 2}),
+                    0.25 * i, 0.01 * i, uint32_t(100 * i)});
+  const std::string path = temp_path("poses.txt");
+  io::write_pose_file(path, recs);
+  const auto back = io::read_pose_file_ace(path);
+  ASSERT_EQ(back.size(), recs.size());
+  for (size_t i = 0; i < recs.size(); ++i) {
+    EXPECT_EQ(back[i].name, recs[i].name);
+    EXPECT_LT((back[i].camera_to_world - recs[i].camera_to_world).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_EQ(back[i].inliers, recs[i].inliers);
+    EXPECT_DOUBLE_EQ(back[i].rotation_error_deg, recs[i].rotation_error_deg);
+  }
+  // The file holds world-to-camera: a camera at (0,0,5) looking down +z has t = (0,0,-5).
+  const std::string line = io::format_pose_record({"a", pose(Eigen::Matrix3d::Identity(), {0, 0, 5}), 0, 0, 7});
+  EXPECT_EQ(line, "a 1 0 0 0 -0 -0 -5 0 0 7");
+  write_bytes(path, "frame.png 1 0 0 0 0 0\n");
+  try {
+    io::read_pose_file_ace(path);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":1"), std::string::npos) << e.what();
+  }
+  write_bytes(path, "ok.png 1 0 0 0 0 0 0 0 0 1\nbad.png 2 0 0 0 0 0 0 0 0 1\n");
+  try {
+    io::read_pose_file_ace(path);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(path + ":2"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
+// ACE's poses for the 300 test frames (shared/reference), scored by us against the ground truth:
+// the per-frame errors ACE wrote and the published summary must come out again.
+TEST(Metrics, ReproduceAcesScoresOfItsRedkitchenPoses) {
+  const std::string poses = shared_path("reference/ace-xfeat-uniform/poses_test.txt");
+  const std::string test_dir = shared_root() + "/data/7scenes_redkitchen/test";
+  if (poses.empty() || shared_path("data/7scenes_redkitchen/test/poses/frame-000100.pose.txt").empty())
+    GTEST_SKIP() << "SHARED DATA MISSING: the ACE reference poses or the redkitchen test split under " << shared_root();
+  const auto recs = io::read_pose_file_ace(poses);
+  const io::Dataset test = io::read_ace_split(test_dir);
+  ASSERT_EQ(recs.size(), 300u);
+  std::vector<eval::PoseError> errs;
+  double worst_r = 0, worst_t = 0;
+  for (const auto& r : recs) {
+    const auto it = std::find_if(test.frames.begin(), test.frames.end(), [&](const io::Frame& f) { return f.name == r.name; });
+    ASSERT_NE(it, test.frames.end()) << r.name;
+    const eval::PoseError e = eval::pose_error(r.camera_to_world, it->camera_to_world);
+    worst_r = std::max(worst_r, std::abs(e.rotation_deg - r.rotation_error_deg));
+    worst_t = std::max(worst_t, std::abs(e.translation_m - r.translation_error_m));
+    errs.push_back(e);
+  }
+  // ACE computed in float32 from a ground truth whose rotations are orthonormal to ~1e-3.
+  EXPECT_LT(worst_r, 0.05) << "deg";
+  EXPECT_LT(worst_t, 1e-4) << "m";
+  const eval::Accuracy a = eval::summarize(errs);
+  EXPECT_NEAR(a.pct_5cm_5deg, 74.0, 0.4);
+  EXPECT_NEAR(a.pct_10cm_5deg, 93.7, 0.4);
+  EXPECT_NEAR(a.pct_2cm_2deg, 51.7, 0.4);
+  EXPECT_NEAR(a.pct_1cm_1deg, 16.3, 0.4);
+  EXPECT_NEAR(a.median_rotation_deg, 0.58, 0.01);
+  EXPECT_NEAR(a.median_translation_cm, 1.90, 0.01);
+}
+
+}  // namespace
+}  // namespace focustune::test
