@@ -1,0 +1,155 @@
+#include "nn/ops/gemm.h"
+
+#include <algorithm>
+#include <string>
+
+#include "common/error.h"
+#include "nn/ops/checked_args.h"
+#include "nn/ops/launch.h"
+
+namespace focustune::nn {
+
+namespace {
+
+const std::string kOp = "gemm";
+
+[[noreturn]] void bad(const std::string& what) { fail(ErrorCode::InvalidArgument, kOp + ": " + what); }
+
+// A row-major view of `rows` x `cols` values with row stride `ld` (0 = packed).
+struct View {
+  uint32_t rows, cols, ld;
+  uint64_t elements() const { return uint64_t(rows - 1) * ld + cols; }  // from the first to the last
+};
+
+View make_view(uint32_t rows, uint32_t cols, uint32_t ld, const char* what) {
+  if (ld == 0) ld = cols;
+  if (ld < cols)
+    bad(std::string(what) + " row stride " + std::to_string(ld) + " is below its row length " + std::to_string(cols));
+  return {rows, cols, ld};
+}
+
+bool overlap(const gpu::BufferRange& x, const gpu::BufferRange& y) {
+  return x.buffer == y.buffer && x.offset < y.offset + y.size && y.offset < x.offset + x.size;
+}
+
+// Checks the range for the view and binds it; the shader indexes first + row * ld + col in 32 bits.
+ElementBinding bind(const gpu::Context& ctx, const gpu::BufferRange& r, const View& v, DType t, const char* what,
+                    bool whole_quads = false) {
+  const size_t es = dtype_bytes(t);
+  const gpu::BufferRange checked = checked_range(r, v.elements() * es, kOp, what);
+  ElementBinding eb = element_binding(ctx, checked, es, kOp, what);
+  checked_count(v.elements() + eb.first, kOp, what);
+  // The shader declares A and B as arrays of 4-element quads: where the buffer has room, bind
+  // whole quads so that the last scalar reads stay inside the array's declared length.
+  const VkDeviceSize quad = 4 * es, whole = (eb.range.size + quad - 1) / quad * quad;
+  if (whole_quads && eb.range.offset + whole <= r.buffer->size()) eb.range.size = whole;
+  return eb;
+}
+
+void check_tiling(const gpu::Context& ctx, const GemmTiling& t) {
+  const auto& info = ctx.info();
+  if (t.block_k == 0 || t.block_k % 4 != 0 || t.tile_m == 0 || t.tile_n == 0 || t.tile_m % 4 != 0 ||
+      t.tile_n % 4 != 0 || t.block_m == 0 || t.block_n == 0 || t.block_m % t.tile_m != 0 || t.block_n % t.tile_n != 0)
+    fail(ErrorCode::InvalidArgument,
+         "gemm: tiling needs micro-tiles and block_k in multiples of 4 and blocks in multiples of the micro-tile");
+  if (t.invocations() > info.max_workgroup_invocations || t.invocations() > info.max_workgroup_size[0] ||
+      t.shared_bytes() > info.max_shared_memory)
+    fail(ErrorCode::Unsupported, "gemm: tiling of " + std::to_string(t.invocations()) + " invocations and " +
+                                     std::to_string(t.shared_bytes()) + " bytes of shared memory exceeds " + info.name +
+                                     "'s limits");
+}
+
+}  // namespace
+
+GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
+  const uint32_t max_inv = std::min<uint32_t>(ctx.info().max_workgroup_invocations, ctx.info().max_workgroup_size[0]);
+  // Measured on lavapipe at the head's shapes (bench/bench_gemm.cpp): 16x16 micro-tiles run no
+  // faster than 8x16 there but take LLVM several times as long to compile, and pipelines are
+  // compiled at run time. Small products take 4x4 micro-tiles, which compile in a fraction of a
+  // second and waste little on tails.
+  GemmTiling t;
+  if (uint64_t(a.m) * a.n <= 256 * 256) {
+    t = {16, 16, 16, 4, 4};
+  } else {
+    t = {32, 64, 16, 8, 16};
+  }
+  while (t.invocations() > max_inv && t.block_n > t.tile_n) t.block_n /= 2;
+  return t;
+}
+
+void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
+  gpu::Context& ctx = s.context();
+  if (a.m == 0 || a.n == 0 || a.k == 0)
+    bad("empty shape (M " + std::to_string(a.m) + ", N " + std::to_string(a.n) + ", K " + std::to_string(a.k) + ")");
+  require_dtype(ctx, a.a_dtype, "gemm (A)");
+  require_dtype(ctx, a.b_dtype, "gemm (B)");
+
+  const bool a_km = a.form == GemmForm::TN;  // A stored [K,M]
+  const bool b_nk = a.form == GemmForm::NT;  // B stored [N,K]
+  const View va = a_km ? make_view(a.k, a.m, a.lda, "A") : make_view(a.m, a.k, a.lda, "A");
+  const View vb = b_nk ? make_view(a.n, a.k, a.ldb, "B") : make_view(a.k, a.n, a.ldb, "B");
+  const View vc = make_view(a.m, a.n, a.ldc, "C");
+
+  const ElementBinding ba = bind(ctx, a.a, va, a.a_dtype, "A", true);
+  const ElementBinding bb = bind(ctx, a.b, vb, a.b_dtype, "B", true);
+  const ElementBinding bc = bind(ctx, a.c, vc, DType::F32, "C");
+  const bool has_bias = a.bias.buffer != nullptr;
+  // Without a bias, A is bound in its place (never read): every binding must be valid.
+  const ElementBinding bbias = has_bias ? bind(ctx, a.bias, View{1, a.n, a.n}, DType::F32, "bias") : ba;
+  // Overlap is judged on the bytes the views span, not on the alignment padding bound before them.
+  const auto span = [](const gpu::BufferRange& r, const View& v, DType t) {
+    return gpu::BufferRange{r.buffer, r.offset, v.elements() * dtype_bytes(t)};
+  };
+  const gpu::BufferRange sc = span(a.c, vc, DType::F32);
+  if (overlap(sc, span(a.a, va, a.a_dtype)) || overlap(sc, span(a.b, vb, a.b_dtype)) ||
+      (has_bias && overlap(sc, span(a.bias, View{1, a.n, a.n}, DType::F32))))
+    bad("the output C overlaps an input range");
+
+  const GemmTiling t = tiling ? *tiling : gemm_default_tiling(ctx, a);
+  check_tiling(ctx, t);
+
+  struct Push {
+    uint32_t m, n, k;
+    uint32_t lda, ldb, ldc;
+    uint32_t a_first, b_first, c_first, bias_first;
+    uint32_t relu, has_bias, accumulate;
+    uint32_t tiles_m, tiles_n;
+  };
+  static_assert(sizeof(Push) == 15 * 4, "matches the shader's push-constant block");
+  const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.m, t.block_m));
+  const uint32_t tiles_n = static_cast<uint32_t>(ceil_div(a.n, t.block_n));
+  const Push push{a.m,
+                  a.n,
+                  a.k,
+                  va.ld,
+                  vb.ld,
+                  vc.ld,
+                  ba.first,
+                  bb.first,
+                  bc.first,
+                  bbias.first,
+                  a.relu ? 1u : 0u,
+                  has_bias ? 1u : 0u,
+                  a.accumulate ? 1u : 0u,
+                  tiles_m,
+                  tiles_n};
+
+  // Quads of a view stay inside one row when its base, stride and row length are multiples of 4.
+  const auto quads = [](const ElementBinding& e, const View& v) {
+    return e.first % 4 == 0 && v.ld % 4 == 0 && v.cols % 4 == 0;
+  };
+  const uint32_t vec = (quads(ba, va) ? 1u : 0u) | (quads(bb, vb) ? 2u : 0u);
+  const gpu::PipelineDesc desc{
+      std::string("gemm_") + dtype_suffix(a.a_dtype) + "_" + dtype_suffix(a.b_dtype),
+      {t.invocations(), 1, 1},
+      {t.block_m, t.block_n, t.block_k, t.tile_m, t.tile_n, static_cast<uint32_t>(a.form), vec},
+      t.shared_bytes(),
+      4,
+      sizeof(Push)};
+  const gpu::Pipeline& p = ctx.pipeline(desc);
+  const gpu::Arg c_arg = a.accumulate ? gpu::inout(bc.range) : gpu::out(bc.range);
+  s.dispatch(p, {gpu::in(ba.range), gpu::in(bb.range), gpu::in(bbias.range), c_arg}, push,
+             gpu::fold_groups(uint64_t(tiles_m) * tiles_n, ctx));
+}
+
+}  // namespace focustune::nn

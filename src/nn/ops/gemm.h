@@ -1,0 +1,63 @@
+#pragma once
+// Dense matrix products for the ACE head's training, in the three forms a linear layer needs:
+//   NN: C[M,N] = A[M,K]   B[K,N]     (backward data: dX = dY W)
+//   NT: C[M,N] = A[M,K]   B[N,K]^T   (forward: Y = X W^T, PyTorch's Linear)
+//   TN: C[M,N] = A[K,M]^T B[K,N]     (weight gradient: dW = dY^T X)
+// Row-major views with row strides in elements. A and B are fp32 or fp16 storage each (fp32
+// arithmetic and accumulation); C and the bias are fp32. Fused epilogue:
+//   C = (accumulate ? C : 0) + relu?(op(A) op(B) + bias[n])
+#include <algorithm>
+#include <cstdint>
+
+#include "gpu/stream.h"
+#include "nn/dtype.h"
+
+namespace focustune::nn {
+
+enum class GemmForm { NN, NT, TN };
+
+struct GemmArgs {
+  GemmForm form = GemmForm::NN;
+  uint32_t m = 0, n = 0, k = 0;
+  // Row strides in elements; 0 means packed (the row length of the stored matrix: K for A in NN
+  // and NT, M for A in TN; N for B in NN and TN, K for B in NT; N for C).
+  uint32_t lda = 0, ldb = 0, ldc = 0;
+  DType a_dtype = DType::F32, b_dtype = DType::F32;
+
+  gpu::BufferRange a, b;  // values of a_dtype / b_dtype; offsets a multiple of the element size
+  gpu::BufferRange c;     // fp32; read as well when accumulate is set
+  gpu::BufferRange bias;  // n floats added to every row; buffer == nullptr means no bias
+  bool relu = false;
+  bool accumulate = false;
+
+  uint64_t flops() const { return 2ull * m * n * k; }
+};
+
+// How one dispatch is tiled (the shader's specialization constants): a work group computes a
+// block_m x block_n tile of C, stepping block_k along K; each of its
+// (block_m / tile_m) * (block_n / tile_n) invocations owns a tile_m x tile_n micro-tile.
+// tile_m, tile_n and block_k are multiples of 4 (the shader reads shared memory as vec4).
+struct GemmTiling {
+  uint32_t block_m = 64, block_n = 64, block_k = 16;
+  uint32_t tile_m = 16, tile_n = 16;
+
+  uint32_t invocations() const { return (block_m / tile_m) * (block_n / tile_n); }
+  // Either shared layout of each tile (the shader picks one by alignment), so the larger.
+  uint32_t shared_bytes() const {
+    const uint32_t a = std::max(block_k * (block_m / 4 + 1), block_m * (block_k / 4 + 1));
+    const uint32_t b = std::max(block_k * (block_n / 4), block_n * (block_k / 4 + 1));
+    return 16 * (a + b);
+  }
+};
+
+// The tiling gemm() picks for this shape on this device (within 128 invocations and 16 KiB of
+// shared memory, DESIGN.md section 5).
+GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& args);
+
+// Records the product on `s`. Throws Error(InvalidArgument) for an empty shape, a stride below the
+// row length, a range too small for the view, C overlapping an input, or a view too large for
+// 32-bit indexing; Error(Unsupported) for fp16 on a device without 16-bit storage or a tiling the
+// device cannot run. `tiling` overrides the default (tests and tuning).
+void gemm(gpu::Stream& s, const GemmArgs& args, const GemmTiling* tiling = nullptr);
+
+}  // namespace focustune::nn

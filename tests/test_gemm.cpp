@@ -1,0 +1,257 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "gpu_test.h"
+#include "nn/ops/gemm.h"
+#include "nn/reference/gemm.h"
+
+// Tolerance: max |got - want| / max |want| over C (max_relative_error with the floor at max |C|),
+// 1e-5 for every storage type. Inputs are U(-1, 1) with K <= 129, so |C| is O(1..10) and fp32
+// accumulation error stays near 1e-7 relative to it. fp16 inputs are rounded to half on the host
+// before the reference sees them, and C is fp32, so fp16 storage adds no error of its own.
+namespace focustune::test {
+
+using nn::DType;
+using nn::GemmForm;
+
+namespace {
+
+constexpr double kTol = 1e-5;
+
+const char* form_name(GemmForm f) { return f == GemmForm::NN ? "NN" : f == GemmForm::NT ? "NT" : "TN"; }
+
+struct Case {
+  GemmForm form;
+  uint32_t m, n, k;
+  DType a_dtype, b_dtype;
+  bool bias, relu, accumulate;
+  // Extra elements per row beyond the packed length (strided views) and leading elements before
+  // each matrix in its buffer (ranges at offsets).
+  uint32_t pad = 0, offset = 0;
+};
+
+std::ostream& operator<<(std::ostream& os, const Case& c) {
+  return os << form_name(c.form) << " M" << c.m << " N" << c.n << " K" << c.k << " A" << nn::dtype_suffix(c.a_dtype)
+            << " B" << nn::dtype_suffix(c.b_dtype) << (c.bias ? " bias" : "") << (c.relu ? " relu" : "")
+            << (c.accumulate ? " acc" : "") << " pad" << c.pad << " offset" << c.offset;
+}
+
+class GemmFixture : public GpuTest {
+ protected:
+  double run(const Case& c, const nn::GemmTiling* tiling = nullptr, uint32_t seed = 1) {
+    const bool a_km = c.form == GemmForm::TN, b_nk = c.form == GemmForm::NT;
+    const uint32_t a_rows = a_km ? c.k : c.m, a_cols = a_km ? c.m : c.k;
+    const uint32_t b_rows = b_nk ? c.n : c.k, b_cols = b_nk ? c.k : c.n;
+    const uint32_t lda = a_cols + c.pad, ldb = b_cols + c.pad, ldc = c.n + c.pad;
+    // The whole buffer is random, padding included, so a kernel reading a stride's gap or the
+    // leading elements shows up as an error.
+    auto a = random_vector(c.offset + size_t(a_rows) * lda, seed);
+    auto b = random_vector(c.offset + size_t(b_rows) * ldb, seed + 1);
+    if (c.a_dtype == DType::F16) a = round_to_half(a);
+    if (c.b_dtype == DType::F16) b = round_to_half(b);
+    const auto bias = c.bias ? random_vector(c.n, seed + 2) : std::vector<float>{};
+    const auto c0 = random_vector(c.offset + size_t(c.m) * ldc, seed + 3);
+
+    std::vector<float> want = c0;
+    {
+      const std::vector<float> av(a.begin() + c.offset, a.end()), bv(b.begin() + c.offset, b.end());
+      std::vector<float> cv(want.begin() + c.offset, want.end());
+      nn::ref::gemm(c.form, c.m, c.n, c.k, av, lda, bv, ldb, cv, ldc, bias, c.relu, c.accumulate);
+      std::copy(cv.begin(), cv.end(), want.begin() + c.offset);
+    }
+
+    gpu::Buffer ga = upload(a, c.a_dtype), gb = upload(b, c.b_dtype), gc = upload(c0);
+    gpu::Buffer gbias = c.bias ? upload(bias) : gpu::Buffer{};
+    nn::GemmArgs g;
+    g.form = c.form;
+    g.m = c.m;
+    g.n = c.n;
+    g.k = c.k;
+    g.lda = c.pad ? lda : 0;
+    g.ldb = c.pad ? ldb : 0;
+    g.ldc = c.pad ? ldc : 0;
+    g.a_dtype = c.a_dtype;
+    g.b_dtype = c.b_dtype;
+    g.a = {&ga, c.offset * nn::dtype_bytes(c.a_dtype)};
+    g.b = {&gb, c.offset * nn::dtype_bytes(c.b_dtype)};
+    g.c = {&gc, c.offset * 4ull};
+    if (c.bias) g.bias = {&gbias};
+    g.relu = c.relu;
+    g.accumulate = c.accumulate;
+    gpu::Stream s(ctx());
+    nn::gemm(s, g, tiling);
+    s.submit();
+    // The whole of C is compared: elements outside the view (gaps, leading) must be untouched.
+    double scale = 0;
+    for (float v : want) scale = std::max(scale, double(std::fabs(v)));
+    return max_relative_error(download(gc, want.size()), want, std::max(scale, 1e-30));
+  }
+};
+
+class GemmTest : public GemmFixture, public ::testing::WithParamInterface<Case> {};
+
+TEST_P(GemmTest, MatchesReference) {
+  const Case c = GetParam();
+  if (c.a_dtype == DType::F16 || c.b_dtype == DType::F16) skip_without_fp16();
+  EXPECT_LE(run(c), kTol) << c;
+}
+
+std::vector<Case> all_cases() {
+  const DType F32 = DType::F32, F16 = DType::F16;
+  struct Shape {
+    uint32_t m, n, k;
+  };
+  // Tails in every dimension against 4-wide quads and 16..128-wide blocks, plus 1-wide edges.
+  const Shape shapes[] = {{13, 127, 33}, {129, 65, 127}, {1, 33, 129}, {65, 1, 13}, {127, 129, 1}};
+  struct Epilogue {
+    bool bias, relu, accumulate;
+  };
+  const Epilogue epilogues[] = {
+      {false, false, false}, {true, false, false}, {true, true, false}, {false, false, true}, {true, true, true}};
+  std::vector<Case> cases;
+  int i = 0;
+  for (GemmForm f : {GemmForm::NN, GemmForm::NT, GemmForm::TN})
+    for (auto [ad, bd] : {std::pair{F32, F32}, std::pair{F16, F32}, std::pair{F32, F16}})
+      for (const Epilogue& e : epilogues) {
+        const Shape& s = shapes[i++ % 5];  // every form sees every shape across the dtypes
+        cases.push_back({f, s.m, s.n, s.k, ad, bd, e.bias, e.relu, e.accumulate});
+      }
+  // Strided views and ranges at offsets (odd element offsets, below the descriptor alignment).
+  for (GemmForm f : {GemmForm::NN, GemmForm::NT, GemmForm::TN}) {
+    cases.push_back({f, 33, 65, 13, F32, F32, true, false, true, 3, 5});
+    cases.push_back({f, 13, 33, 65, F16, F16, true, true, false, 7, 3});
+  }
+  // Views whose base, stride and row length are multiples of 4 take the vec4 staging path, with
+  // tails in M, N, K against the blocks; one operand aligned and the other not in the last two.
+  for (GemmForm f : {GemmForm::NN, GemmForm::NT, GemmForm::TN}) {
+    cases.push_back({f, 36, 68, 20, F32, F32, true, true, false});
+    cases.push_back({f, 36, 68, 20, F16, F32, false, false, true, 4, 8});
+    cases.push_back({f, 36, 68, 20, F32, F16, true, false, false, 8, 4});
+    cases.push_back({f, 13, 68, 20, F32, F32, false, true, false});
+    cases.push_back({f, 36, 13, 20, F32, F32, false, false, true});
+  }
+  return cases;
+}
+
+INSTANTIATE_TEST_SUITE_P(Gemm, GemmTest, ::testing::ValuesIn(all_cases()));
+
+// Every tiling gemm_default_tiling() picks, and one uneven other, on all forms. (Each tiling, form
+// and staging path is its own pipeline, so the list is kept to what the library uses.)
+TEST_F(GemmFixture, Tilings) {
+  const nn::GemmTiling tilings[] = {{16, 16, 16, 4, 4}, {32, 64, 16, 8, 16}, {32, 16, 8, 8, 4}};
+  for (const nn::GemmTiling& t : tilings)
+    for (GemmForm f : {GemmForm::NN, GemmForm::NT, GemmForm::TN}) {
+      // Odd sizes stage with scalar loads, multiples of 4 with vec4 loads. The large tiling, which
+      // lavapipe takes ~7 s per pipeline to compile, runs on the vec4 path only: the one the head's
+      // shapes take (the scalar path is the same code under the smaller tilings).
+      const bool large = t.invocations() == 16 && t.tile_m * t.tile_n >= 128;
+      const Case odd{f, 129, 131, 37, DType::F32, DType::F32, true, true, false};
+      const Case aligned{f, 132, 68, 36, DType::F32, DType::F32, false, false, true};
+      for (const Case& c : large ? std::vector<Case>{aligned} : std::vector<Case>{odd, aligned})
+        EXPECT_LE(run(c, &t), kTol) << c << " tiling " << t.block_m << "," << t.block_n << "," << t.block_k << ","
+                                    << t.tile_m << "," << t.tile_n;
+    }
+}
+
+// gemm_default_tiling() picks 4x4 micro-tiles up to 256 x 256 outputs and 8x16 beyond.
+TEST_F(GemmFixture, DefaultTilingsFitPortableLimits) {
+  for (uint32_t mn : {1u, 129u, 256u, 257u, 5120u}) {
+    nn::GemmArgs a;
+    a.m = mn;
+    a.n = 512;
+    a.k = 512;
+    const nn::GemmTiling t = nn::gemm_default_tiling(ctx(), a);
+    EXPECT_LE(t.invocations(), 128u);
+    EXPECT_LE(t.shared_bytes(), 16384u);
+  }
+}
+
+TEST_F(GemmFixture, RejectsBadArguments) {
+  const uint32_t m = 8, n = 12, k = 16;
+  gpu::Buffer ga = ctx().create_buffer(m * k * 4, "a"), gb = ctx().create_buffer(k * n * 4, "b");
+  gpu::Buffer gc = ctx().create_buffer(m * n * 4, "c"), gbias = ctx().create_buffer(n * 4, "bias");
+  gpu::Buffer big = ctx().create_buffer(4096, "big");
+  const auto good = [&] {
+    nn::GemmArgs a;
+    a.m = m;
+    a.n = n;
+    a.k = k;
+    a.a = {&ga};
+    a.b = {&gb};
+    a.c = {&gc};
+    a.bias = {&gbias};
+    return a;
+  };
+  const auto expect_error = [&](nn::GemmArgs a, const char* what, ErrorCode code = ErrorCode::InvalidArgument,
+                                const nn::GemmTiling* t = nullptr) {
+    gpu::Stream s(ctx());
+    try {
+      nn::gemm(s, a, t);
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), code) << what << ": " << e.what();
+    }
+  };
+  {
+    gpu::Stream s(ctx());
+    EXPECT_NO_THROW(nn::gemm(s, good()));
+    s.submit();
+  }
+  nn::GemmArgs a = good();
+  a.m = 0;
+  expect_error(a, "empty M");
+  a = good();
+  a.k = 17;
+  expect_error(a, "K larger than A");
+  a = good();
+  a.form = GemmForm::NT;  // B must now be [N, K]: 12 x 16, the same size, fine; make N larger
+  a.n = 13;
+  expect_error(a, "N larger than B and C");
+  a = good();
+  a.lda = k - 1;
+  expect_error(a, "lda below the row length");
+  a = good();
+  a.ldc = n + 1;
+  expect_error(a, "ldc past the buffer");
+  a = good();
+  a.c = {&gc, 2};
+  expect_error(a, "C offset not a multiple of 4");
+  a = good();
+  a.c = {&ga};  // C = A
+  a.m = 4;
+  expect_error(a, "C overlaps A");
+  a = good();
+  a.a = {&big, 0, m * k * 4};
+  a.c = {&big, m * k * 4 - 4, m * n * 4};
+  expect_error(a, "C overlaps the end of A");
+  a = good();
+  a.bias = {&gbias, 8};
+  expect_error(a, "bias too short");
+  a = good();
+  a.a = {};
+  expect_error(a, "no A buffer");
+  a = good();
+  const nn::GemmTiling odd{64, 64, 16, 6, 8};
+  expect_error(a, "micro-tile not a multiple of 4", ErrorCode::InvalidArgument, &odd);
+  const nn::GemmTiling huge{256, 256, 64, 4, 4};
+  expect_error(a, "tiling beyond the device limits", ErrorCode::Unsupported, &huge);
+  {
+    // Adjacent but not overlapping ranges of one buffer are fine.
+    a = good();
+    a.a = {&big, 0, m * k * 4};
+    a.c = {&big, m * k * 4, m * n * 4};
+    gpu::Stream s(ctx());
+    EXPECT_NO_THROW(nn::gemm(s, a));
+    s.submit();
+  }
+}
+
+}  // namespace
+}  // namespace focustune::test
