@@ -6,6 +6,7 @@
 #include "gpu_test.h"
 #include "nn/ops/conv2d.h"
 #include "nn/reference/conv2d.h"
+#include "nn/selfcheck/checks.h"
 
 // Tolerances, as max |got - want| / max(|want|, 1) (numeric.h's max_relative_error, floor 1):
 // - fp32: 1e-5. Weights follow PyTorch's init U(+-1/sqrt(fan_in)) and inputs U(-1, 1), so outputs
@@ -95,6 +96,31 @@ TEST_P(Conv2dTest, MatchesReference) {
   EXPECT_LE(run(c), tolerance(c)) << c;
 }
 
+// Every case again through each kernel, whatever the default picks for its shape.
+nn::Conv2dTiling direct(uint32_t channels, uint32_t pixels, uint32_t invocations) {
+  nn::Conv2dTiling t;
+  t.kernel = nn::Conv2dKernel::Direct;
+  t.direct_channels = channels;
+  t.direct_pixels = pixels;
+  t.direct_invocations = invocations;
+  return t;
+}
+
+TEST_P(Conv2dTest, DirectKernelMatchesReference) {
+  const Case c = GetParam();
+  if (c.dtype == DType::F16) skip_without_fp16();
+  // Channel blocks that do and do not divide Cout, pixel counts that leave tails.
+  const nn::Conv2dTiling t = direct(5, 3, 16);
+  EXPECT_LE(run(c, &t), tolerance(c)) << c;
+}
+
+TEST_P(Conv2dTest, GemmKernelMatchesReference) {
+  const Case c = GetParam();
+  if (c.dtype == DType::F16) skip_without_fp16();
+  const nn::Conv2dTiling t{32, 64, 16, 8, 8};
+  EXPECT_LE(run(c, &t), tolerance(c)) << c;
+}
+
 const DType F32 = DType::F32, F16 = DType::F16;
 
 // Odd channel counts and sizes so every tile has tails in Cout, Cin*k*k and pixels.
@@ -124,7 +150,7 @@ TEST_F(Conv2dFixture, EveryTilingMatchesReference) {
   // invocations (TY = 1), a non-power-of-two K step and more invocations than pixels per step.
   const nn::Conv2dTiling tilings[] = {{64, 64, 16, 4, 4}, {64, 64, 16, 8, 4}, {32, 64, 16, 4, 4}, {8, 128, 8, 8, 4},
                                       {16, 32, 9, 4, 4},  {4, 64, 4, 4, 8},   {8, 8, 32, 4, 4},  {64, 64, 16, 16, 16},
-                                      {32, 64, 16, 8, 8}};
+                                      {32, 64, 16, 8, 8},  {128, 128, 8, 16, 16}};
   const Case c{1, 13, 13, 17, 65, 3, 3, 1, 1, 1, 1, true, F32};
   for (const auto& t : tilings) {
     if (t.invocations() > ctx().info().max_workgroup_invocations || t.shared_bytes() > ctx().info().max_shared_memory)
@@ -134,8 +160,48 @@ TEST_F(Conv2dFixture, EveryTilingMatchesReference) {
   }
 }
 
+TEST_F(Conv2dFixture, EveryDirectTilingMatchesReference) {
+  // The default selection's shapes (32 x 16 x 64, 24 x 16 x 8) and small odd ones, including a
+  // single invocation per group and more invocations than pixels.
+  const nn::Conv2dTiling tilings[] = {direct(32, 16, 64), direct(24, 16, 8), direct(1, 1, 1), direct(7, 5, 32),
+                                      direct(8, 16, 128), direct(32, 8, 4)};
+  for (DType t : {F32, F16}) {
+    if (t == F16 && !ctx().info().storage_16bit) continue;
+    const Case c{1, 13, 13, 17, 65, 3, 3, 2, 1, 1, 1, true, t};
+    for (const auto& tiling : tilings) {
+      if (tiling.invocations() > ctx().info().max_workgroup_invocations) continue;
+      EXPECT_LE(run(c, &tiling), tolerance(c)) << c << " direct " << tiling.direct_channels << "x"
+                                               << tiling.direct_pixels << "x" << tiling.direct_invocations;
+    }
+  }
+}
+
+TEST_F(Conv2dFixture, DefaultPicksDirectForFewChannels) {
+  nn::Conv2dArgs a = args({1, 8, 240, 320, 24, 3, 3, 2, 2, 1, 1, true, F32});
+  EXPECT_EQ(nn::conv2d_default_tiling(ctx(), a).kernel, nn::Conv2dKernel::Direct);
+  EXPECT_EQ(nn::conv2d_kernel_name(ctx(), a), "conv2d_direct_f32");
+  a = args({1, 256, 60, 80, 256, 3, 3, 1, 1, 1, 1, true, F16});
+  EXPECT_EQ(nn::conv2d_default_tiling(ctx(), a).kernel, nn::Conv2dKernel::Gemm);
+  EXPECT_EQ(nn::conv2d_kernel_name(ctx(), a), "conv2d_gemm_f16");
+}
+
+TEST_F(Conv2dFixture, SelfCheckPasses) {
+  nn::selfcheck::Results results;
+  nn::selfcheck::check_conv2d(ctx(), results);
+  ASSERT_GE(results.size(), 7u);
+  bool direct = false, gemm = false;
+  for (const auto& r : results) {
+    EXPECT_TRUE(r.passed) << r.kernel << " " << r.shape << ": error " << r.error << " > " << r.tolerance;
+    direct |= r.kernel.rfind("conv2d_direct_", 0) == 0;
+    gemm |= r.kernel.rfind("conv2d_gemm_", 0) == 0;
+  }
+  EXPECT_TRUE(direct && gemm) << "the self-check reaches both kernels";
+}
+
 TEST_F(Conv2dFixture, WithoutBias) {
   EXPECT_LE(run({1, 13, 13, 17, 24, 3, 3, 1, 1, 1, 1, false, F32}, nullptr, false), kTolF32);
+  const nn::Conv2dTiling gemm{32, 64, 16, 8, 8};
+  EXPECT_LE(run({1, 13, 13, 17, 24, 3, 3, 1, 1, 1, 1, false, F32}, &gemm, false), kTolF32);
 }
 
 TEST_F(Conv2dFixture, MediumRealisticShape) {

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   CLI::App app{"focustune: visual relocalization (FocusTune on ACE) on any Vulkan GPU"};
   app.set_version_flag("--version", std::string("focustune ") + FOCUSTUNE_VERSION + " (" + FOCUSTUNE_GIT_REVISION + ")");
   app.require_subcommand(1);
+  app.fallthrough();  // global options may also follow the subcommand: `focustune selfcheck -q`
   app.footer(
       "Exit codes: 0 ok, 1 the job ran and failed (e.g. a self-check), 2 bad command line,\n"
       "3 bad input (files, arguments), 4 no usable Vulkan device or feature, 5 GPU error\n"

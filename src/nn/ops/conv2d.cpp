@@ -4,6 +4,7 @@
 #include <string>
 
 #include "common/error.h"
+#include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
 
 namespace focustune::nn {
@@ -18,43 +19,83 @@ uint32_t out_size(uint32_t in, uint32_t kernel, uint32_t stride, uint32_t pad) {
 
 [[noreturn]] void bad(const std::string& what) { fail(ErrorCode::InvalidArgument, "conv2d: " + what); }
 
-// Checks that `r` holds `bytes` and trims it to exactly them, so the descriptor and the hazard
-// tracker cover what the kernel touches rather than the rest of a larger buffer.
-gpu::BufferRange fit(gpu::BufferRange r, uint64_t bytes, const char* what) {
-  if (!r.buffer || !r.buffer->valid()) bad(std::string(what) + " is an empty buffer");
-  const uint64_t total = r.buffer->size();
-  if (r.offset >= total) bad(std::string(what) + " offset " + std::to_string(r.offset) + " is past the end of '" +
-                             r.buffer->name() + "'");
-  if (r.size != VK_WHOLE_SIZE && r.size > total - r.offset)
-    bad(std::string(what) + " range overruns buffer '" + r.buffer->name() + "'");
-  const uint64_t available = r.size == VK_WHOLE_SIZE ? total - r.offset : r.size;
-  if (available < bytes)
-    bad(std::string(what) + " holds " + std::to_string(available) + " bytes, the shape needs " + std::to_string(bytes));
-  r.size = bytes;
-  return r;
-}
-
 bool overlap(const gpu::BufferRange& a, const gpu::BufferRange& b) {
   return a.buffer == b.buffer && a.offset < b.offset + b.size && b.offset < a.offset + a.size;
 }
 
-// Every shader index is a 32-bit unsigned integer.
-void check_indexable(uint64_t elements, const char* what) {
-  if (elements > 0xffffffffull)
-    bad(std::string(what) + " has " + std::to_string(elements) + " elements, more than 32-bit indexing allows");
-}
-
 void check_tiling(const gpu::Context& ctx, const Conv2dTiling& t) {
   const auto& info = ctx.info();
-  if (t.block_k == 0 || t.tile_m == 0 || t.tile_n == 0 || t.tile_m % 4 != 0 || t.tile_n % 4 != 0 ||
-      t.block_m == 0 || t.block_n == 0 || t.block_m % t.tile_m != 0 || t.block_n % t.tile_n != 0)
+  if (t.kernel == Conv2dKernel::Direct) {
+    if (t.direct_channels == 0 || t.direct_pixels == 0 || t.direct_invocations == 0)
+      fail(ErrorCode::InvalidArgument, "conv2d: direct tiling needs at least one channel, pixel and invocation");
+  } else if (t.block_k == 0 || t.tile_m == 0 || t.tile_n == 0 || t.tile_m % 4 != 0 || t.tile_n % 4 != 0 ||
+             t.block_m == 0 || t.block_n == 0 || t.block_m % t.tile_m != 0 || t.block_n % t.tile_n != 0) {
     fail(ErrorCode::InvalidArgument,
          "conv2d: tiling needs micro-tiles in multiples of 4 and blocks in multiples of the micro-tile");
+  }
   if (t.invocations() > info.max_workgroup_invocations || t.invocations() > info.max_workgroup_size[0] ||
       t.shared_bytes() > info.max_shared_memory)
     fail(ErrorCode::Unsupported, "conv2d: tiling of " + std::to_string(t.invocations()) + " invocations and " +
                                      std::to_string(t.shared_bytes()) + " bytes of shared memory exceeds " +
                                      info.name + "'s limits");
+}
+
+void record_gemm(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, const gpu::BufferRange& input,
+                 const gpu::BufferRange& weights, const gpu::BufferRange& bias, const gpu::BufferRange& output,
+                 bool has_bias) {
+  struct Push {
+    uint32_t batch, cin, h, w;
+    uint32_t cout, ho, wo;
+    uint32_t stride_y, stride_x, pad_y, pad_x;
+    uint32_t relu, has_bias;
+    uint32_t tiles_m, tiles_n;
+  };
+  static_assert(sizeof(Push) == 15 * 4, "matches conv2d_gemm.comp's push-constant block");
+  gpu::Context& ctx = s.context();
+  const uint32_t ho = a.out_height(), wo = a.out_width();
+  const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.out_channels, t.block_m));
+  const uint32_t tiles_n = static_cast<uint32_t>(ceil_div(uint64_t(ho) * wo, t.block_n));
+  const Push push{a.batch,    a.in_channels, a.height, a.width,        a.out_channels,  ho,      wo,     a.stride_h,
+                  a.stride_w, a.pad_h,       a.pad_w,  a.relu ? 1u : 0u, has_bias ? 1u : 0u, tiles_m, tiles_n};
+  const gpu::PipelineDesc desc{std::string("conv2d_gemm_") + dtype_suffix(a.dtype),
+                               {t.invocations(), 1, 1},
+                               {t.block_m, t.block_n, t.block_k, t.tile_m, t.tile_n, a.kernel_h, a.kernel_w},
+                               t.shared_bytes(),
+                               4,
+                               sizeof(Push)};
+  const gpu::Pipeline& p = ctx.pipeline(desc);
+  s.dispatch(p, {gpu::in(input), gpu::in(weights), gpu::in(bias), gpu::out(output)}, push,
+             gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
+}
+
+void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, const gpu::BufferRange& input,
+                   const gpu::BufferRange& weights, const gpu::BufferRange& bias, const gpu::BufferRange& output,
+                   bool has_bias) {
+  struct Push {
+    uint32_t batch, cin, h, w;
+    uint32_t cout, ho, wo;
+    uint32_t pad_y, pad_x;
+    uint32_t relu, has_bias;
+    uint32_t tiles_m, tiles_n;
+  };
+  static_assert(sizeof(Push) == 13 * 4, "matches conv2d_direct.comp's push-constant block");
+  gpu::Context& ctx = s.context();
+  const uint32_t ho = a.out_height(), wo = a.out_width();
+  const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.out_channels, t.direct_channels));
+  const uint32_t tiles_n =
+      static_cast<uint32_t>(ceil_div(uint64_t(ho) * wo, uint64_t(t.direct_pixels) * t.direct_invocations));
+  const Push push{a.batch,   a.in_channels, a.height,         a.width,            a.out_channels, ho,     wo,
+                  a.pad_h,   a.pad_w,       a.relu ? 1u : 0u, has_bias ? 1u : 0u, tiles_m,        tiles_n};
+  const gpu::PipelineDesc desc{
+      std::string("conv2d_direct_") + dtype_suffix(a.dtype),
+      {t.direct_invocations, 1, 1},
+      {t.direct_channels, t.direct_pixels, a.kernel_h, a.kernel_w, a.stride_h, a.stride_w},
+      0,
+      4,
+      sizeof(Push)};
+  const gpu::Pipeline& p = ctx.pipeline(desc);
+  s.dispatch(p, {gpu::in(input), gpu::in(weights), gpu::in(bias), gpu::out(output)}, push,
+             gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
 }
 
 }  // namespace
@@ -69,18 +110,38 @@ Conv2dTiling conv2d_default_tiling(const gpu::Context& ctx, const Conv2dArgs& a)
   // Portable work groups (DESIGN.md section 5): 128 invocations and 16 KiB of shared memory unless
   // the device offers more.
   const uint32_t max_inv = std::min<uint32_t>(ctx.info().max_workgroup_invocations, ctx.info().max_workgroup_size[0]);
-  const uint32_t pixels = a.out_height() * a.out_width();
+  const uint64_t pixels = uint64_t(a.out_height()) * a.out_width();
   Conv2dTiling t;
-  if (a.out_channels <= 8) {
-    t = {8, 128, 8, 8, 8};
-  } else if (a.out_channels <= 32) {
-    t = {32, 64, 16, 8, 8};
-  } else {
-    t = {64, 64, 16, 16, 16};
+  // Measured on lavapipe (bench/bench_conv2d.cpp, process CPU time, both tilings in the same run):
+  // with up to 32 output channels a GEMM tile stages and multiplies mostly padding, while the
+  // direct kernel keeps every output channel of a pixel in registers (XFeat 1 -> 4 at 480x640:
+  // 52-62 -> 13-16 ms; 8 -> 8 at 240x320: 47-51 -> 19-21 ms; ACE 1 -> 32: 128-134 -> 57-59 ms).
+  // 3x3 layers of up to 64 channels on large images still gain (64 -> 64 at 60x80: 55 -> 43 ms);
+  // wider layers, 1x1 layers and small images reuse the GEMM's shared tiles better.
+  const bool few_channels = a.out_channels <= 32;
+  const bool wide_image = a.out_channels <= 64 && a.kernel_h * a.kernel_w > 1 && pixels >= 4096;
+  if (few_channels || wide_image) {
+    t.kernel = Conv2dKernel::Direct;
+    const uint32_t blocks = (a.out_channels + 31) / 32;
+    t.direct_channels = (a.out_channels + blocks - 1) / blocks;
+    t.direct_pixels = 16;
+    t.direct_invocations = std::min<uint32_t>(64, max_inv);
+    // Small images: fewer invocations per group rather than groups of mostly idle lanes.
+    while (t.direct_invocations > 8 && ceil_div(pixels, t.direct_pixels) < 2ull * t.direct_invocations)
+      t.direct_invocations /= 2;
+    return t;
   }
-  (void)pixels;
+  // 128 x 128 blocks of 16 x 16 micro-tiles put 8 invocations on each row of the weight tile, so
+  // on lavapipe the 8 lanes of a SIMD vector read the same weights (about 10 % less CPU time on
+  // ACE's 128 -> 256 and 256 -> 256 layers); narrower layers would leave half such a block empty.
+  t = a.out_channels >= 128 ? Conv2dTiling{128, 128, 8, 16, 16} : Conv2dTiling{64, 64, 16, 16, 16};
   while (t.invocations() > max_inv && t.block_n > t.tile_n) t.block_n /= 2;
   return t;
+}
+
+std::string conv2d_kernel_name(const gpu::Context& ctx, const Conv2dArgs& a) {
+  const bool direct = conv2d_default_tiling(ctx, a).kernel == Conv2dKernel::Direct;
+  return std::string(direct ? "conv2d_direct_" : "conv2d_gemm_") + dtype_suffix(a.dtype);
 }
 
 void conv2d(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling* tiling) {
@@ -98,44 +159,26 @@ void conv2d(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling* tiling) {
   const uint64_t in_elems = uint64_t(a.batch) * a.in_channels * a.height * a.width;
   const uint64_t out_elems = uint64_t(a.batch) * a.out_channels * ho * wo;
   const uint64_t w_elems = uint64_t(a.out_channels) * a.in_channels * a.kernel_h * a.kernel_w;
-  check_indexable(in_elems, "input");
-  check_indexable(out_elems, "output");
-  check_indexable(w_elems, "weights");
+  checked_count(in_elems, "conv2d", "input");
+  checked_count(out_elems, "conv2d", "output");
+  checked_count(w_elems, "conv2d", "weights");
   const size_t es = dtype_bytes(a.dtype);
-  const gpu::BufferRange input = fit(a.input, in_elems * es, "input");
-  const gpu::BufferRange output = fit(a.output, out_elems * es, "output");
-  const gpu::BufferRange weights = fit(a.weights, w_elems * 4, "weights");
+  const gpu::BufferRange input = checked_range(a.input, in_elems * es, "conv2d", "input");
+  const gpu::BufferRange output = checked_range(a.output, out_elems * es, "conv2d", "output");
+  const gpu::BufferRange weights = checked_range(a.weights, w_elems * 4, "conv2d", "weights");
   const bool has_bias = a.bias.buffer != nullptr;
   // Without a bias the weights are bound in its place (never read): every binding must be valid.
-  const gpu::BufferRange bias = has_bias ? fit(a.bias, uint64_t(a.out_channels) * 4, "bias") : weights;
+  const gpu::BufferRange bias = has_bias ? checked_range(a.bias, uint64_t(a.out_channels) * 4, "conv2d", "bias") : weights;
   if (overlap(input, output) || overlap(weights, output) || (has_bias && overlap(bias, output)))
     bad("the output range overlaps an input range");
 
   const Conv2dTiling t = tiling ? *tiling : conv2d_default_tiling(ctx, a);
   check_tiling(ctx, t);
 
-  struct Push {
-    uint32_t batch, cin, h, w;
-    uint32_t cout, ho, wo;
-    uint32_t stride_y, stride_x, pad_y, pad_x;
-    uint32_t relu, has_bias;
-    uint32_t tiles_m, tiles_n;
-  };
-  static_assert(sizeof(Push) == 15 * 4, "matches the shader's push-constant block");
-  const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.out_channels, t.block_m));
-  const uint32_t tiles_n = static_cast<uint32_t>(ceil_div(uint64_t(ho) * wo, t.block_n));
-  const Push push{a.batch,    a.in_channels, a.height, a.width,        a.out_channels,  ho,      wo,     a.stride_h,
-                  a.stride_w, a.pad_h,       a.pad_w,  a.relu ? 1u : 0u, has_bias ? 1u : 0u, tiles_m, tiles_n};
-
-  const gpu::PipelineDesc desc{std::string("conv2d_gemm_") + dtype_suffix(a.dtype),
-                               {t.invocations(), 1, 1},
-                               {t.block_m, t.block_n, t.block_k, t.tile_m, t.tile_n, a.kernel_h, a.kernel_w},
-                               t.shared_bytes(),
-                               4,
-                               sizeof(Push)};
-  const gpu::Pipeline& p = ctx.pipeline(desc);
-  s.dispatch(p, {gpu::in(input), gpu::in(weights), gpu::in(bias), gpu::out(output)}, push,
-             gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
+  if (t.kernel == Conv2dKernel::Direct)
+    record_direct(s, a, t, input, weights, bias, output, has_bias);
+  else
+    record_gemm(s, a, t, input, weights, bias, output, has_bias);
 }
 
 }  // namespace focustune::nn

@@ -7,6 +7,8 @@ Results run_all(gpu::Context& ctx) {
   using Check = void (*)(gpu::Context&, Results&);
   const std::pair<const char*, Check> families[] = {
       {"elementwise", check_elementwise},
+      {"gemm", check_gemm},
+      {"conv2d", check_conv2d},
       {"pool_resize", check_pool_resize},
       {"normalize_reduce", check_normalize_reduce},
       {"copy_window", check_copy_window},
