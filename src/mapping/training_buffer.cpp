@@ -1,0 +1,140 @@
+#include "mapping/training_buffer.h"
+
+#include <algorithm>
+#include <string>
+
+#include "common/error.h"
+#include "nn/ops/checked_args.h"
+#include "nn/ops/launch.h"
+
+namespace focustune::mapping {
+
+namespace {
+constexpr VkDeviceSize kSectionAlign = 256;  // >= any minStorageBufferOffsetAlignment
+VkDeviceSize align_up(VkDeviceSize x) { return (x + kSectionAlign - 1) / kSectionAlign * kSectionAlign; }
+}  // namespace
+
+VisitRecord visit_record(const CameraView& view) {
+  VisitRecord r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 4; ++j) r.camera_from_world[4 * i + j] = float(view.camera_from_world(i, j));
+  r.K[0] = float(view.K.fx);
+  r.K[1] = float(view.K.fy);
+  r.K[2] = float(view.K.cx);
+  r.K[3] = float(view.K.cy);
+  return r;
+}
+
+TrainingBuffer::TrainingBuffer(gpu::Context& ctx, const TrainingBufferOptions& options)
+    : ctx_(ctx), options_(options), capacity_(options.capacity) {
+  const std::string op = "training buffer";
+  if (options.channels == 0 || options.capacity == 0)
+    fail(ErrorCode::InvalidArgument, op + ": needs channels and a capacity");
+  nn::require_dtype(ctx, options.feature_type, op.c_str());
+  const uint64_t feature_bytes = uint64_t(options.channels) * nn::dtype_bytes(options.feature_type);
+  // Each section is bound whole, so the largest per-instance section sets the bound from
+  // maxStorageBufferRange; the whole chunk is one allocation, bounded by maxMemoryAllocationSize.
+  const uint64_t range = ctx.info().max_storage_buffer_range;
+  const uint64_t alloc = ctx.info().max_memory_allocation_size ? ctx.info().max_memory_allocation_size : range;
+  uint64_t cap = std::min(range / std::max<uint64_t>(feature_bytes, 8), (alloc - 3 * kSectionAlign) / (feature_bytes + 12));
+  cap = std::min<uint64_t>(cap, 0xffffffffull / options.channels);  // 32-bit element indices
+  if (options.max_chunk_instances) cap = std::min(cap, options.max_chunk_instances);
+  if (cap > 64) cap = cap / 64 * 64;
+  if (cap == 0) fail(ErrorCode::Unsupported, op + ": the device cannot bind one instance");
+  chunk_capacity_ = cap;
+  for (uint64_t first = 0; first < capacity_; first += cap) {
+    BufferChunk c;
+    c.first = first;
+    c.capacity = uint32_t(std::min(cap, capacity_ - first));
+    c.features_offset = 0;
+    c.features_bytes = uint64_t(c.capacity) * feature_bytes;
+    c.pixels_offset = align_up(c.features_bytes);
+    c.visits_offset = align_up(c.pixels_offset + uint64_t(c.capacity) * 8);
+    const VkDeviceSize bytes = c.visits_offset + uint64_t(c.capacity) * 4;
+    c.buffer = ctx.create_buffer(bytes, "training buffer chunk " + std::to_string(chunks_.size()));
+    chunks_.push_back(std::move(c));
+  }
+  counts_ = ctx.create_buffer(8, "sampling counts");
+}
+
+void TrainingBuffer::ensure_scratch(uint32_t cells, uint32_t samples) {
+  if (cells > list_cells_) {
+    list_ = ctx_.create_buffer(uint64_t(cells) * 4, "sampling cell list");
+    list_cells_ = cells;
+  }
+  if (samples > sampled_capacity_) {
+    sampled_ = ctx_.create_buffer(uint64_t(samples) * 4, "sampled cells");
+    sampled_capacity_ = samples;
+  }
+}
+
+void TrainingBuffer::record_visit(gpu::Stream& s, const VisitInput& v) {
+  const std::string op = "training buffer";
+  if (pending_) fail(ErrorCode::InvalidArgument, op + ": commit_visit() the previous visit first");
+  if (v.samples == 0) fail(ErrorCode::InvalidArgument, op + ": 0 samples per image");
+  const uint32_t cells = nn::checked_count(uint64_t(v.view.cells_x()) * v.view.cells_y(), op, "cells");
+  if (cells == 0) fail(ErrorCode::InvalidArgument, op + ": empty image");
+  const uint32_t reserved = uint32_t(std::min<uint64_t>(v.samples, capacity_ - size_));
+  pending_ = true;
+  pending_reserved_ = reserved;
+  pending_record_ = visit_record(v.view);
+  if (reserved == 0) return;
+  ensure_scratch(cells, reserved);
+  sample_cells(s, {cells, reserved, v.key, v.mask, {&list_}, {&sampled_}, {&counts_}});
+  const uint32_t visit = nn::checked_count(visits_.size(), op, "visits");
+  // The reserved slots may straddle chunks: one gather per piece.
+  uint32_t done = 0;
+  while (done < reserved) {
+    const uint64_t at = size_ + done;
+    const BufferChunk& c = chunks_.at(at / chunk_capacity_);
+    const uint32_t local = uint32_t(at - c.first);
+    const uint32_t n = std::min(reserved - done, c.capacity - local);
+    const VkDeviceSize fb = VkDeviceSize(options_.channels) * nn::dtype_bytes(options_.feature_type);
+    GatherArgs g;
+    g.channels = options_.channels;
+    g.cells_x = v.view.cells_x();
+    g.cells = cells;
+    g.feature_type = v.feature_type;
+    g.out_type = options_.feature_type;
+    g.features = v.features;
+    g.sampled = {&sampled_};
+    g.counts = {&counts_};
+    g.first_sample = done;
+    g.count = n;
+    g.visit = visit;
+    g.out_features = {&c.buffer, c.features_offset + local * fb, n * fb};
+    g.out_pixels = {&c.buffer, c.pixels_offset + VkDeviceSize(local) * 8, VkDeviceSize(n) * 8};
+    g.out_visits = {&c.buffer, c.visits_offset + VkDeviceSize(local) * 4, VkDeviceSize(n) * 4};
+    gather_samples(s, g);
+    done += n;
+  }
+}
+
+VisitStats TrainingBuffer::commit_visit() {
+  if (!pending_) fail(ErrorCode::InvalidArgument, "training buffer: no visit pending");
+  pending_ = false;
+  VisitStats st;
+  if (pending_reserved_ == 0) return st;
+  uint32_t counts[2] = {0, 0};
+  ctx_.download(counts_, counts, sizeof(counts));
+  st.allowed = counts[0];
+  st.written = counts[1];
+  if (st.written > pending_reserved_)
+    fail(ErrorCode::Internal, "training buffer: the GPU wrote " + std::to_string(st.written) + " samples into " +
+                                  std::to_string(pending_reserved_) + " slots");
+  if (st.written > 0) {
+    st.visit = int64_t(visits_.size());
+    visits_.push_back(pending_record_);
+    size_ += st.written;
+  }
+  return st;
+}
+
+gpu::Buffer TrainingBuffer::upload_visit_table() const {
+  const size_t n = std::max<size_t>(visits_.size(), 1);
+  gpu::Buffer b = ctx_.create_buffer(n * sizeof(VisitRecord), "visit table");
+  if (!visits_.empty()) ctx_.upload(b, visits_.data(), visits_.size() * sizeof(VisitRecord));
+  return b;
+}
+
+}  // namespace focustune::mapping
