@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_error.h"
 #include "common/error.h"
 #include "io/ace_dataset.h"
 #include "io/cambridge_dataset.h"
@@ -20,17 +21,6 @@ namespace focustune::test {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string error_of(const std::function<void()>& body, ErrorCode expected = ErrorCode::Format) {
-  try {
-    body();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), expected) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error thrown";
-  return "";
-}
 
 void write_file(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 
+#include "expect_error.h"
 #include "cli_runner.h"
 #include "common/error.h"
 #include "common/numeric.h"
@@ -27,17 +28,6 @@ map::Map sample_map(uint32_t in_channels, size_t clusters) {
   m.metadata["sampling"] = "focus";
   m.metadata["radius"] = "5";
   return m;
-}
-
-std::string format_error(const std::function<void()>& body) {
-  try {
-    body();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::Format) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error";
-  return "";
 }
 
 TEST(MapFile, RoundTripStoresWeightsInFp16) {
@@ -78,14 +68,14 @@ TEST(MapFile, DamageTruncationAndForeignFilesAreNamedErrors) {
   const std::string good = map::encode_map(sample_map(16, 1));
   std::string flipped = good;
   flipped[flipped.size() / 2] ^= 0x10;
-  EXPECT_NE(format_error([&] { map::decode_map(flipped, "x.map"); }).find("checksum"), std::string::npos);
-  EXPECT_NE(format_error([&] { map::decode_map(good.substr(0, good.size() - 100), "x.map"); }).find("x.map"),
+  EXPECT_NE(error_of([&] { map::decode_map(flipped, "x.map"); }).find("checksum"), std::string::npos);
+  EXPECT_NE(error_of([&] { map::decode_map(good.substr(0, good.size() - 100), "x.map"); }).find("x.map"),
             std::string::npos);
-  EXPECT_NE(format_error([&] { map::decode_map("PNG\r\n not a map at all, really not", "x.map"); }).find("not a focustune map"),
+  EXPECT_NE(error_of([&] { map::decode_map("PNG\r\n not a map at all, really not", "x.map"); }).find("not a focustune map"),
             std::string::npos);
   std::string future = good;
   future[8] = 9;  // version 9
-  EXPECT_NE(format_error([&] { map::decode_map(future, "x.map"); }).find("newer"), std::string::npos);
+  EXPECT_NE(error_of([&] { map::decode_map(future, "x.map"); }).find("newer"), std::string::npos);
   try {
     map::read_map("/nonexistent/scene.map");
     ADD_FAILURE();

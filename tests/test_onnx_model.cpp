@@ -19,6 +19,7 @@
 
 #include <unistd.h>
 
+#include "expect_error.h"
 #include "io/onnx_model.h"
 #include "shared_data.h"
 #include "test_files.h"
@@ -36,18 +37,6 @@ std::string xfeat_path() { return shared_path("weights/xfeat/xfeat.onnx"); }
   if (path.empty())                                                                                           \
     GTEST_SKIP() << "SHARED DATA MISSING: weights/xfeat/xfeat.onnx not found under " << shared_root()        \
                  << " (set FOCUSTUNE_SHARED); skipping the XFeat ONNX test"
-
-// The message of the Error(Format) that `body` throws; fails the test if it throws nothing else.
-std::string format_error(const std::function<void()>& body) {
-  try {
-    body();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ErrorCode::Format) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error thrown";
-  return "";
-}
 
 double sum(const std::vector<float>& v) { return std::accumulate(v.begin(), v.end(), 0.0); }
 
@@ -156,20 +145,20 @@ TEST(OnnxModel, RefusesMissingTruncatedAndForeignFiles) {
 
   const std::string text = temp_path("text.onnx");
   write_bytes(text, "this is a plain text file, not a protobuf message\n");
-  std::string msg = format_error([&] { io::read_onnx_model(text); });
+  std::string msg = error_of([&] { io::read_onnx_model(text); });
   EXPECT_NE(msg.find(text), std::string::npos) << msg;
   std::remove(text.c_str());
 
   const std::string empty = temp_path("empty.onnx");
   write_bytes(empty, "");
-  msg = format_error([&] { io::read_onnx_model(empty); });
+  msg = error_of([&] { io::read_onnx_model(empty); });
   EXPECT_NE(msg.find("not an ONNX model"), std::string::npos) << msg;
   std::remove(empty.c_str());
 
   REQUIRE_XFEAT(path);
   const std::string bytes = read_bytes(path);
   for (size_t keep : {bytes.size() / 2, bytes.size() - 1, size_t{100}}) {
-    msg = format_error([&] { io::parse_onnx_model(bytes.data(), keep, "cut.onnx"); });
+    msg = error_of([&] { io::parse_onnx_model(bytes.data(), keep, "cut.onnx"); });
     EXPECT_NE(msg.find("cut.onnx"), std::string::npos) << "kept " << keep << ": " << msg;
   }
 }
@@ -214,7 +203,7 @@ class ModifiedXFeat : public ::testing::Test {
       std::ofstream f(file, std::ios::binary);
       EXPECT_TRUE(proto_.SerializeToOstream(&f));
     }
-    std::string msg = format_error([&] { io::load_xfeat_onnx(file); });
+    std::string msg = error_of([&] { io::load_xfeat_onnx(file); });
     EXPECT_NE(msg.find(file), std::string::npos) << msg;
     std::remove(file.c_str());
     return msg;

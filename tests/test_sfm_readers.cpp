@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include "expect_error.h"
 #include "common/error.h"
 #include "io/ace_dataset.h"
 #include "io/colmap_model.h"
@@ -28,17 +29,6 @@ namespace focustune::test {
 namespace {
 
 using io::SfmModel;
-
-std::string error_of(const std::function<void()>& body, ErrorCode expected = ErrorCode::Format) {
-  try {
-    body();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), expected) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error thrown";
-  return "";
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

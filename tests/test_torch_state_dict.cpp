@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "expect_error.h"
 #include "backbone/ace_encoder.h"
 #include "common/error.h"
 #include "io/torch_state_dict.h"
@@ -26,17 +27,6 @@ std::vector<float> iota(size_t n, float start = 0.0f, float step = 1.0f) {
   std::vector<float> v(n);
   for (size_t i = 0; i < n; ++i) v[i] = start + step * static_cast<float>(i);
   return v;
-}
-
-std::string error_of(const std::function<void()>& body, ErrorCode expected = ErrorCode::Format) {
-  try {
-    body();
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), expected) << e.what();
-    return e.what();
-  }
-  ADD_FAILURE() << "no error thrown";
-  return "";
 }
 
 TEST(TorchStateDict, ReadsEveryTensorLayoutTheWriterProduces) {
