@@ -11,6 +11,8 @@
 namespace focustune::cli {
 
 int cmd_features(const GlobalOptions& g, const FeaturesOptions& o) {
+  // Read the input before anything else, so a bad file is reported first.
+  const image::RgbaImage img = image::load_image(o.image);
   backbone::BackboneOptions bo;
   bo.name = o.backbone;
   bo.weights = o.weights;
@@ -19,8 +21,6 @@ int cmd_features(const GlobalOptions& g, const FeaturesOptions& o) {
       fail(ErrorCode::InvalidArgument, "--backbone " + o.backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
     bo.weights = find_shared_file("weights/xfeat/xfeat.onnx", g.shared);
   }
-  // Read the input before any GPU work, so a bad file is reported at once.
-  const image::RgbaImage img = image::load_image(o.image);
 
   gpu::Context ctx(context_options(g));
   bo.activations = activation_dtype(ctx, o.precision);
