@@ -1,0 +1,34 @@
+#version 450
+// One AdamW step over a flat fp32 parameter vector (PyTorch's torch.optim.AdamW, as
+// src/nn/reference/adamw.cpp writes it):
+//   p <- p (1 - lr wd);  m <- b1 m + (1 - b1) g;  v <- b2 v + (1 - b2) g^2
+//   p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
+// The host folds the learning rate and the bias corrections into `decay`, `step_size` and
+// `inv_sqrt_c2` (computed in double), so the kernel needs no step count.
+//! variant adamw:
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(std430, binding = 0) buffer P { float param[]; };
+layout(std430, binding = 1) buffer M { float m1[]; };
+layout(std430, binding = 2) buffer V { float m2[]; };
+layout(std430, binding = 3) readonly buffer G { float grad[]; };
+layout(push_constant) uniform Push {
+  uint n;
+  float decay;        // 1 - lr * weight_decay
+  float beta1, beta2;
+  float step_size;    // lr / (1 - beta1^t)
+  float inv_sqrt_c2;  // 1 / sqrt(1 - beta2^t)
+  float eps;
+} p;
+
+void main() {
+  const uint i = flat_invocation_index();
+  if (i >= p.n) return;
+  const float g = grad[i];
+  const float m = p.beta1 * m1[i] + (1.0 - p.beta1) * g;
+  const float v = p.beta2 * m2[i] + (1.0 - p.beta2) * g * g;
+  m1[i] = m;
+  m2[i] = v;
+  param[i] = param[i] * p.decay - p.step_size * m / (sqrt(v) * p.inv_sqrt_c2 + p.eps);
+}

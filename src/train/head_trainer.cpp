@@ -1,0 +1,398 @@
+#include "train/head_trainer.h"
+
+#include <cmath>
+#include <string>
+
+#include "common/error.h"
+#include "nn/ops/checked_args.h"
+#include "nn/ops/elementwise.h"
+#include "nn/ops/gemm.h"
+#include "nn/ops/launch.h"
+#include "nn/ops/reduce.h"
+
+namespace focustune::train {
+
+namespace {
+
+const std::string kOp = "head_trainer";
+
+// Column sums: work groups of kColsX columns x kColsY row lanes, each summing kChunkRows rows.
+// Two passes cover up to kChunkRows^2 rows, the batch limit.
+constexpr uint32_t kColsX = 32, kColsY = 4, kChunkRows = 256;
+constexpr uint32_t kMaxBatch = kChunkRows * kChunkRows;
+
+gpu::BufferRange whole(const gpu::Buffer& b, uint64_t floats) { return {&b, 0, floats * sizeof(float)}; }
+
+}  // namespace
+
+void gather_batch(gpu::Stream& s, const GatherArgs& a) {
+  const std::string op = "gather_batch";
+  if (a.count == 0) return;
+  if (a.channels == 0 || a.capacity == 0 || a.slots == 0)
+    fail(ErrorCode::InvalidArgument, op + ": zero channels, capacity or batch slots");
+  gpu::Context& ctx = s.context();
+  const uint64_t cap = a.capacity, slots = a.slots;
+  const nn::ElementBinding sf = nn::checked_tensor(ctx, a.src_features, cap * a.channels, a.feature_type, op, "source features");
+  // Pixels (fp32), visits and pairs (uint32): 4-byte elements.
+  const auto words = [&](gpu::BufferRange r, uint64_t n, const char* what) {
+    nn::checked_count(n, op, what);
+    return nn::element_binding(ctx, nn::checked_range(r, n * 4, op, what), 4, op, what);
+  };
+  const nn::ElementBinding sp = words(a.src_pixels, cap * 2, "source pixels");
+  const nn::ElementBinding sv = words(a.src_visits, cap, "source visits");
+  const nn::ElementBinding pr = words(a.pairs, uint64_t(a.count) * 2, "pairs");
+  const nn::ElementBinding df = nn::checked_tensor(ctx, a.dst_features, slots * a.channels, a.feature_type, op, "batch features");
+  const nn::ElementBinding dp = words(a.dst_pixels, slots * 2, "batch pixels");
+  const nn::ElementBinding dv = words(a.dst_visits, slots, "batch visits");
+  const uint32_t n = nn::checked_count(uint64_t(a.count) * a.channels, op, "pairs x channels");
+  struct Push {
+    uint32_t count, channels, capacity, slots;
+    uint32_t src_features_first, src_pixels_first, src_visits_first, pairs_first;
+    uint32_t dst_features_first, dst_pixels_first, dst_visits_first;
+  };
+  const Push push{a.count,  a.channels, a.capacity, a.slots,    sf.first, sp.first,
+                  sv.first, pr.first,   df.first,   dp.first,   dv.first};
+  const uint32_t local = nn::local_size_1d(ctx);
+  const gpu::Pipeline& p = ctx.pipeline(
+      {std::string("gather_batch_") + nn::dtype_suffix(a.feature_type), {local, 1, 1}, {}, 0, 7, sizeof(Push)});
+  s.dispatch(p,
+             {gpu::in(sf.range), gpu::in(sp.range), gpu::in(sv.range), gpu::in(pr.range), gpu::out(df.range),
+              gpu::out(dp.range), gpu::out(dv.range)},
+             push, gpu::fold_groups(nn::ceil_div(n, local), ctx));
+}
+
+HeadTrainer::HeadTrainer(gpu::Context& ctx, const head::HeadParams& init, const HeadTrainerOptions& options)
+    : ctx_(ctx), init_(init), options_(options) {
+  const head::HeadSpec& spec = init.spec;
+  if (options.max_batch == 0 || options.max_batch > kMaxBatch)
+    fail(ErrorCode::InvalidArgument, kOp + ": max_batch must be in 1.." + std::to_string(kMaxBatch));
+  const std::vector<head::Layer> shapes = head::head_layer_shapes(spec);
+  if (shapes.size() != init.layers.size())
+    fail(ErrorCode::InvalidArgument, kOp + ": the head's layers do not match its spec");
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    const head::Layer& l = init.layers[i];
+    if (l.name != shapes[i].name || l.in != shapes[i].in || l.out != shapes[i].out || l.relu != shapes[i].relu ||
+        l.weight.size() != size_t(l.in) * l.out || l.bias.size() != l.out)
+      fail(ErrorCode::InvalidArgument, kOp + ": layer " + std::to_string(i) + " ('" + l.name +
+                                           "') does not match head_layer_shapes() of the spec");
+    slots_.push_back({total_, total_ + uint64_t(l.in) * l.out});
+    total_ += uint64_t(l.in) * l.out + l.out;
+  }
+  nn::checked_count(total_, kOp, "parameters");
+  const uint64_t batch = options.max_batch, width = spec.width;
+  nn::checked_count(batch * std::max(width, uint64_t(spec.in_channels)), kOp, "activations");
+
+  std::vector<float> flat(total_);
+  for (size_t i = 0; i < init.layers.size(); ++i) {
+    std::copy(init.layers[i].weight.begin(), init.layers[i].weight.end(), flat.begin() + slots_[i].weight);
+    std::copy(init.layers[i].bias.begin(), init.layers[i].bias.end(), flat.begin() + slots_[i].bias);
+  }
+  const VkDeviceSize pbytes = total_ * sizeof(float);
+  params_ = ctx.create_buffer(pbytes, "head params");
+  grads_ = ctx.create_buffer(pbytes, "head gradients");
+  m_ = ctx.create_buffer(pbytes, "adam m");
+  v_ = ctx.create_buffer(pbytes, "adam v");
+  ctx.upload(params_, flat.data(), pbytes);
+  const std::vector<float> zeros(total_, 0.0f);
+  ctx.upload(grads_, zeros.data(), pbytes);
+  ctx.upload(m_, zeros.data(), pbytes);
+  ctx.upload(v_, zeros.data(), pbytes);
+
+  for (const head::Layer& l : init.layers)
+    outputs_.push_back(ctx.create_buffer(batch * l.out * sizeof(float), "head out " + l.name));
+  for (uint32_t b = 0; b <= spec.blocks; ++b)
+    residual_.push_back(ctx.create_buffer(batch * width * sizeof(float), "head residual " + std::to_string(b)));
+  d_raw_ = ctx.create_buffer(batch * 4 * sizeof(float), "head d raw");
+  scene_ = ctx.create_buffer(batch * 3 * sizeof(float), "head scene coordinates");
+  instance_stats_ = ctx.create_buffer(batch * 2 * sizeof(float), "head instance loss");
+  stats_ = ctx.create_buffer(2 * sizeof(float), "head step stats");
+  reduce_scratch_ = ctx.create_buffer(nn::reduce_sum_scratch_bytes(ctx, 2, options.max_batch), "head stats scratch");
+  t_ = ctx.create_buffer(batch * width * sizeof(float), "head backward t");
+  d_ = ctx.create_buffer(batch * width * sizeof(float), "head backward d");
+  for (int i = 0; i < 2; ++i)
+    g_res_[i] = ctx.create_buffer(batch * width * sizeof(float), "head residual gradient " + std::to_string(i));
+  const uint64_t widest = std::max<uint64_t>(width, spec.outputs());
+  colsum_scratch_ = ctx.create_buffer(nn::ceil_div(batch, kChunkRows) * widest * sizeof(float), "head bias scratch");
+}
+
+gpu::BufferRange HeadTrainer::weight(const gpu::Buffer& b, size_t layer) const {
+  const head::Layer& l = init_.layers[layer];
+  return {&b, slots_[layer].weight * sizeof(float), uint64_t(l.in) * l.out * sizeof(float)};
+}
+
+gpu::BufferRange HeadTrainer::bias(const gpu::Buffer& b, size_t layer) const {
+  return {&b, slots_[layer].bias * sizeof(float), uint64_t(init_.layers[layer].out) * sizeof(float)};
+}
+
+void HeadTrainer::linear_forward(gpu::Stream& s, size_t layer, gpu::BufferRange in, nn::DType in_type,
+                                 uint32_t batch) {
+  const head::Layer& l = init_.layers[layer];
+  nn::GemmArgs g;
+  g.form = nn::GemmForm::NT;
+  g.m = batch;
+  g.n = l.out;
+  g.k = l.in;
+  g.a_dtype = in_type;
+  g.a = in;
+  g.b = weight(params_, layer);
+  g.c = whole(outputs_[layer], uint64_t(batch) * l.out);
+  g.bias = bias(params_, layer);
+  g.relu = l.relu;
+  nn::gemm(s, g);
+}
+
+void HeadTrainer::linear_backward(gpu::Stream& s, size_t layer, gpu::BufferRange d_out, gpu::BufferRange in,
+                                  nn::DType in_type, const gpu::Buffer* d_in, uint32_t batch) {
+  const head::Layer& l = init_.layers[layer];
+  nn::GemmArgs gw;  // dW [out x in] = d_out^T [out x batch] in [batch x in]
+  gw.form = nn::GemmForm::TN;
+  gw.m = l.out;
+  gw.n = l.in;
+  gw.k = batch;
+  gw.b_dtype = in_type;
+  gw.a = d_out;
+  gw.b = in;
+  gw.c = weight(grads_, layer);
+  nn::gemm(s, gw);
+  column_sums(s, d_out, batch, l.out, bias(grads_, layer));
+  if (!d_in) return;
+  nn::GemmArgs gx;  // d in [batch x in] = d_out [batch x out] W [out x in]
+  gx.form = nn::GemmForm::NN;
+  gx.m = batch;
+  gx.n = l.in;
+  gx.k = l.out;
+  gx.a = d_out;
+  gx.b = weight(params_, layer);
+  gx.c = whole(*d_in, uint64_t(batch) * l.in);
+  nn::gemm(s, gx);
+}
+
+void HeadTrainer::column_sums(gpu::Stream& s, gpu::BufferRange in, uint32_t rows, uint32_t cols,
+                              gpu::BufferRange out) {
+  struct Push {
+    uint32_t rows, cols, chunk_rows, x_first, y_first;
+  };
+  const gpu::Pipeline& p = ctx_.pipeline(
+      {"bias_grad", {kColsX, kColsY, 1}, {}, kColsX * kColsY * uint32_t(sizeof(float)), 2, sizeof(Push)});
+  const uint32_t chunks = static_cast<uint32_t>(nn::ceil_div(rows, kChunkRows));
+  const nn::ElementBinding src = nn::element_binding(
+      ctx_, nn::checked_range(in, uint64_t(rows) * cols * sizeof(float), kOp, "d out"), sizeof(float), kOp, "d out");
+  const nn::ElementBinding dst = nn::element_binding(ctx_, nn::checked_range(out, uint64_t(cols) * sizeof(float), kOp, "bias gradient"),
+                                                     sizeof(float), kOp, "bias gradient");
+  const gpu::GroupCount tiles{static_cast<uint32_t>(nn::ceil_div(cols, kColsX)), chunks, 1};
+  if (chunks == 1) {
+    s.dispatch(p, {gpu::in(src.range), gpu::out(dst.range)}, Push{rows, cols, kChunkRows, src.first, dst.first}, tiles);
+    return;
+  }
+  const gpu::BufferRange partial = whole(colsum_scratch_, uint64_t(chunks) * cols);
+  s.dispatch(p, {gpu::in(src.range), gpu::out(partial)}, Push{rows, cols, kChunkRows, src.first, 0}, tiles);
+  s.dispatch(p, {gpu::in(partial), gpu::out(dst.range)}, Push{chunks, cols, kChunkRows, 0, dst.first},
+             gpu::GroupCount{tiles.x, 1, 1});
+}
+
+void HeadTrainer::relu_backward(gpu::Stream& s, gpu::BufferRange a, nn::DType a_type, const gpu::Buffer* b,
+                                const gpu::Buffer* mask, const gpu::Buffer& y, uint32_t n) {
+  struct Push {
+    uint32_t n, a_first, has_b, has_mask;
+  };
+  if (!b && !mask) fail(ErrorCode::Internal, kOp + ": relu_backward needs a second operand or a mask");
+  const uint32_t local = nn::local_size_1d(ctx_);
+  const nn::ElementBinding ea = nn::checked_tensor(ctx_, a, n, a_type, kOp, "relu backward input");
+  // An absent operand is bound to the other one (read-only either way, never read by the kernel).
+  const gpu::BufferRange rb = whole(b ? *b : *mask, n), rm = whole(mask ? *mask : *b, n);
+  const gpu::Pipeline& p = ctx_.pipeline({std::string("relu_backward_") + nn::dtype_suffix(a_type), {local, 1, 1}, {}, 0,
+                                          4, sizeof(Push)});
+  s.dispatch(p, {gpu::in(ea.range), gpu::in(rb), gpu::in(rm), gpu::out(whole(y, n))},
+             Push{n, ea.first, b ? 1u : 0u, mask ? 1u : 0u}, gpu::fold_groups(nn::ceil_div(n, local), ctx_));
+}
+
+void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint64_t iteration, uint64_t total) {
+  const head::HeadSpec& spec = init_.spec;
+  const uint32_t B = batch.size, W = spec.width, outs = spec.outputs();
+  if (B == 0 || B > options_.max_batch)
+    fail(ErrorCode::InvalidArgument, kOp + ": batch of " + std::to_string(B) + " instances (the trainer holds " +
+                                         std::to_string(options_.max_batch) + ")");
+  if (batch.visit_count == 0) fail(ErrorCode::InvalidArgument, kOp + ": empty visit table");
+  // Checked here once; the GEMMs and kernels bind it themselves (from an aligned offset).
+  nn::checked_tensor(ctx_, batch.features, uint64_t(B) * spec.in_channels, batch.feature_type, kOp, "features");
+  const gpu::BufferRange features{batch.features.buffer, batch.features.offset,
+                                  uint64_t(B) * spec.in_channels * nn::dtype_bytes(batch.feature_type)};
+  const nn::DType xt = batch.feature_type;
+  const size_t L = init_.layers.size();
+  const size_t skip = 0, first = spec.has_skip_projection() ? 1 : 0;  // res3_conv1
+  const size_t fc1 = L - 3;
+  const uint64_t bw = uint64_t(B) * W;
+
+  // Forward.
+  if (spec.has_skip_projection()) linear_forward(s, skip, features, xt, B);
+  linear_forward(s, first, features, xt, B);
+  linear_forward(s, first + 1, whole(outputs_[first], bw), nn::DType::F32, B);
+  linear_forward(s, first + 2, whole(outputs_[first + 1], bw), nn::DType::F32, B);
+  if (spec.has_skip_projection())
+    nn::add(s, whole(outputs_[skip], bw), whole(outputs_[first + 2], bw), whole(residual_[0], bw), uint32_t(bw),
+            nn::DType::F32);
+  else  // identity skip from features that may be fp16
+    relu_backward(s, features, xt, &outputs_[first + 2], nullptr, residual_[0], uint32_t(bw));
+  for (uint32_t b = 0; b < spec.blocks; ++b) {
+    const size_t c0 = first + 3 + 3 * b;
+    linear_forward(s, c0, whole(residual_[b], bw), nn::DType::F32, B);
+    linear_forward(s, c0 + 1, whole(outputs_[c0], bw), nn::DType::F32, B);
+    linear_forward(s, c0 + 2, whole(outputs_[c0 + 1], bw), nn::DType::F32, B);
+    nn::add(s, whole(residual_[b], bw), whole(outputs_[c0 + 2], bw), whole(residual_[b + 1], bw), uint32_t(bw),
+            nn::DType::F32);
+  }
+  linear_forward(s, fc1, whole(residual_[spec.blocks], bw), nn::DType::F32, B);
+  linear_forward(s, fc1 + 1, whole(outputs_[fc1], bw), nn::DType::F32, B);
+  linear_forward(s, fc1 + 2, whole(outputs_[fc1 + 1], bw), nn::DType::F32, B);
+
+  // Loss and d loss / d raw output.
+  struct LossPush {
+    uint32_t batch, homogeneous, visit_count, pixels_first, visits_first, table_first;
+    float beta, inv_max_scale, inv_min_scale, mean_x, mean_y, mean_z, width, inv_batch;
+    float depth_min, depth_max, max_error, depth_target;
+  };
+  static_assert(sizeof(LossPush) == 18 * 4, "matches head_loss.comp's push-constant block");
+  const nn::ElementBinding pixels =
+      nn::element_binding(ctx_, nn::checked_range(batch.pixels, uint64_t(B) * 8, kOp, "pixels"), 4, kOp, "pixels");
+  const nn::ElementBinding visits =
+      nn::element_binding(ctx_, nn::checked_range(batch.visits, uint64_t(B) * 4, kOp, "visits"), 4, kOp, "visits");
+  const nn::ElementBinding table = nn::element_binding(
+      ctx_, nn::checked_range(batch.visit_table, uint64_t(batch.visit_count) * 64, kOp, "visit table"), 4, kOp,
+      "visit table");
+  nn::checked_count(uint64_t(batch.visit_count) * 16 + table.first, kOp, "visit table");
+  const nn::ref::LossConstants& k = options_.loss;
+  const LossPush lp{B,
+                    spec.homogeneous ? 1u : 0u,
+                    batch.visit_count,
+                    pixels.first,
+                    visits.first,
+                    table.first,
+                    float(spec.beta()),
+                    float(1.0 / spec.max_scale),
+                    float(1.0 / spec.min_scale),
+                    float(init_.mean.x()),
+                    float(init_.mean.y()),
+                    float(init_.mean.z()),
+                    float(dyntanh_width(iteration, total, options_.soft_clamp, options_.soft_clamp_min)),
+                    float(1.0 / B),
+                    float(k.depth_min),
+                    float(k.depth_max),
+                    float(k.max_error),
+                    float(k.depth_target)};
+  const uint32_t local = nn::local_size_1d(ctx_);
+  const gpu::Pipeline& lossp = ctx_.pipeline({"head_loss", {local, 1, 1}, {}, 0, 7, sizeof(LossPush)});
+  s.dispatch(lossp,
+             {gpu::in(whole(outputs_[L - 1], uint64_t(B) * outs)), gpu::in(pixels.range), gpu::in(visits.range),
+              gpu::in(table.range), gpu::out(whole(d_raw_, uint64_t(B) * outs)), gpu::out(whole(scene_, uint64_t(B) * 3)),
+              gpu::out(whole(instance_stats_, uint64_t(B) * 2))},
+             lp, gpu::fold_groups(nn::ceil_div(B, local), ctx_));
+  if (nn::reduce_sum_scratch_bytes(ctx_, 2, B) > reduce_scratch_.size())
+    fail(ErrorCode::Internal, kOp + ": stats scratch sized for max_batch is too small for a smaller batch");
+  nn::reduce_sum_rows(s, whole(instance_stats_, uint64_t(B) * 2), whole(stats_, 2), {&reduce_scratch_}, 2, B,
+                      nn::DType::F32, float(1.0 / B));
+  last_batch_ = B;
+
+  // Backward. d_ holds d out of the layer at hand after its ReLU, t_ the d input a layer passes down.
+  linear_backward(s, L - 1, whole(d_raw_, uint64_t(B) * outs), whole(outputs_[L - 2], bw), nn::DType::F32, &t_, B);
+  relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[L - 2], d_, uint32_t(bw));
+  linear_backward(s, L - 2, whole(d_, bw), whole(outputs_[fc1], bw), nn::DType::F32, &t_, B);
+  relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[fc1], d_, uint32_t(bw));
+  int cur = 0;
+  linear_backward(s, fc1, whole(d_, bw), whole(residual_[spec.blocks], bw), nn::DType::F32, &g_res_[cur], B);
+  for (uint32_t b = spec.blocks; b-- > 0;) {
+    const size_t c0 = first + 3 + 3 * b;
+    relu_backward(s, whole(g_res_[cur], bw), nn::DType::F32, nullptr, &outputs_[c0 + 2], d_, uint32_t(bw));
+    linear_backward(s, c0 + 2, whole(d_, bw), whole(outputs_[c0 + 1], bw), nn::DType::F32, &t_, B);
+    relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[c0 + 1], d_, uint32_t(bw));
+    linear_backward(s, c0 + 1, whole(d_, bw), whole(outputs_[c0], bw), nn::DType::F32, &t_, B);
+    relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[c0], d_, uint32_t(bw));
+    linear_backward(s, c0, whole(d_, bw), whole(residual_[b], bw), nn::DType::F32, &t_, B);
+    // res_out = res_in + block(res_in): both paths reach res_in.
+    nn::add(s, whole(g_res_[cur], bw), whole(t_, bw), whole(g_res_[1 - cur], bw), uint32_t(bw), nn::DType::F32);
+    cur = 1 - cur;
+  }
+  relu_backward(s, whole(g_res_[cur], bw), nn::DType::F32, nullptr, &outputs_[first + 2], d_, uint32_t(bw));
+  linear_backward(s, first + 2, whole(d_, bw), whole(outputs_[first + 1], bw), nn::DType::F32, &t_, B);
+  relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[first + 1], d_, uint32_t(bw));
+  linear_backward(s, first + 1, whole(d_, bw), whole(outputs_[first], bw), nn::DType::F32, &t_, B);
+  relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[first], d_, uint32_t(bw));
+  // The features are frozen (the backbone is not trained): no d input for the first layers.
+  linear_backward(s, first, whole(d_, bw), features, xt, nullptr, B);
+  if (spec.has_skip_projection()) linear_backward(s, skip, whole(g_res_[cur], bw), features, xt, nullptr, B);
+}
+
+void HeadTrainer::record_update(gpu::Stream& s, uint64_t iteration, uint64_t total) {
+  struct Push {
+    uint32_t n;
+    float decay, beta1, beta2, step_size, inv_sqrt_c2, eps;
+  };
+  const nn::ref::AdamWOptions& o = options_.adamw;
+  const double lr = one_cycle_lr(iteration, total, options_.lr);
+  const double t = double(iteration + 1);
+  const double c1 = 1 - std::pow(o.beta1, t), c2 = 1 - std::pow(o.beta2, t);
+  const uint32_t n = static_cast<uint32_t>(total_);
+  const Push push{n,           float(1 - lr * o.weight_decay), float(o.beta1), float(o.beta2), float(lr / c1),
+                  float(1 / std::sqrt(c2)), float(o.eps)};
+  const uint32_t local = nn::local_size_1d(ctx_);
+  const gpu::Pipeline& p = ctx_.pipeline({"adamw", {local, 1, 1}, {}, 0, 4, sizeof(Push)});
+  s.dispatch(p, {gpu::inout(params_), gpu::inout(m_), gpu::inout(v_), gpu::in(grads_)}, push,
+             gpu::fold_groups(nn::ceil_div(n, local), ctx_));
+}
+
+void HeadTrainer::step(gpu::Stream& s, const HeadBatch& batch, uint64_t iteration, uint64_t total) {
+  record_gradients(s, batch, iteration, total);
+  record_update(s, iteration, total);
+}
+
+std::vector<float> HeadTrainer::download_flat(const gpu::Buffer& b) const {
+  std::vector<float> flat(total_);
+  ctx_.download(b, flat.data(), total_ * sizeof(float));
+  return flat;
+}
+
+head::HeadParams HeadTrainer::download_params() const {
+  const std::vector<float> flat = download_flat(params_);
+  head::HeadParams p = init_;
+  for (size_t i = 0; i < p.layers.size(); ++i) {
+    head::Layer& l = p.layers[i];
+    std::copy(flat.begin() + slots_[i].weight, flat.begin() + slots_[i].weight + l.weight.size(), l.weight.begin());
+    std::copy(flat.begin() + slots_[i].bias, flat.begin() + slots_[i].bias + l.bias.size(), l.bias.begin());
+  }
+  return p;
+}
+
+std::vector<std::vector<float>> HeadTrainer::download_weight_gradients() const {
+  const std::vector<float> flat = download_flat(grads_);
+  std::vector<std::vector<float>> g;
+  for (size_t i = 0; i < init_.layers.size(); ++i)
+    g.emplace_back(flat.begin() + slots_[i].weight, flat.begin() + slots_[i].bias);
+  return g;
+}
+
+std::vector<std::vector<float>> HeadTrainer::download_bias_gradients() const {
+  const std::vector<float> flat = download_flat(grads_);
+  std::vector<std::vector<float>> g;
+  for (size_t i = 0; i < init_.layers.size(); ++i)
+    g.emplace_back(flat.begin() + slots_[i].bias, flat.begin() + slots_[i].bias + init_.layers[i].out);
+  return g;
+}
+
+std::vector<float> HeadTrainer::download_scene_coordinates(uint32_t batch) const {
+  std::vector<float> v(size_t(batch) * 3);
+  ctx_.download(scene_, v.data(), v.size() * sizeof(float));
+  return v;
+}
+
+std::vector<float> HeadTrainer::download_instance_losses(uint32_t batch) const {
+  std::vector<float> v(batch);
+  ctx_.download(instance_stats_, v.data(), v.size() * sizeof(float));
+  return v;
+}
+
+HeadStepStats HeadTrainer::download_stats() const {
+  float v[2] = {0, 0};
+  if (last_batch_) ctx_.download(stats_, v, sizeof(v));
+  return {v[0], v[1]};
+}
+
+}  // namespace focustune::train
