@@ -6,7 +6,12 @@
 
 #include "common/error.h"
 #include "gpu/context.h"
+#include "mapping/map_scene.h"
 #include "nn/dtype.h"
+
+namespace CLI {
+class App;
+}
 
 namespace focustune::cli {
 
@@ -41,6 +46,14 @@ struct FeaturesOptions {
   std::string precision = "fp32";  // of stored activations: fp32, fp16 or auto
 };
 
+// `focustune map`: the library's options (bound to the flags directly) plus what only the
+// command has.
+struct MapCommandOptions {
+  mapping::MapOptions map;
+  std::string precision = "auto";  // of the backbone's stored activations: fp32, fp16 or auto
+  std::string json;                // --json: the stats file
+};
+
 gpu::ContextOptions context_options(const GlobalOptions& g);
 
 // Runs `body`, turning an Error (or any exception) into "focustune: <message>" on stderr and
@@ -57,6 +70,10 @@ nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision
 int cmd_devices(const GlobalOptions& g);
 int cmd_features(const GlobalOptions& g, const FeaturesOptions& o);
 int cmd_info(const GlobalOptions& g, const std::string& map_path);
+// Subcommands that register their own options.
+void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code);
 int cmd_selfcheck(const GlobalOptions& g);
+int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const std::string& precision,
+            const std::string& json_path);
 
 }  // namespace focustune::cli

@@ -1,6 +1,8 @@
 // The focustune command. Each subcommand lives in its own cmd_*.cpp.
 #include <CLI/CLI.hpp>
 
+#include <map>
+
 #include "cli/common.h"
 
 using namespace focustune::cli;
@@ -47,6 +49,37 @@ int main(int argc, char** argv) {
   CLI::App* info = app.add_subcommand("info", "Print what a map file holds (backbone, head, clusters, mapping stats)");
   info->add_option("map", info_map, "Map file")->required();
   info->callback([&] { code = run_guarded([&] { return cmd_info(g, info_map); }); });
+
+  add_eval_command(app, g, code);
+
+  MapCommandOptions mc;
+  CLI::App* map_cmd = app.add_subcommand("map", "Map a scene: buffer fill, head training, map file");
+  map_cmd->add_option("scene", mc.map.scene, "Mapping split in the ACE layout (SCENE/train: rgb/, poses/, calibration/)")->required();
+  map_cmd->add_option("map", mc.map.out, "Output map file")->required();
+  map_cmd->add_option("--sfm", mc.map.sfm, "COLMAP model folder of the scene (needed for --sampling focus)");
+  map_cmd->add_option("--sampling", mc.map.sampling, "focus (default: cells near SfM points) or uniform (plain ACE)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, focustune::mapping::SamplingMode>{
+          {"focus", focustune::mapping::SamplingMode::Focus}, {"uniform", focustune::mapping::SamplingMode::Uniform}}));
+  map_cmd->add_option("--seeds", mc.map.seeds, "observed (default: the points each image observes) or all-visible")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, focustune::mapping::SeedMode>{
+          {"observed", focustune::mapping::SeedMode::Observed},
+          {"all-visible", focustune::mapping::SeedMode::AllVisible}}));
+  map_cmd->add_option("--radius", mc.map.radius, "Focus radius in pixels of the mapping images (default 5)")
+      ->check(CLI::PositiveNumber);
+  map_cmd->add_option("--buffer", mc.map.buffer, "Training buffer instances (default 8000000)")->check(CLI::PositiveNumber);
+  map_cmd->add_option("--samples-per-image", mc.map.samples_per_image, "Cells sampled per visit (default 1024)")
+      ->check(CLI::PositiveNumber);
+  map_cmd->add_option("--epochs", mc.map.epochs, "Passes over the buffer (default 16)")->check(CLI::PositiveNumber);
+  map_cmd->add_option("--batch", mc.map.batch, "Instances per iteration (default 5120)")->check(CLI::Range(1u, 65536u));
+  map_cmd->add_option("--seed", mc.map.seed, "Seed of every random choice (default 2089)");
+  map_cmd->add_option("--backbone", mc.map.backbone, "xfeat (default) or ace")->check(CLI::IsMember({"xfeat", "ace"}));
+  map_cmd->add_option("--weights", mc.map.weights, "Backbone weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");
+  map_cmd->add_option("--height", mc.map.height, "Rows of the mapping images (default 480)")->check(CLI::Range(8u, 8192u));
+  map_cmd->add_option("--precision", mc.precision, "Backbone activation storage: auto (default), fp32 or fp16")
+      ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
+  map_cmd->add_option("--json", mc.json, "Also write the mapping stats to this JSON file");
+  map_cmd->callback([&] { code = run_guarded([&] { return cmd_map(g, mc.map, mc.precision, mc.json); }); });
+
 
   try {
     app.parse(argc, argv);

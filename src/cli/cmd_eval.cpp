@@ -1,0 +1,121 @@
+// `focustune eval`: relocalize a query split with a head and report ACE's accuracy metrics
+// (DESIGN.md section 2). The head comes from ACE's own head.pt for now (--ace-head), which
+// checks inference and RANSAC independently of our training; a focustune map will be accepted
+// as the first positional argument later.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cli/common.h"
+#include "common/shared_data.h"
+#include "head/ace_head_file.h"
+#include "io/ace_dataset.h"
+#include "io/atomic_file.h"
+#include "io/pose_file.h"
+#include "localize/evaluate.h"
+
+namespace focustune::cli {
+
+namespace {
+
+struct EvalCliOptions {
+  std::vector<std::string> inputs;  // [MAP] SPLIT
+  std::string ace_head;
+  std::string backbone = "xfeat";
+  std::string weights;
+  std::string gray;  // "", luma or mean
+  std::string precision = "fp32";
+  uint32_t height = 480;
+  uint32_t limit = 0;
+  uint32_t hypotheses = 64;
+  double threshold_px = 10;
+  uint64_t seed = 2089;
+  std::string out, json;
+};
+
+int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
+  localize::HeadSource source;
+  std::string split;
+  if (!o.ace_head.empty()) {
+    if (o.inputs.size() != 1)
+      fail(ErrorCode::InvalidArgument, "eval --ace-head takes one positional argument, the query split folder");
+    split = o.inputs[0];
+    source.head = head::load_ace_head(o.ace_head);
+    // ACE's loader converts to gray with luma weights before its encoder (or XFeat).
+    source.gray = image::GrayMode::Luma;
+  } else {
+    fail(ErrorCode::Unsupported, "eval: map files are not supported yet; give an ACE head with --ace-head");
+  }
+  if (o.gray == "luma") source.gray = image::GrayMode::Luma;
+  if (o.gray == "mean") source.gray = image::GrayMode::MeanRgb;
+  source.backbone.name = o.backbone;
+  source.backbone.weights = o.weights;
+  if (source.backbone.weights.empty()) {
+    if (o.backbone != "xfeat")
+      fail(ErrorCode::InvalidArgument, "--backbone " + o.backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
+    source.backbone.weights = find_shared_file("weights/xfeat/xfeat.onnx", g.shared);
+  }
+  const io::Dataset dataset = io::read_ace_split(split);
+
+  gpu::Context ctx(context_options(g));
+  source.backbone.activations = activation_dtype(ctx, o.precision);
+  localize::EvaluateOptions eo;
+  eo.height = o.height;
+  eo.limit = o.limit;
+  eo.ransac.hypotheses = o.hypotheses;
+  eo.ransac.threshold_px = o.threshold_px;
+  eo.ransac.seed = o.seed;
+  if (g.verbose)
+    eo.on_frame = [](size_t i, size_t total, const io::PoseRecord& r) {
+      std::printf("[%zu/%zu] %s: %.2f deg, %.1f cm, %u inliers\n", i + 1, total, r.name.c_str(),
+                  r.rotation_error_deg, 100 * r.translation_error_m, r.inliers);
+      std::fflush(stdout);
+    };
+  const localize::EvaluationResult res = localize::evaluate(ctx, source, dataset, eo);
+
+  if (!o.out.empty()) {
+    std::vector<io::PoseRecord> records;
+    for (const auto& f : res.frames) records.push_back(f.record);
+    io::write_pose_file(o.out, records);
+  }
+  if (!o.json.empty()) io::write_file_atomically(o.json, localize::metrics_json(res));
+  const eval::Accuracy& a = res.accuracy;
+  std::printf("%zu frames: %.1f%% within 10cm/5deg, %.1f%% 5cm/5deg, %.1f%% 2cm/2deg, %.1f%% 1cm/1deg; "
+              "median %.2f deg / %.2f cm\n",
+              a.frames, a.pct_10cm_5deg, a.pct_5cm_5deg, a.pct_2cm_2deg, a.pct_1cm_1deg, a.median_rotation_deg,
+              a.median_translation_cm);
+  if (!g.quiet)
+    std::printf("per frame (median): load %.1f ms, backbone %.1f ms, head %.1f ms, ransac %.1f ms\n",
+                res.median.load_ms, res.median.backbone_ms, res.median.head_ms, res.median.ransac_ms);
+  print_profile(ctx, g);
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code) {
+  // Held by the callback, so the bound options live as long as the App.
+  auto o = std::make_shared<EvalCliOptions>();
+  CLI::App* eval = app.add_subcommand("eval", "Relocalize a query split with a head and print ACE's accuracy metrics");
+  eval->add_option("inputs", o->inputs, "[MAP] SPLIT: the query split folder (ACE layout: rgb/, poses/, calibration/)")
+      ->required();
+  eval->add_option("--ace-head", o->ace_head, "ACE's head file (head.pt) instead of a map");
+  eval->add_option("--backbone", o->backbone, "xfeat (default) or ace")->check(CLI::IsMember({"xfeat", "ace"}));
+  eval->add_option("--weights", o->weights, "Backbone weights (default <shared>/weights/xfeat/xfeat.onnx)");
+  eval->add_option("--gray", o->gray, "Grayscale conversion: luma (default for --ace-head) or mean")
+      ->check(CLI::IsMember({"luma", "mean"}));
+  eval->add_option("--precision", o->precision, "Activation storage: fp32 (default), fp16 or auto")
+      ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
+  eval->add_option("--height", o->height, "Resize queries to this many rows (default 480)")->check(CLI::Range(8u, 8192u));
+  eval->add_option("--limit", o->limit, "Only the first N frames (sorted by name)");
+  eval->add_option("--hypotheses", o->hypotheses, "RANSAC hypotheses (default 64)")->check(CLI::Range(1u, 1u << 20));
+  eval->add_option("--threshold", o->threshold_px, "RANSAC inlier threshold in pixels (default 10)");
+  eval->add_option("--seed", o->seed, "RANSAC seed (default 2089)");
+  eval->add_option("-o,--out", o->out, "Write the poses in ACE's format (name qw qx qy qz tx ty tz r_err t_err inliers)");
+  eval->add_option("--json", o->json, "Write the metrics as JSON");
+  eval->callback([&g, &code, o] { code = run_guarded([&] { return cmd_eval(g, *o); }); });
+}
+
+}  // namespace focustune::cli
