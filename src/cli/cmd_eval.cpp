@@ -1,7 +1,7 @@
 // `focustune eval`: relocalize a query split with a head and report ACE's accuracy metrics
 // (DESIGN.md section 2). The head comes from ACE's own head.pt for now (--ace-head), which
-// checks inference and RANSAC independently of our training; a focustune map will be accepted
-// as the first positional argument later.
+// checks inference and RANSAC independently of our training, or from a focustune map (the first
+// positional argument).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
@@ -15,6 +15,7 @@
 #include "io/atomic_file.h"
 #include "io/pose_file.h"
 #include "localize/evaluate.h"
+#include "map/map_file.h"
 
 namespace focustune::cli {
 
@@ -27,7 +28,7 @@ struct EvalCliOptions {
   std::string weights;
   std::string gray;  // "", luma or mean
   std::string precision = "fp32";
-  uint32_t height = 480;
+  uint32_t height = 0;  // 0: the map's mapping height, 480 for ACE heads
   uint32_t limit = 0;
   uint32_t hypotheses = 64;
   double threshold_px = 10;
@@ -38,6 +39,7 @@ struct EvalCliOptions {
 int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
   localize::HeadSource source;
   std::string split;
+  uint32_t height = 480;
   if (!o.ace_head.empty()) {
     if (o.inputs.size() != 1)
       fail(ErrorCode::InvalidArgument, "eval --ace-head takes one positional argument, the query split folder");
@@ -46,7 +48,19 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
     // ACE's loader converts to gray with luma weights before its encoder (or XFeat).
     source.gray = image::GrayMode::Luma;
   } else {
-    fail(ErrorCode::Unsupported, "eval: map files are not supported yet; give an ACE head with --ace-head");
+    if (o.inputs.size() != 2) fail(ErrorCode::InvalidArgument, "eval takes a map file and the query split folder");
+    const map::Map m = map::read_map(o.inputs[0]);
+    split = o.inputs[1];
+    if (m.clusters.size() != 1)
+      fail(ErrorCode::Unsupported, "eval: " + o.inputs[0] + " has " + std::to_string(m.clusters.size()) +
+                                       " heads; ensembles are not evaluated yet");
+    if (m.backbone != o.backbone)
+      fail(ErrorCode::InvalidArgument, "eval: " + o.inputs[0] + " was made with the " + m.backbone +
+                                           " backbone, not " + o.backbone + " (pass --backbone " + m.backbone + ")");
+    source.head = m.clusters[0];
+    source.gray = m.gray_mode == "luma" ? image::GrayMode::Luma : image::GrayMode::MeanRgb;
+    source.backbone_hash = m.backbone_hash;
+    height = m.image_height;
   }
   if (o.gray == "luma") source.gray = image::GrayMode::Luma;
   if (o.gray == "mean") source.gray = image::GrayMode::MeanRgb;
@@ -62,7 +76,7 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
   gpu::Context ctx(context_options(g));
   source.backbone.activations = activation_dtype(ctx, o.precision);
   localize::EvaluateOptions eo;
-  eo.height = o.height;
+  eo.height = o.height ? o.height : height;
   eo.limit = o.limit;
   eo.ransac.hypotheses = o.hypotheses;
   eo.ransac.threshold_px = o.threshold_px;
@@ -108,7 +122,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code) {
       ->check(CLI::IsMember({"luma", "mean"}));
   eval->add_option("--precision", o->precision, "Activation storage: fp32 (default), fp16 or auto")
       ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
-  eval->add_option("--height", o->height, "Resize queries to this many rows (default 480)")->check(CLI::Range(8u, 8192u));
+  eval->add_option("--height", o->height, "Resize queries to this many rows (default: the map's, 480 for --ace-head)")->check(CLI::Range(8u, 8192u));
   eval->add_option("--limit", o->limit, "Only the first N frames (sorted by name)");
   eval->add_option("--hypotheses", o->hypotheses, "RANSAC hypotheses (default 64)")->check(CLI::Range(1u, 1u << 20));
   eval->add_option("--threshold", o->threshold_px, "RANSAC inlier threshold in pixels (default 10)");

@@ -1,5 +1,7 @@
 // `focustune map SCENE/train MAP --sfm MODEL`: the buffer fill, the head training and the map
 // file (mapping/map_scene.h), with progress on stderr and the stats as JSON for scripts.
+#include <unistd.h>
+
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -83,15 +85,26 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
   gpu::Context ctx(context_options(g));
   o.activations = activation_dtype(ctx, precision);
   if (!g.quiet) {
-    // One line per phase, rewritten in place, so a long fill does not flood the terminal.
-    o.progress = [last = uint64_t(-1), open = false, phase = mapping::MapProgress::Phase::Fill](
+    // On a terminal: one line per phase, rewritten in place. Otherwise (logs, CI): a plain line
+    // every 10%.
+    const bool tty = ::isatty(STDERR_FILENO) != 0;
+    o.progress = [tty, last = uint64_t(-1), open = false, phase = mapping::MapProgress::Phase::Fill](
                      const mapping::MapProgress& p) mutable {
       if (p.phase != phase && open) std::fprintf(stderr, "\n");  // a fill that stopped short of 100%
       if (p.phase != phase) last = uint64_t(-1);
       phase = p.phase;
-      const uint64_t pct = p.total ? p.done * 100 / p.total : 100;
+      uint64_t pct = p.total ? p.done * 100 / p.total : 100;
+      if (!tty) pct = pct / 10 * 10;
       if (pct == last && p.done != p.total) return;
       last = pct;
+      if (!tty) {
+        if (p.phase == mapping::MapProgress::Phase::Fill)
+          std::fprintf(stderr, "fill   %3" PRIu64 "%% (%" PRIu64 " of %" PRIu64 " instances)\n", pct, p.done, p.total);
+        else
+          std::fprintf(stderr, "train  %3" PRIu64 "%% (iteration %" PRIu64 " of %" PRIu64 ", loss %.3f)\n", pct, p.done,
+                       p.total, p.loss);
+        return;
+      }
       if (p.phase == mapping::MapProgress::Phase::Fill)
         std::fprintf(stderr, "\rfill   %3" PRIu64 "%% (%" PRIu64 " of %" PRIu64 " instances)", pct, p.done, p.total);
       else

@@ -39,6 +39,9 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
   if (dataset.frames.empty()) fail(ErrorCode::InvalidArgument, "eval: no frames in '" + dataset.root + "'");
   if (options.height == 0) fail(ErrorCode::InvalidArgument, "eval: image height must be positive");
   auto net = backbone::create_backbone(ctx, source.backbone);
+  if (source.backbone_hash && *source.backbone_hash != net->weights_hash())
+    fail(ErrorCode::InvalidArgument, "eval: the map was made with other " + source.backbone.name +
+                                         " weights than " + source.backbone.weights + " (weights hash differs)");
   if (net->channels() != source.head.spec.in_channels)
     fail(ErrorCode::InvalidArgument, "eval: the head takes " + std::to_string(source.head.spec.in_channels) +
                                          "-d input but backbone " + net->name() + " gives " +

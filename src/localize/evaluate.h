@@ -27,6 +27,9 @@ struct HeadSource {
   // Grayscale conversion the head was trained with; unset: the backbone's own. ACE's XFeat
   // reference head needs Luma (its loader's grayscale); offset and scale stay the backbone's.
   std::optional<image::GrayMode> gray;
+  // The backbone weights' hash the head was trained with (a map records it); a mismatch is an
+  // error, because a head is meaningless on other features. Unset for ACE's head files.
+  std::optional<uint64_t> backbone_hash;
 };
 
 struct EvaluateOptions {
