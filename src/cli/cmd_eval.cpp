@@ -9,7 +9,6 @@
 #include <vector>
 
 #include "cli/common.h"
-#include "common/shared_data.h"
 #include "head/ace_head_file.h"
 #include "io/ace_dataset.h"
 #include "io/atomic_file.h"
@@ -65,12 +64,7 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
   if (o.gray == "luma") source.gray = image::GrayMode::Luma;
   if (o.gray == "mean") source.gray = image::GrayMode::MeanRgb;
   source.backbone.name = o.backbone;
-  source.backbone.weights = o.weights;
-  if (source.backbone.weights.empty()) {
-    if (o.backbone != "xfeat")
-      fail(ErrorCode::InvalidArgument, "--backbone " + o.backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
-    source.backbone.weights = find_shared_file("weights/xfeat/xfeat.onnx", g.shared);
-  }
+  source.backbone.weights = backbone_weights(g, o.backbone, o.weights);
   const io::Dataset dataset = io::read_ace_split(split);
 
   gpu::Context ctx(context_options(g));

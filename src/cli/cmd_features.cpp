@@ -5,7 +5,6 @@
 
 #include "backbone/features.h"
 #include "cli/common.h"
-#include "common/shared_data.h"
 #include "io/npy.h"
 
 namespace focustune::cli {
@@ -15,12 +14,7 @@ int cmd_features(const GlobalOptions& g, const FeaturesOptions& o) {
   const image::RgbaImage img = image::load_image(o.image);
   backbone::BackboneOptions bo;
   bo.name = o.backbone;
-  bo.weights = o.weights;
-  if (bo.weights.empty()) {
-    if (o.backbone != "xfeat")
-      fail(ErrorCode::InvalidArgument, "--backbone " + o.backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
-    bo.weights = find_shared_file("weights/xfeat/xfeat.onnx", g.shared);
-  }
+  bo.weights = backbone_weights(g, o.backbone, o.weights);
 
   gpu::Context ctx(context_options(g));
   bo.activations = activation_dtype(ctx, o.precision);

@@ -3,12 +3,11 @@
 #include <unistd.h>
 
 #include <cinttypes>
-#include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "cli/common.h"
-#include "common/shared_data.h"
+#include "common/json_writer.h"
 #include "io/atomic_file.h"
 #include "mapping/map_scene.h"
 
@@ -19,57 +18,33 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
 
 namespace {
 
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
 std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st) {
-  std::string j = "{\n";
-  auto field = [&](const char* k, const std::string& v, bool last = false) {
-    j += std::string("  \"") + k + "\": " + v + (last ? "\n" : ",\n");
-  };
-  auto text = [](const std::string& s) {
-    std::string q = "\"";
-    for (char c : s) {
-      if (c == '"' || c == '\\') q += '\\';
-      if (static_cast<unsigned char>(c) < 0x20) {
-        char buf[8];
-        std::snprintf(buf, sizeof(buf), "\\u%04x", c);
-        q += buf;
-        continue;
-      }
-      q += c;
-    }
-    return q + "\"";
-  };
-  field("scene", text(o.scene));
-  field("map", text(o.out));
-  field("sampling", text(mapping::sampling_name(o.sampling)));
-  field("seeds", text(mapping::seeds_name(o.seeds)));
-  field("radius", json_number(o.radius));
-  field("buffer", std::to_string(o.buffer));
-  field("samples_per_image", std::to_string(o.samples_per_image));
-  field("epochs", std::to_string(o.epochs));
-  field("batch", std::to_string(o.batch));
-  field("seed", std::to_string(o.seed));
-  field("backbone", text(o.backbone));
-  field("height", std::to_string(o.height));
-  field("images", std::to_string(st.images));
-  field("visits", std::to_string(st.visits));
-  field("passes", std::to_string(st.passes));
-  field("instances", std::to_string(st.instances));
-  field("allowed_cell_fraction", json_number(st.allowed_cell_fraction));
-  field("iterations", std::to_string(st.iterations));
-  field("first_loss", json_number(st.first_loss));
-  field("final_loss", json_number(st.final_loss));
-  field("valid_fraction", json_number(st.valid_fraction));
-  field("fill_seconds", json_number(st.fill_seconds));
-  field("train_seconds", json_number(st.train_seconds));
-  field("map_bytes", std::to_string(st.map_bytes), true);
-  return j + "}\n";
+  JsonObject j;
+  j.text("scene", o.scene);
+  j.text("map", o.out);
+  j.text("sampling", mapping::sampling_name(o.sampling));
+  j.text("seeds", mapping::seeds_name(o.seeds));
+  j.number("radius", o.radius);
+  j.integer("buffer", o.buffer);
+  j.integer("samples_per_image", o.samples_per_image);
+  j.integer("epochs", o.epochs);
+  j.integer("batch", o.batch);
+  j.integer("seed", o.seed);
+  j.text("backbone", o.backbone);
+  j.integer("height", o.height);
+  j.integer("images", st.images);
+  j.integer("visits", st.visits);
+  j.integer("passes", st.passes);
+  j.integer("instances", st.instances);
+  j.number("allowed_cell_fraction", st.allowed_cell_fraction);
+  j.integer("iterations", st.iterations);
+  j.number("first_loss", st.first_loss);
+  j.number("final_loss", st.final_loss);
+  j.number("valid_fraction", st.valid_fraction);
+  j.number("fill_seconds", st.fill_seconds);
+  j.number("train_seconds", st.train_seconds);
+  j.integer("map_bytes", st.map_bytes);
+  return j.str();
 }
 
 }  // namespace
@@ -77,11 +52,7 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
 int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const std::string& precision,
             const std::string& json_path) {
   mapping::MapOptions o = options;
-  if (o.weights.empty()) {
-    if (o.backbone != "xfeat")
-      fail(ErrorCode::InvalidArgument, "--backbone " + o.backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
-    o.weights = find_shared_file("weights/xfeat/xfeat.onnx", g.shared);
-  }
+  o.weights = backbone_weights(g, o.backbone, o.weights);
   gpu::Context ctx(context_options(g));
   o.activations = activation_dtype(ctx, precision);
   if (!g.quiet) {

@@ -1,5 +1,7 @@
 #include "cli/common.h"
 
+#include "common/shared_data.h"
+
 #include <cstdio>
 #include <iostream>
 
@@ -52,6 +54,13 @@ nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision
     return nn::DType::F16;
   }
   fail(ErrorCode::InvalidArgument, "--precision must be fp32, fp16 or auto, not '" + precision + "'");
+}
+
+std::string backbone_weights(const GlobalOptions& g, const std::string& backbone, const std::string& weights) {
+  if (!weights.empty()) return weights;
+  if (backbone != "xfeat")
+    fail(ErrorCode::InvalidArgument, "--backbone " + backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
+  return find_shared_file("weights/xfeat/xfeat.onnx", g.shared);
 }
 
 void print_profile(gpu::Context& ctx, const GlobalOptions& g) {

@@ -67,6 +67,10 @@ void print_profile(gpu::Context& ctx, const GlobalOptions& g);
 // the device has 16-bit storage).
 nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision);
 
+// --weights for --backbone: as given, else XFeat's file under the shared folder; the ACE encoder
+// has no default (Error(InvalidArgument) asking for ACE's ace_encoder_pretrained.pt).
+std::string backbone_weights(const GlobalOptions& g, const std::string& backbone, const std::string& weights);
+
 int cmd_devices(const GlobalOptions& g);
 int cmd_features(const GlobalOptions& g, const FeaturesOptions& o);
 int cmd_info(const GlobalOptions& g, const std::string& map_path);

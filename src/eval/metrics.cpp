@@ -23,6 +23,12 @@ PoseError pose_error(const geometry::Pose& est, const geometry::Pose& gt) {
   return e;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 Accuracy summarize(const std::vector<PoseError>& errors) {
   Accuracy a;
   a.frames = errors.size();
@@ -37,10 +43,8 @@ Accuracy summarize(const std::vector<PoseError>& errors) {
     n2 += e.translation_m < 0.02 && e.rotation_deg < 2;
     n1 += e.translation_m < 0.01 && e.rotation_deg < 1;
   }
-  std::sort(r.begin(), r.end());
-  std::sort(t.begin(), t.end());
-  a.median_rotation_deg = r[r.size() / 2];
-  a.median_translation_cm = t[t.size() / 2] * 100;
+  a.median_rotation_deg = median(std::move(r));
+  a.median_translation_cm = median(std::move(t)) * 100;
   const double n = double(errors.size());
   a.pct_10cm_5deg = 100.0 * n10 / n;
   a.pct_5cm_5deg = 100.0 * n5 / n;

@@ -16,6 +16,9 @@ struct PoseError {
 
 PoseError pose_error(const geometry::Pose& estimate, const geometry::Pose& truth);
 
+// Element n/2 of the sorted values (ACE's median); 0 for none.
+double median(std::vector<double> values);
+
 struct Accuracy {
   size_t frames = 0;
   double median_rotation_deg = 0, median_translation_cm = 0;

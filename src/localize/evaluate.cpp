@@ -7,6 +7,8 @@
 #include <limits>
 
 #include "common/error.h"
+#include "common/json_writer.h"
+#include "eval/metrics.h"
 #include "image/image.h"
 #include "localize/head_inference.h"
 
@@ -17,19 +19,6 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-double median_of(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
 }
 
 }  // namespace
@@ -144,7 +133,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
     rs.push_back(f.timings.ransac_ms);
   }
   result.accuracy = eval::summarize(errors);
-  result.median = {median_of(load), median_of(bb), median_of(hd), median_of(rs)};
+  result.median = {eval::median(load), eval::median(bb), eval::median(hd), eval::median(rs)};
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;
@@ -156,22 +145,19 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
 
 std::string metrics_json(const EvaluationResult& r) {
   const eval::Accuracy& a = r.accuracy;
-  std::string j = "{\n";
-  auto field = [&](const char* key, const std::string& value, bool last = false) {
-    j += std::string("  \"") + key + "\": " + value + (last ? "\n" : ",\n");
-  };
-  field("frames", std::to_string(a.frames));
-  field("median_rotation_deg", json_number(a.median_rotation_deg));
-  field("median_translation_cm", json_number(a.median_translation_cm));
-  field("pct_10cm_5deg", json_number(a.pct_10cm_5deg));
-  field("pct_5cm_5deg", json_number(a.pct_5cm_5deg));
-  field("pct_2cm_2deg", json_number(a.pct_2cm_2deg));
-  field("pct_1cm_1deg", json_number(a.pct_1cm_1deg));
-  field("ms_load", json_number(r.median.load_ms));
-  field("ms_backbone", json_number(r.median.backbone_ms));
-  field("ms_head", json_number(r.median.head_ms));
-  field("ms_ransac", json_number(r.median.ransac_ms), true);
-  return j + "}\n";
+  JsonObject j;
+  j.integer("frames", a.frames);
+  j.number("median_rotation_deg", a.median_rotation_deg, 6);
+  j.number("median_translation_cm", a.median_translation_cm, 6);
+  j.number("pct_10cm_5deg", a.pct_10cm_5deg, 6);
+  j.number("pct_5cm_5deg", a.pct_5cm_5deg, 6);
+  j.number("pct_2cm_2deg", a.pct_2cm_2deg, 6);
+  j.number("pct_1cm_1deg", a.pct_1cm_1deg, 6);
+  j.number("ms_load", r.median.load_ms, 6);
+  j.number("ms_backbone", r.median.backbone_ms, 6);
+  j.number("ms_head", r.median.head_ms, 6);
+  j.number("ms_ransac", r.median.ransac_ms, 6);
+  return j.str();
 }
 
 }  // namespace focustune::localize
