@@ -15,12 +15,9 @@ namespace focustune::test {
 
 using nn::DType;
 
-// max |got - want| over the map, relative to the map's largest |want|: descriptors are compared
-// as vectors, so an error is measured against the scale of the map, not of one near-zero entry.
+// Descriptors are compared as vectors: errors relative to the map's largest value.
 static double map_relative_error(const std::vector<float>& got, const std::vector<float>& want) {
-  double scale = 0;
-  for (float v : want) scale = std::max(scale, double(std::fabs(v)));
-  return max_abs_error(got, want) / std::max(scale, 1e-30);
+  return max_error_relative_to_scale(got, want);
 }
 
 class BackboneTest : public GpuTest {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli_runner.h"
+#include "common/numeric.h"
 #include "io/npy.h"
 #include "python_reference.h"
 #include "shared_data.h"
@@ -24,13 +25,7 @@ std::string features_script() { return std::string(FOCUSTUNE_SOURCE_DIR) + "/too
 // max |ours - ref| over the map relative to max |ref| (the issue's "1e-3 relative, max over the map").
 double map_relative_error(const io::NpyArray& ours, const io::NpyArray& ref) {
   EXPECT_EQ(ours.shape, ref.shape);
-  if (ours.data.size() != ref.data.size()) return 1e30;
-  double err = 0, scale = 0;
-  for (size_t i = 0; i < ref.data.size(); ++i) {
-    err = std::max(err, double(std::fabs(ours.data[i] - ref.data[i])));
-    scale = std::max(scale, double(std::fabs(ref.data[i])));
-  }
-  return err / std::max(scale, 1e-30);
+  return max_error_relative_to_scale(ours.data, ref.data);  // infinite on a size mismatch
 }
 
 int run_reference(const std::string& python, const std::string& args) {

@@ -41,4 +41,10 @@ double max_abs_error(const std::vector<float>& got, const std::vector<float>& wa
   return worst;
 }
 
+double max_error_relative_to_scale(const std::vector<float>& got, const std::vector<float>& want) {
+  double scale = 0;
+  for (float v : want) scale = std::max(scale, double(std::fabs(v)));
+  return max_abs_error(got, want) / std::max(scale, 1e-30);
+}
+
 }  // namespace focustune

@@ -15,5 +15,8 @@ std::vector<float> round_to_half(std::vector<float> v);
 // A size mismatch or a NaN gives infinity.
 double max_relative_error(const std::vector<float>& got, const std::vector<float>& want, double floor = 1.0);
 double max_abs_error(const std::vector<float>& got, const std::vector<float>& want);
+// max |got - want| relative to max |want|: for maps compared as a whole (descriptors, scene
+// coordinates), where an error is measured against the map's scale, not one near-zero entry.
+double max_error_relative_to_scale(const std::vector<float>& got, const std::vector<float>& want);
 
 }  // namespace focustune
