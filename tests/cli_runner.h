@@ -1,5 +1,5 @@
 #pragma once
-// Runs the focustune command as a user would (a child process), for the CLI tests.
+// Runs the focustune command (or any command line) as a user would, in a child process.
 #include <sys/wait.h>
 
 #include <array>
@@ -13,8 +13,9 @@ struct CliRun {
   std::string output;  // stdout and stderr together
 };
 
-inline CliRun run_cli(const std::string& args, const std::string& env = "") {
-  const std::string cmd = env + " " + FOCUSTUNE_CLI_PATH + " " + args + " 2>&1";
+// Any shell command line, with stderr folded into the output.
+inline CliRun run_shell(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   CliRun r{-1, {}};
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -24,6 +25,10 @@ inline CliRun run_cli(const std::string& args, const std::string& env = "") {
   const int status = pclose(p);
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+inline CliRun run_cli(const std::string& args, const std::string& env = "") {
+  return run_shell(env + " " + FOCUSTUNE_CLI_PATH + " " + args);
 }
 
 }  // namespace focustune::test

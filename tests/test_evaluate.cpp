@@ -19,6 +19,7 @@
 #include "io/pose_file.h"
 #include "localize/evaluate.h"
 #include "localize/head_inference.h"
+#include "localize/localizer.h"
 #include "nn/reference/head.h"
 #include "shared_data.h"
 
@@ -107,11 +108,8 @@ TEST_F(Evaluate, AceReferenceHeadOnRedkitchen) {
     GTEST_SKIP() << "SHARED DATA MISSING: ACE reference head, its poses, XFeat weights or redkitchen test under "
                  << test::shared_root();
 
-  localize::HeadSource source;
-  source.head = head::load_ace_head(head_path);
-  source.backbone.name = "xfeat";
+  localize::HeadSource source = localize::head_source_from_ace_head(head_path, "xfeat");
   source.backbone.weights = weights;
-  source.gray = image::GrayMode::Luma;
   const io::Dataset dataset = io::read_ace_split(split);
   localize::EvaluateOptions opt;
   opt.limit = 10;
@@ -149,6 +147,48 @@ TEST_F(Evaluate, AceReferenceHeadOnRedkitchen) {
   for (const char* key : {"\"frames\": 10", "median_rotation_deg", "median_translation_cm", "pct_10cm_5deg",
                           "pct_5cm_5deg", "pct_2cm_2deg", "pct_1cm_1deg", "ms_backbone", "ms_head", "ms_ransac"})
     EXPECT_NE(json.find(key), std::string::npos) << key;
+}
+
+// An ensemble keeps the pose of the head with the most inliers: ACE's reference head next to an
+// untrained one must win, with exactly the pose it gives alone (same RANSAC seed).
+TEST_F(Evaluate, EnsemblePicksTheHeadWithMostInliers) {
+  const std::string head_path = test::shared_path("reference/ace-xfeat-uniform/head.pt");
+  const std::string weights = test::shared_path("weights/xfeat/xfeat.onnx");
+  const std::string image = test::shared_path("data/7scenes_redkitchen/test/rgb/frame-000100.color.jpg");
+  if (head_path.empty() || weights.empty() || image.empty())
+    GTEST_SKIP() << "SHARED DATA MISSING: ACE reference head, XFeat weights or redkitchen test under "
+                 << test::shared_root();
+  const io::Dataset dataset = io::read_ace_split(test::shared_root() + "/data/7scenes_redkitchen/test");
+  const io::Frame& frame = dataset.frames.at(0);
+  const image::RgbaImage img = image::load_image(frame.image_path);
+  const geometry::Intrinsics K = frame.intrinsics(img.width, img.height);
+
+  localize::HeadSource alone = localize::head_source_from_ace_head(head_path, "xfeat");
+  alone.backbone.weights = weights;
+  localize::Localizer single(ctx(), alone);
+  const localize::Localization a = single.localize(img, K);
+  ASSERT_TRUE(a.success);
+  EXPECT_GT(a.backbone_ms, 0.0);  // the device-time split of the one submit
+  EXPECT_GT(a.head_ms, 0.0);
+
+  localize::HeadSource pair = alone;
+  head::HeadParams untrained = head::init_head(alone.heads[0].spec, 7);
+  untrained.mean = alone.heads[0].mean;
+  pair.heads.insert(pair.heads.begin(), untrained);
+  localize::Localizer ensemble(ctx(), pair);
+  ASSERT_EQ(ensemble.heads(), 2u);
+  const localize::Localization e = ensemble.localize(img, K);
+  ASSERT_EQ(e.head_inliers.size(), 2u);
+  std::printf("  inliers: untrained %u, ACE %u (alone %u)\n", e.head_inliers[0], e.head_inliers[1], a.inliers);
+  EXPECT_EQ(e.head, 1u);
+  EXPECT_EQ(e.head_inliers[1], a.inliers);
+  EXPECT_LT(e.head_inliers[0], a.inliers / 10);
+  EXPECT_EQ(e.inliers, a.inliers);
+  EXPECT_TRUE(e.success);
+  EXPECT_EQ((e.camera_to_world - a.camera_to_world).cwiseAbs().maxCoeff(), 0.0);
+  const eval::PoseError err = eval::pose_error(e.camera_to_world, frame.camera_to_world);
+  EXPECT_LT(err.translation_m, 0.10);
+  EXPECT_LT(err.rotation_deg, 5.0);
 }
 
 }  // namespace

@@ -12,7 +12,9 @@
 #include "backbone/backbone.h"
 #include "expect_error.h"
 #include "gpu_test.h"
+#include "io/ace_dataset.h"
 #include "map/map_file.h"
+#include "mapping/clusters.h"
 #include "mapping/map_scene.h"
 #include "shared_data.h"
 
@@ -126,6 +128,45 @@ TEST_F(MapSceneTest, FocusMapIsWrittenSensibleAndDeterministic) {
   const mapping::MapStats st2 = timed(ctx(), again);
   EXPECT_EQ(st2.final_loss, st.final_loss);
   EXPECT_TRUE(bytes_of(o.out) == bytes_of(again.out)) << "the same seed gave a different map file";
+}
+
+// Two clusters: one shared fill into two buffers, two heads, each with its cluster's mean centre.
+TEST_F(MapSceneTest, ClustersTrainOneHeadEachOnTheirOwnFrames) {
+  mapping::MapOptions o = options("clusters.map");
+  o.clusters = 2;
+  o.buffer = 8192;
+  o.epochs = 1;
+  const mapping::MapStats st = timed(ctx(), o);
+  ASSERT_EQ(st.clusters.size(), 2u);
+  EXPECT_EQ(st.clusters[0].images + st.clusters[1].images, 20u);
+  EXPECT_EQ(st.instances, 2 * o.buffer);
+  for (const mapping::ClusterStats& c : st.clusters) {
+    EXPECT_GT(c.images, 0u);
+    EXPECT_EQ(c.instances, o.buffer);
+    EXPECT_EQ(c.iterations, o.buffer / o.batch);
+    EXPECT_TRUE(std::isfinite(c.final_loss));
+  }
+  EXPECT_EQ(st.iterations, st.clusters[0].iterations + st.clusters[1].iterations);
+
+  // The heads' means are the clusters' mean camera centres, computed here independently.
+  const io::Dataset scene = io::read_ace_split(scene_);
+  std::vector<Eigen::Vector3d> centres;
+  for (size_t i = 0; i < 20; ++i) centres.push_back(scene.frames[i].camera_to_world.topRightCorner<3, 1>());
+  const mapping::Clustering cl = mapping::cluster_cameras(centres, 2, o.seed);
+  const map::Map m = map::read_map(o.out);
+  ASSERT_EQ(m.clusters.size(), 2u);
+  EXPECT_EQ(m.metadata.at("clusters"), "2");
+  for (uint32_t c = 0; c < 2; ++c) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    uint32_t n = 0;
+    for (size_t i = 0; i < 20; ++i)
+      if (cl.cluster_of[i] == c) mean += centres[i], ++n;
+    EXPECT_EQ(n, st.clusters[c].images);
+    EXPECT_LT((m.clusters[c].mean - mean / n).norm(), 1e-9) << "cluster " << c;
+  }
+  EXPECT_GT((m.clusters[0].mean - m.clusters[1].mean).norm(), 1e-3);  // 20 frames span a few cm
+  // Different buffers and initialisations: different weights.
+  EXPECT_NE(m.clusters[0].layers[0].weight, m.clusters[1].layers[0].weight);
 }
 
 TEST_F(MapSceneTest, UniformSamplingAllowsEveryValidCell) {

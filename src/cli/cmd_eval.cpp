@@ -1,7 +1,6 @@
-// `focustune eval`: relocalize a query split with a head and report ACE's accuracy metrics
-// (DESIGN.md section 2). The head comes from ACE's own head.pt for now (--ace-head), which
-// checks inference and RANSAC independently of our training, or from a focustune map (the first
-// positional argument).
+// `focustune eval`: relocalize a query split with a map (or ACE's own head.pt, --ace-head, which
+// checks inference and RANSAC independently of our training) and report ACE's accuracy metrics
+// (DESIGN.md section 2).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
@@ -9,12 +8,12 @@
 #include <vector>
 
 #include "cli/common.h"
-#include "head/ace_head_file.h"
+#include "cli/head_source_args.h"
+#include "cli/progress.h"
 #include "io/ace_dataset.h"
 #include "io/atomic_file.h"
 #include "io/pose_file.h"
 #include "localize/evaluate.h"
-#include "map/map_file.h"
 
 namespace focustune::cli {
 
@@ -22,11 +21,7 @@ namespace {
 
 struct EvalCliOptions {
   std::vector<std::string> inputs;  // [MAP] SPLIT
-  std::string ace_head;
-  std::string backbone = "xfeat";
-  std::string weights;
-  std::string gray;  // "", luma or mean
-  std::string precision = "fp32";
+  HeadSourceArgs heads;
   uint32_t height = 0;  // 0: the map's mapping height, 480 for ACE heads
   uint32_t limit = 0;
   uint32_t hypotheses = 64;
@@ -36,52 +31,44 @@ struct EvalCliOptions {
 };
 
 int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
-  localize::HeadSource source;
+  HeadSourceArgs ha = o.heads;
   std::string split;
-  uint32_t height = 480;
-  if (!o.ace_head.empty()) {
+  if (!ha.ace_head.empty()) {
     if (o.inputs.size() != 1)
       fail(ErrorCode::InvalidArgument, "eval --ace-head takes one positional argument, the query split folder");
     split = o.inputs[0];
-    source.head = head::load_ace_head(o.ace_head);
-    // ACE's loader converts to gray with luma weights before its encoder (or XFeat).
-    source.gray = image::GrayMode::Luma;
   } else {
     if (o.inputs.size() != 2) fail(ErrorCode::InvalidArgument, "eval takes a map file and the query split folder");
-    const map::Map m = map::read_map(o.inputs[0]);
+    ha.map = o.inputs[0];
     split = o.inputs[1];
-    if (m.clusters.size() != 1)
-      fail(ErrorCode::Unsupported, "eval: " + o.inputs[0] + " has " + std::to_string(m.clusters.size()) +
-                                       " heads; ensembles are not evaluated yet");
-    if (m.backbone != o.backbone)
-      fail(ErrorCode::InvalidArgument, "eval: " + o.inputs[0] + " was made with the " + m.backbone +
-                                           " backbone, not " + o.backbone + " (pass --backbone " + m.backbone + ")");
-    source.head = m.clusters[0];
-    source.gray = m.gray_mode == "luma" ? image::GrayMode::Luma : image::GrayMode::MeanRgb;
-    source.backbone_hash = m.backbone_hash;
-    height = m.image_height;
   }
-  if (o.gray == "luma") source.gray = image::GrayMode::Luma;
-  if (o.gray == "mean") source.gray = image::GrayMode::MeanRgb;
-  source.backbone.name = o.backbone;
-  source.backbone.weights = backbone_weights(g, o.backbone, o.weights);
+  localize::HeadSource source = resolve_head_source(g, ha);
   const io::Dataset dataset = io::read_ace_split(split);
 
   gpu::Context ctx(context_options(g));
-  source.backbone.activations = activation_dtype(ctx, o.precision);
+  source.backbone.activations = activation_dtype(ctx, ha.precision);
   localize::EvaluateOptions eo;
-  eo.height = o.height ? o.height : height;
+  eo.height = o.height;
   eo.limit = o.limit;
   eo.ransac.hypotheses = o.hypotheses;
   eo.ransac.threshold_px = o.threshold_px;
   eo.ransac.seed = o.seed;
-  if (g.verbose)
-    eo.on_frame = [](size_t i, size_t total, const io::PoseRecord& r) {
+  auto progress = std::make_shared<ProgressLine>(!g.quiet && !g.verbose);
+  size_t good = 0;
+  eo.on_frame = [&g, progress, &good](size_t i, size_t total, const io::PoseRecord& r) {
+    good += r.translation_error_m < 0.10 && r.rotation_error_deg < 5;
+    if (g.verbose) {
       std::printf("[%zu/%zu] %s: %.2f deg, %.1f cm, %u inliers\n", i + 1, total, r.name.c_str(),
                   r.rotation_error_deg, 100 * r.translation_error_m, r.inliers);
       std::fflush(stdout);
-    };
+    }
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%zu of %zu frames, %.1f%% within 10cm/5deg so far", i + 1, total,
+                  100.0 * double(good) / double(i + 1));
+    progress->update("eval", i + 1, total, buf);
+  };
   const localize::EvaluationResult res = localize::evaluate(ctx, source, dataset, eo);
+  progress->finish();
 
   if (!o.out.empty()) {
     std::vector<io::PoseRecord> records;
@@ -109,13 +96,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code) {
   CLI::App* eval = app.add_subcommand("eval", "Relocalize a query split with a head and print ACE's accuracy metrics");
   eval->add_option("inputs", o->inputs, "[MAP] SPLIT: the query split folder (ACE layout: rgb/, poses/, calibration/)")
       ->required();
-  eval->add_option("--ace-head", o->ace_head, "ACE's head file (head.pt) instead of a map");
-  eval->add_option("--backbone", o->backbone, "xfeat (default) or ace")->check(CLI::IsMember({"xfeat", "ace"}));
-  eval->add_option("--weights", o->weights, "Backbone weights (default <shared>/weights/xfeat/xfeat.onnx)");
-  eval->add_option("--gray", o->gray, "Grayscale conversion: luma (default for --ace-head) or mean")
-      ->check(CLI::IsMember({"luma", "mean"}));
-  eval->add_option("--precision", o->precision, "Activation storage: fp32 (default), fp16 or auto")
-      ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
+  add_head_source_options(eval, o->heads);
   eval->add_option("--height", o->height, "Resize queries to this many rows (default: the map's, 480 for --ace-head)")->check(CLI::Range(8u, 8192u));
   eval->add_option("--limit", o->limit, "Only the first N frames (sorted by name)");
   eval->add_option("--hypotheses", o->hypotheses, "RANSAC hypotheses (default 64)")->check(CLI::Range(1u, 1u << 20));

@@ -1,12 +1,13 @@
 // `focustune map SCENE/train MAP --sfm MODEL`: the buffer fill, the head training and the map
 // file (mapping/map_scene.h), with progress on stderr and the stats as JSON for scripts.
-#include <unistd.h>
-
+#include <chrono>
 #include <cinttypes>
 #include <cstdio>
+#include <memory>
 #include <string>
 
 #include "cli/common.h"
+#include "cli/progress.h"
 #include "common/json_writer.h"
 #include "io/atomic_file.h"
 #include "mapping/map_scene.h"
@@ -44,6 +45,19 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.number("fill_seconds", st.fill_seconds);
   j.number("train_seconds", st.train_seconds);
   j.integer("map_bytes", st.map_bytes);
+  j.integer("clusters", o.clusters);
+  std::string images = "[", instances = "[", losses = "[";
+  for (size_t c = 0; c < st.clusters.size(); ++c) {
+    const char* sep = c ? ", " : "";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", st.clusters[c].final_loss);
+    images += sep + std::to_string(st.clusters[c].images);
+    instances += sep + std::to_string(st.clusters[c].instances);
+    losses += sep + std::string(buf);
+  }
+  j.json("cluster_images", images + "]");
+  j.json("cluster_instances", instances + "]");
+  j.json("cluster_final_loss", losses + "]");
   return j.str();
 }
 
@@ -55,39 +69,39 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
   o.weights = backbone_weights(g, o.backbone, o.weights);
   gpu::Context ctx(context_options(g));
   o.activations = activation_dtype(ctx, precision);
-  if (!g.quiet) {
-    // On a terminal: one line per phase, rewritten in place. Otherwise (logs, CI): a plain line
-    // every 10%.
-    const bool tty = ::isatty(STDERR_FILENO) != 0;
-    o.progress = [tty, last = uint64_t(-1), open = false, phase = mapping::MapProgress::Phase::Fill](
-                     const mapping::MapProgress& p) mutable {
-      if (p.phase != phase && open) std::fprintf(stderr, "\n");  // a fill that stopped short of 100%
-      if (p.phase != phase) last = uint64_t(-1);
+  // Rates and ETA from the wall clock since each phase began.
+  auto progress = std::make_shared<ProgressLine>(!g.quiet);
+  auto started = std::chrono::steady_clock::now();
+  auto phase = mapping::MapProgress::Phase::Fill;
+  uint64_t fill_visits = 0;
+  o.progress = [progress, started, phase, fill_visits](const mapping::MapProgress& p) mutable {
+    if (p.phase != phase) {
       phase = p.phase;
-      uint64_t pct = p.total ? p.done * 100 / p.total : 100;
-      if (!tty) pct = pct / 10 * 10;
-      if (pct == last && p.done != p.total) return;
-      last = pct;
-      if (!tty) {
-        if (p.phase == mapping::MapProgress::Phase::Fill)
-          std::fprintf(stderr, "fill   %3" PRIu64 "%% (%" PRIu64 " of %" PRIu64 " instances)\n", pct, p.done, p.total);
-        else
-          std::fprintf(stderr, "train  %3" PRIu64 "%% (iteration %" PRIu64 " of %" PRIu64 ", loss %.3f)\n", pct, p.done,
-                       p.total, p.loss);
-        return;
-      }
-      if (p.phase == mapping::MapProgress::Phase::Fill)
-        std::fprintf(stderr, "\rfill   %3" PRIu64 "%% (%" PRIu64 " of %" PRIu64 " instances)", pct, p.done, p.total);
-      else
-        std::fprintf(stderr, "\rtrain  %3" PRIu64 "%% (iteration %" PRIu64 " of %" PRIu64 ", loss %.3f)", pct, p.done,
-                     p.total, p.loss);
-      open = p.done != p.total;
-      if (!open) std::fprintf(stderr, "\n");
-    };
-  }
+      started = std::chrono::steady_clock::now();
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    char buf[160];
+    if (p.phase == mapping::MapProgress::Phase::Fill) {
+      ++fill_visits;
+      std::snprintf(buf, sizeof buf, "%" PRIu64 " of %" PRIu64 " instances, %.1f images/s", p.done, p.total,
+                    s > 0 ? fill_visits / s : 0.0);
+      progress->update("fill", p.done, p.total, buf);
+    } else {
+      const double rate = s > 0.5 ? p.done / s : 0.0;
+      const double eta = rate > 0 ? (p.total - p.done) / rate : 0.0;
+      std::snprintf(buf, sizeof buf, "iteration %" PRIu64 " of %" PRIu64 ", loss %.3f, %.1f%% valid, %.2f it/s, ETA %.0f s",
+                    p.done, p.total, p.loss, 100 * p.valid, rate, eta);
+      progress->update("train", p.done, p.total, buf);
+    }
+  };
   const mapping::MapStats st = mapping::map_scene(ctx, o);
+  progress->finish();
   if (!json_path.empty()) io::write_file_atomically(json_path, stats_json(o, st));
   if (!g.quiet) {
+    if (st.clusters.size() > 1)
+      for (size_t c = 0; c < st.clusters.size(); ++c)
+        std::printf("cluster %zu: %" PRIu64 " images, %" PRIu64 " instances, %" PRIu64 " iterations, loss %.3f\n", c,
+                    st.clusters[c].images, st.clusters[c].instances, st.clusters[c].iterations, st.clusters[c].final_loss);
     std::printf("mapped %" PRIu64 " images (%" PRIu64 " visits, %" PRIu64 " instances, %.1f%% of cells allowed) in %.1f s,"
                 " trained %" PRIu64 " iterations in %.1f s (loss %.3f -> %.3f) -> %s (%" PRIu64 " bytes)\n",
                 st.images, st.visits, st.instances, 100.0 * st.allowed_cell_fraction, st.fill_seconds, st.iterations,

@@ -76,6 +76,8 @@ int cmd_features(const GlobalOptions& g, const FeaturesOptions& o);
 int cmd_info(const GlobalOptions& g, const std::string& map_path);
 // Subcommands that register their own options.
 void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code);
+void add_localize_command(CLI::App& app, const GlobalOptions& g, int& code);
+void add_import_command(CLI::App& app, const GlobalOptions& g, int& code);
 int cmd_selfcheck(const GlobalOptions& g);
 int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const std::string& precision,
             const std::string& json_path);

@@ -51,6 +51,8 @@ int main(int argc, char** argv) {
   info->callback([&] { code = run_guarded([&] { return cmd_info(g, info_map); }); });
 
   add_eval_command(app, g, code);
+  add_localize_command(app, g, code);
+  add_import_command(app, g, code);
 
   MapCommandOptions mc;
   CLI::App* map_cmd = app.add_subcommand("map", "Map a scene: buffer fill, head training, map file");
@@ -66,7 +68,10 @@ int main(int argc, char** argv) {
           {"all-visible", focustune::mapping::SeedMode::AllVisible}}));
   map_cmd->add_option("--radius", mc.map.radius, "Focus radius in pixels of the mapping images (default 5)")
       ->check(CLI::PositiveNumber);
-  map_cmd->add_option("--buffer", mc.map.buffer, "Training buffer instances (default 8000000)")->check(CLI::PositiveNumber);
+  map_cmd->add_option("--buffer", mc.map.buffer, "Training buffer instances per head (default 8000000)")->check(CLI::PositiveNumber);
+  map_cmd->add_option("--clusters", mc.map.clusters,
+                      "Heads, one per cluster of mapping cameras (hierarchical k-means); default 1")
+      ->check(CLI::Range(1u, 1024u));
   map_cmd->add_option("--samples-per-image", mc.map.samples_per_image, "Cells sampled per visit (default 1024)")
       ->check(CLI::PositiveNumber);
   map_cmd->add_option("--epochs", mc.map.epochs, "Passes over the buffer (default 16)")->check(CLI::PositiveNumber);
@@ -74,6 +79,8 @@ int main(int argc, char** argv) {
   map_cmd->add_option("--seed", mc.map.seed, "Seed of every random choice (default 2089)");
   map_cmd->add_option("--backbone", mc.map.backbone, "xfeat (default) or ace")->check(CLI::IsMember({"xfeat", "ace"}));
   map_cmd->add_option("--weights", mc.map.weights, "Backbone weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");
+  map_cmd->add_option("--head-width", mc.map.head_width, "Channels of the head's hidden layers (default 512, as ACE)")
+      ->check(CLI::Range(8u, 4096u));
   map_cmd->add_option("--height", mc.map.height, "Rows of the mapping images (default 480)")->check(CLI::Range(8u, 8192u));
   map_cmd->add_option("--precision", mc.precision, "Backbone activation storage: auto (default), fp32 or fp16")
       ->check(CLI::IsMember({"fp32", "fp16", "auto"}));

@@ -1,6 +1,6 @@
 #pragma once
-// A flat JSON object written key by key: the stats and metrics files scripts read
-// (`map --json`, `eval --json`). Non-finite numbers become null.
+// A JSON object written key by key: the stats and metrics files scripts read (`map --json`,
+// `eval --json`, `localize --json`). Non-finite numbers become null.
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -31,6 +31,8 @@ class JsonObject {
     }
     raw(key, q + "\"");
   }
+  // A value that is already JSON (an array, a nested object).
+  void json(const char* key, const std::string& value) { raw(key, value); }
   // The object, one key per line, with a trailing newline.
   std::string str() const { return "{\n" + body_ + "\n}\n"; }
 

@@ -51,6 +51,7 @@ Stream::~Stream() {
   }
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(ctx_.device(), p, nullptr);
   if (queries_) vkDestroyQueryPool(ctx_.device(), queries_, nullptr);
+  if (marks_) vkDestroyQueryPool(ctx_.device(), marks_, nullptr);
   vkFreeCommandBuffers(ctx_.device(), ctx_.command_pool(), 1, &cb_);
 }
 
@@ -205,11 +206,53 @@ void Stream::submit() {
   ctx_.submit_and_wait(cb_);
   submits_++;
   flush_timestamps();
+  if (marks_written_ > mark_ticks_.size()) {
+    const size_t first = mark_ticks_.size();
+    mark_ticks_.resize(marks_written_);
+    FT_VK(vkGetQueryPoolResults(ctx_.device(), marks_, static_cast<uint32_t>(first),
+                                static_cast<uint32_t>(marks_written_ - first), (marks_written_ - first) * sizeof(uint64_t),
+                                mark_ticks_.data() + first, sizeof(uint64_t),
+                                VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  }
   FT_VK(vkResetCommandBuffer(cb_, 0));
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(ctx_.device(), p, nullptr);
   pools_.clear();
   sets_in_pool_ = 0;
   dispatches_ = 0;
+}
+
+namespace {
+constexpr uint32_t kMaxMarks = 64;
+}
+
+void Stream::mark() {
+  if (!ctx_.info().timestamps) return;
+  if (!marks_) {
+    VkQueryPoolCreateInfo qi{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qi.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qi.queryCount = kMaxMarks;
+    FT_VK(vkCreateQueryPool(ctx_.device(), &qi, nullptr, &marks_));
+  }
+  if (marks_written_ >= kMaxMarks)
+    fail(ErrorCode::Internal, "more than " + std::to_string(kMaxMarks) + " timing marks without take_mark_intervals_ms()");
+  begin_if_needed();
+  // The first mark resets the pool; later ones may land in later command buffers of the same
+  // queue, whose timestamps share one time base.
+  if (marks_written_ == 0) vkCmdResetQueryPool(cb_, marks_, 0, kMaxMarks);
+  vkCmdWriteTimestamp(cb_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, marks_, marks_written_++);
+}
+
+std::vector<double> Stream::take_mark_intervals_ms() {
+  if (recording_ && marks_written_ > mark_ticks_.size())
+    fail(ErrorCode::Internal, "take_mark_intervals_ms() before the marks were submitted");
+  std::vector<double> ms;
+  const uint32_t bits = ctx_.info().timestamp_valid_bits;
+  const uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+  for (size_t i = 1; i < mark_ticks_.size(); ++i)
+    ms.push_back(double((mark_ticks_[i] - mark_ticks_[i - 1]) & mask) * ctx_.info().timestamp_period_ns * 1e-6);
+  mark_ticks_.clear();
+  marks_written_ = 0;
+  return ms;
 }
 
 void Stream::flush_timestamps() {

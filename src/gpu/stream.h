@@ -65,6 +65,12 @@ class Stream {
   // Submits what was recorded and waits for it; a no-op when nothing was recorded.
   void submit();
 
+  // Phase timing on the device, for work recorded into one submit: mark() writes a timestamp once
+  // everything recorded before it has run. After the submit, take_mark_intervals_ms() returns the
+  // device time between consecutive marks (and forgets them); empty without timestamp support.
+  void mark();
+  std::vector<double> take_mark_intervals_ms();
+
   Context& context() { return ctx_; }
   uint32_t barriers_recorded() const { return barriers_; }
   uint32_t submits() const { return submits_; }
@@ -91,6 +97,9 @@ class Stream {
   uint32_t sets_in_pool_ = 0;
   VkQueryPool queries_ = VK_NULL_HANDLE;
   std::vector<std::string> query_labels_;
+  VkQueryPool marks_ = VK_NULL_HANDLE;
+  uint32_t marks_written_ = 0;       // since the last take_mark_intervals_ms()
+  std::vector<uint64_t> mark_ticks_;  // read back by submit()
 };
 
 }  // namespace focustune::gpu

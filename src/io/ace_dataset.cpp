@@ -22,11 +22,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-bool is_image_name(const std::string& name) {
-  const std::string ext = lower(fs::path(name).extension().string());
-  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
-}
-
 // Plain files of `dir` (not recursive), sorted; Error(Io) if it is not a readable folder.
 std::vector<std::string> list_files(const fs::path& dir, const std::string& role) {
   std::error_code ec;
@@ -71,6 +66,11 @@ std::string range_where(const TextLines& lines, size_t first_line, size_t last_l
 }
 
 }  // namespace
+
+bool is_image_name(const std::string& name) {
+  const std::string ext = lower(fs::path(name).extension().string());
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+}
 
 void check_rigid_pose(const geometry::Pose& pose, const std::string& where) {
   if (!pose.allFinite()) fail(ErrorCode::Format, where + ": the pose has non-finite values");

@@ -21,6 +21,9 @@ Dataset read_ace_split(const std::string& dir);
 // the rotation is not orthonormal with determinant +1 (within 1e-3).
 geometry::Pose read_pose_file(const std::string& path);
 
+// True for the image files the readers take (.png, .jpg, .jpeg, any case).
+bool is_image_name(const std::string& name);
+
 // One value (the focal length: fx = fy = f, principal_point_is_centre) or nine (a 3x3 K, with no
 // skew and last row 0 0 1). Fills `frame.K` and `frame.principal_point_is_centre`.
 void read_calibration_file(const std::string& path, Frame& frame);

@@ -9,16 +9,31 @@
 
 namespace focustune::io {
 
-std::string format_pose_record(const PoseRecord& r) {
-  const Eigen::Matrix3d r_cw = r.camera_to_world.topLeftCorner<3, 3>().transpose();
-  const Eigen::Vector3d t = -r_cw * r.camera_to_world.topRightCorner<3, 1>();
+namespace {
+
+// "qw qx qy qz tx ty tz" of the world-to-camera transform.
+std::string world_to_camera_fields(const geometry::Pose& camera_to_world) {
+  const Eigen::Matrix3d r_cw = camera_to_world.topLeftCorner<3, 3>().transpose();
+  const Eigen::Vector3d t = -r_cw * camera_to_world.topRightCorner<3, 1>();
   Eigen::Quaterniond q(r_cw);
   q.normalize();
   if (q.w() < 0) q.coeffs() *= -1;  // one of the two equivalent signs, always the same one
-  char buf[512];
-  std::snprintf(buf, sizeof buf, "%s %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %u", r.name.c_str(), q.w(),
-                q.x(), q.y(), q.z(), t.x(), t.y(), t.z(), r.rotation_error_deg, r.translation_error_m, r.inliers);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%.17g %.17g %.17g %.17g %.17g %.17g %.17g", q.w(), q.x(), q.y(), q.z(), t.x(), t.y(),
+                t.z());
   return buf;
+}
+
+}  // namespace
+
+std::string format_pose_record(const PoseRecord& r) {
+  char buf[128];
+  std::snprintf(buf, sizeof buf, " %.17g %.17g %u", r.rotation_error_deg, r.translation_error_m, r.inliers);
+  return r.name + " " + world_to_camera_fields(r.camera_to_world) + buf;
+}
+
+std::string format_localization(const std::string& name, const geometry::Pose& camera_to_world, uint32_t inliers) {
+  return name + " " + world_to_camera_fields(camera_to_world) + " " + std::to_string(inliers);
 }
 
 void write_pose_file(const std::string& path, const std::vector<PoseRecord>& records) {

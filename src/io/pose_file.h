@@ -21,6 +21,9 @@ struct PoseRecord {
 
 // One line of the file (without the newline), full double precision.
 std::string format_pose_record(const PoseRecord& r);
+// `focustune localize`'s line, without ground truth: name qw qx qy qz tx ty tz inliers (the same
+// world-to-camera fields).
+std::string format_localization(const std::string& name, const geometry::Pose& camera_to_world, uint32_t inliers);
 // Writes atomically; Error(Io) naming the path.
 void write_pose_file(const std::string& path, const std::vector<PoseRecord>& records);
 // Error(Format, "file:line: ...") for a wrong field count, a non-number, or a quaternion whose

@@ -11,7 +11,6 @@
 
 #include "backbone/backbone.h"
 #include "common/error.h"
-#include "common/random.h"
 #include "head/head_spec.h"
 #include "image/image.h"
 #include "image/preprocess.h"
@@ -19,31 +18,19 @@
 #include "io/colmap_model.h"
 #include "io/sfm_match.h"
 #include "map/map_file.h"
+#include "mapping/clusters.h"
+#include "mapping/permutation.h"
 #include "mapping/sample_cells.h"
+#include "mapping/train_on_buffer.h"
 #include "mapping/training_buffer.h"
-#include "train/head_trainer.h"
 
 namespace focustune::mapping {
 
 namespace {
 
-// Streams of the run's seed, so the frame order, the epoch shuffles and the head initialisation
-// never draw the same numbers.
-constexpr uint64_t kFrameOrderStream = 0x6f72646572ull;  // "order"
-constexpr uint64_t kShuffleStream = 0x73687566ull;       // "shuf"
-
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-// Fisher-Yates with counter-based draws: the permutation depends on (seed, stream, round) only.
-std::vector<uint32_t> permutation(uint32_t n, uint64_t seed, uint64_t stream, uint64_t round) {
-  std::vector<uint32_t> p(n);
-  for (uint32_t i = 0; i < n; ++i) p[i] = i;
-  CounterRng rng(seed, stream, round);
-  for (uint32_t i = n; i > 1; --i) std::swap(p[i - 1], p[rng.next() % i]);
-  return p;
-}
 
 // Per-visit scratch whose size follows the augmentation's scale: grown, never shrunk.
 void ensure(gpu::Context& ctx, gpu::Buffer& b, VkDeviceSize bytes, const char* name) {
@@ -71,6 +58,7 @@ void check_options(const MapOptions& o) {
   if (o.head_width == 0) fail(ErrorCode::InvalidArgument, "map: the head width must be positive");
   if (!(o.radius > 0)) fail(ErrorCode::InvalidArgument, "map: --radius must be positive");
   if (o.max_passes == 0) fail(ErrorCode::InvalidArgument, "map: max_passes must be positive");
+  if (o.clusters == 0) fail(ErrorCode::InvalidArgument, "map: --clusters must be at least 1");
 }
 
 }  // namespace
@@ -88,6 +76,12 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   if (o.max_frames > 0 && scene.frames.size() > o.max_frames) scene.frames.resize(o.max_frames);
   const uint32_t frames = static_cast<uint32_t>(scene.frames.size());
   stats.images = frames;
+  if (o.clusters > frames)
+    fail(ErrorCode::InvalidArgument, "map: " + std::to_string(o.clusters) + " clusters for " +
+                                         std::to_string(frames) + " mapping frames of " + o.scene);
+  std::vector<Eigen::Vector3d> centres;
+  for (const io::Frame& f : scene.frames) centres.push_back(f.camera_to_world.topRightCorner<3, 1>());
+  const Clustering clustering = cluster_cameras(centres, o.clusters, o.seed);
 
   std::optional<io::SfmModel> model;
   std::vector<int32_t> model_image(frames, -1);
@@ -112,16 +106,30 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   bopt.capacity = o.buffer;
   bopt.channels = C;
   bopt.feature_type = ctx.info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
-  TrainingBuffer buffer(ctx, bopt);
+  std::vector<std::unique_ptr<TrainingBuffer>> buffers;
+  for (uint32_t c = 0; c < o.clusters; ++c) buffers.push_back(std::make_unique<TrainingBuffer>(ctx, bopt));
+  auto all_full = [&] {
+    for (const auto& b : buffers)
+      if (!b->full()) return false;
+    return true;
+  };
+  auto filled = [&] {
+    uint64_t n = 0;
+    for (const auto& b : buffers) n += b->size();
+    return n;
+  };
+  const uint64_t capacity = o.buffer * o.clusters;
 
-  // --- Buffer fill, as ACE: the frames in a new seeded order each pass, one visit per frame.
+  // --- Buffer fill, as ACE: the frames in a new seeded order each pass, one visit per frame,
+  // into the buffer of the frame's cluster.
   gpu::Buffer gray, validity, features, mask;
   uint64_t cells_total = 0, cells_allowed = 0;
   gpu::Stream s(ctx);
-  for (uint32_t pass = 0; pass < o.max_passes && !buffer.full(); ++pass) {
+  for (uint32_t pass = 0; pass < o.max_passes && !all_full(); ++pass) {
     stats.passes = pass + 1;
     for (uint32_t fi : permutation(frames, o.seed, kFrameOrderStream, pass)) {
-      if (buffer.full()) break;
+      TrainingBuffer& buffer = *buffers[clustering.cluster_of[fi]];
+      if (buffer.full()) continue;
       const io::Frame& f = scene.frames[fi];
       const image::RgbaImage img = image::load_image(f.image_path);
       const image::Augmentation aug = image::sample_augmentation(o.augmentation, o.seed, fi, pass);
@@ -163,111 +171,58 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
       stats.visits++;
       cells_total += cells;
       cells_allowed += vs.allowed;
-      if (o.progress) o.progress({MapProgress::Phase::Fill, buffer.size(), buffer.capacity(), 0});
+      if (o.progress) o.progress({MapProgress::Phase::Fill, filled(), capacity, 0});
     }
   }
   stats.allowed_cell_fraction = cells_total ? double(cells_allowed) / double(cells_total) : 0;
-  stats.instances = buffer.size();
-  if (buffer.size() == 0)
-    fail(ErrorCode::InvalidArgument, "map: no feature cell of " + o.scene + " was allowed after " +
-                                         std::to_string(stats.visits) + " visits (" + sampling_name(o.sampling) +
-                                         " sampling, radius " + number(o.radius) + " px): nothing to train on");
+  stats.instances = filled();
+  for (uint32_t c = 0; c < o.clusters; ++c)
+    if (buffers[c]->size() == 0)
+      fail(ErrorCode::InvalidArgument,
+           "map: no feature cell of " + o.scene + (o.clusters > 1 ? " (cluster " + std::to_string(c) + ")" : "") +
+               " was allowed after " + std::to_string(stats.visits) + " visits (" + sampling_name(o.sampling) +
+               " sampling, radius " + number(o.radius) + " px): nothing to train on");
   stats.fill_seconds = seconds_since(t_fill);
 
-  // --- Head training: epochs of seeded permutations of the filled instances.
+  // --- Head training, one head per cluster, each on its own buffer.
   const auto t_train = Clock::now();
   head::HeadSpec spec;
   spec.in_channels = C;
   spec.width = o.head_width;
-  head::HeadParams init = head::init_head(spec, o.seed);
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const io::Frame& f : scene.frames) mean += f.camera_to_world.topRightCorner<3, 1>();
-  init.mean = mean / double(std::max<uint32_t>(frames, 1));
-
-  const uint32_t size = static_cast<uint32_t>(buffer.size());
-  const uint32_t batch = std::min(o.batch, size);
-  const uint64_t per_epoch = std::max<uint64_t>(1, size / batch);
-  const uint64_t total = std::max<uint64_t>(1, uint64_t(o.epochs) * (size / batch));
-  stats.iterations = total;
-
-  train::HeadTrainerOptions topt;
-  topt.max_batch = batch;
-  train::HeadTrainer trainer(ctx, init, topt);
-  const nn::DType bt = buffer.feature_type();
-  const gpu::Buffer table = buffer.upload_visit_table();
-  const uint32_t visit_count = static_cast<uint32_t>(buffer.visits().size());
-  gpu::Buffer bf = ctx.create_buffer(VkDeviceSize(batch) * C * nn::dtype_bytes(bt), "map: batch features");
-  gpu::Buffer bp = ctx.create_buffer(VkDeviceSize(batch) * 8, "map: batch pixels");
-  gpu::Buffer bv = ctx.create_buffer(VkDeviceSize(batch) * 4, "map: batch visits");
-  gpu::Buffer pairs_buffer = ctx.create_buffer(VkDeviceSize(batch) * 8, "map: batch pairs");
-
-  train::HeadBatch hb;
-  hb.size = batch;
-  hb.features = {&bf};
-  hb.feature_type = bt;
-  hb.pixels = {&bp};
-  hb.visits = {&bv};
-  hb.visit_table = {&table};
-  hb.visit_count = visit_count;
-
-  const uint64_t chunk_capacity = buffer.chunk_capacity();
-  const size_t chunks = buffer.chunks();
-  std::vector<uint32_t> perm, pairs(size_t(batch) * 2), per_chunk(chunks + 1);
-  std::vector<double> recent;
-  for (uint64_t it = 0; it < total; ++it) {
-    const uint64_t epoch = it / per_epoch, k = it % per_epoch;
-    if (k == 0) perm = permutation(size, o.seed, kShuffleStream, epoch);
-    // (index in its chunk, slot) pairs, grouped by chunk so each chunk is one gather.
-    std::fill(per_chunk.begin(), per_chunk.end(), 0u);
-    for (uint32_t j = 0; j < batch; ++j) per_chunk[perm[k * batch + j] / chunk_capacity + 1]++;
-    for (size_t c = 0; c < chunks; ++c) per_chunk[c + 1] += per_chunk[c];
-    std::vector<uint32_t> fill(per_chunk.begin(), per_chunk.end() - 1);
-    for (uint32_t j = 0; j < batch; ++j) {
-      const uint32_t idx = perm[k * batch + j];
-      const size_t c = idx / chunk_capacity;
-      const uint32_t at = fill[c]++;
-      pairs[2 * size_t(at)] = static_cast<uint32_t>(idx - buffer.chunk(c).first);
-      pairs[2 * size_t(at) + 1] = j;
-    }
-    ctx.upload(pairs_buffer, pairs.data(), pairs.size() * 4);
-    for (size_t c = 0; c < chunks; ++c) {
-      const uint32_t count = per_chunk[c + 1] - per_chunk[c];
-      if (count == 0) continue;
-      const BufferChunk& ch = buffer.chunk(c);
-      train::GatherArgs ga;
-      ga.count = count;
-      ga.channels = C;
-      ga.feature_type = bt;
-      ga.capacity = ch.capacity;
-      ga.src_features = ch.features();
-      ga.src_pixels = ch.pixels();
-      ga.src_visits = ch.visits();
-      ga.pairs = {&pairs_buffer, VkDeviceSize(per_chunk[c]) * 8, VkDeviceSize(count) * 8};
-      ga.slots = batch;
-      ga.dst_features = hb.features;
-      ga.dst_pixels = hb.pixels;
-      ga.dst_visits = hb.visits;
-      train::gather_batch(s, ga);
-    }
-    trainer.step(s, hb, it, total);
-    s.submit();
-    const train::HeadStepStats st = trainer.download_stats();
-    if (it == 0) stats.first_loss = st.mean_loss;
-    recent.push_back(st.mean_loss);
-    if (recent.size() > 10) recent.erase(recent.begin());
-    stats.valid_fraction = st.valid_fraction;
-    if (o.progress) o.progress({MapProgress::Phase::Train, it + 1, total, st.mean_loss});
-  }
-  for (double l : recent) stats.final_loss += l / double(recent.size());
+  TrainOnBufferOptions topt;
+  topt.epochs = o.epochs;
+  topt.batch = o.batch;
+  topt.seed = o.seed;
+  uint64_t all_iterations = 0;
+  for (const auto& b : buffers) all_iterations += training_iterations(b->size(), topt);
+  stats.iterations = all_iterations;
 
   map::Map m;
+  uint32_t batch = 0;
+  uint64_t done = 0;
+  for (uint32_t c = 0; c < o.clusters; ++c) {
+    // Cluster 0 draws exactly what a single-head map draws, so --clusters 1 changes nothing.
+    head::HeadParams init = head::init_head(spec, o.seed + c);
+    init.mean = clustering.means[c];
+    topt.shuffle_stream = c;
+    topt.on_iteration = [&](uint64_t, uint64_t, double loss, double valid) {
+      ++done;
+      if (o.progress) o.progress({MapProgress::Phase::Train, done, all_iterations, loss, valid});
+    };
+    TrainedHead trained = train_on_buffer(ctx, *buffers[c], init, topt);
+    if (c == 0) stats.first_loss = trained.first_loss;
+    stats.final_loss += trained.final_loss / o.clusters;
+    stats.valid_fraction += trained.valid_fraction / o.clusters;
+    batch = trained.batch;
+    stats.clusters.push_back({clustering.sizes[c], buffers[c]->size(), trained.iterations, trained.final_loss,
+                              trained.valid_fraction});
+    m.clusters.push_back(std::move(trained.params));
+  }
+
   m.backbone = net->name();
   m.backbone_hash = net->weights_hash();
   m.image_height = o.height;
   m.gray_mode = net->gray_conversion().mode == image::GrayMode::Luma ? "luma" : "mean";
-  head::HeadParams trained = trainer.download_params();
-  trained.mean = init.mean;
-  m.clusters.push_back(std::move(trained));
   // Only what the seed determines: the same settings must give a bit-identical file.
   m.metadata["sampling"] = sampling_name(o.sampling);
   if (o.sampling == SamplingMode::Focus) {
@@ -275,6 +230,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
     m.metadata["radius"] = number(o.radius);
   }
   m.metadata["buffer"] = std::to_string(o.buffer);
+  m.metadata["clusters"] = std::to_string(o.clusters);
   m.metadata["samples_per_image"] = std::to_string(o.samples_per_image);
   m.metadata["epochs"] = std::to_string(o.epochs);
   m.metadata["batch"] = std::to_string(batch);

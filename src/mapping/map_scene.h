@@ -1,11 +1,16 @@
 #pragma once
 // Mapping one scene end to end (DESIGN.md sections 1-2): the buffer fill (augmented visits of the
 // mapping frames through the backbone, focus or uniform cell sampling into the training buffer),
-// then ACE's head training on shuffled batches, then the map file. One head for now (no
-// clusters): its mean is the mean camera centre of the mapping frames.
+// then ACE's head training on shuffled batches, then the map file.
+//
+// With clusters > 1 the mapping cameras are split by hierarchical k-means (clusters.h) and each
+// cluster gets its own buffer and head, with the cluster's mean camera centre as the head's
+// mean. The fill is shared: one pass over the frames, each visit's backbone features going into
+// its cluster's buffer, instead of one full mapping run per cluster as the reference does.
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "gpu/context.h"
 #include "image/augment.h"
@@ -16,8 +21,9 @@ namespace focustune::mapping {
 
 struct MapProgress {
   enum class Phase { Fill, Train } phase = Phase::Fill;
-  uint64_t done = 0, total = 0;  // Fill: instances in the buffer of its capacity; Train: iterations
+  uint64_t done = 0, total = 0;  // Fill: instances in the buffers of their capacity; Train: iterations of all heads
   double loss = 0;               // Train: the last iteration's batch loss
+  double valid = 0;              // Train: its share of valid predictions
 };
 
 struct MapOptions {
@@ -27,7 +33,8 @@ struct MapOptions {
   SamplingMode sampling = SamplingMode::Focus;
   SeedMode seeds = SeedMode::Observed;
   double radius = 5.0;             // px of the warped image
-  uint64_t buffer = 8000000;       // training buffer instances
+  uint64_t buffer = 8000000;       // training buffer instances, per cluster
+  uint32_t clusters = 1;           // heads (an ensemble when > 1)
   uint32_t samples_per_image = 1024;
   uint32_t epochs = 16;
   uint32_t batch = 5120;
@@ -43,18 +50,24 @@ struct MapOptions {
   std::function<void(const MapProgress&)> progress;  // called per visit and per iteration
 };
 
+struct ClusterStats {
+  uint64_t images = 0, instances = 0, iterations = 0;
+  double final_loss = 0, valid_fraction = 0;
+};
+
 struct MapStats {
   double fill_seconds = 0, train_seconds = 0;
-  uint64_t iterations = 0;
-  double first_loss = 0;      // the first iteration's batch loss
-  double final_loss = 0;      // mean batch loss over the last (up to 10) iterations
-  double valid_fraction = 0;  // share of valid predictions in the last batch
+  uint64_t iterations = 0;    // over all heads
+  double first_loss = 0;      // the first iteration's batch loss (of the first head)
+  double final_loss = 0;      // mean batch loss over the last (up to 10) iterations, averaged over heads
+  double valid_fraction = 0;  // share of valid predictions in the last batch, averaged over heads
   double allowed_cell_fraction = 0;  // allowed cells over all cells of all visits
   uint64_t map_bytes = 0;
   uint64_t images = 0;     // mapping frames used
   uint64_t visits = 0;     // augmented visits processed
   uint64_t passes = 0;     // passes over the frames
-  uint64_t instances = 0;  // in the training buffer when training started
+  uint64_t instances = 0;  // in the training buffers when training started
+  std::vector<ClusterStats> clusters;
 };
 
 // Error(Io/Format) naming the scene folder or SfM model when they are missing or malformed;

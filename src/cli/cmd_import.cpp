@@ -1,0 +1,63 @@
+// `focustune import-ace HEAD.pt MAP`: a head trained by ACE's own PyTorch code as a focustune map,
+// so that `localize`, `eval`, `info` and the C API take it like one of ours. The map records the
+// weights' hash of the backbone given, ACE's gray conversion (luma) and its 480-row images.
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "cli/common.h"
+#include "backbone/backbone.h"
+#include "head/ace_head_file.h"
+#include "map/map_file.h"
+
+namespace focustune::cli {
+
+namespace {
+
+struct ImportOptions {
+  std::string head, out;
+  std::string backbone = "xfeat";
+  std::string weights;
+};
+
+int cmd_import_ace(const GlobalOptions& g, const ImportOptions& o) {
+  map::Map m;
+  m.clusters.push_back(head::load_ace_head(o.head));
+  backbone::BackboneOptions bo;
+  bo.name = o.backbone;
+  bo.weights = backbone_weights(g, o.backbone, o.weights);
+  gpu::Context ctx(context_options(g));
+  const auto net = backbone::create_backbone(ctx, bo);
+  if (net->channels() != m.clusters[0].spec.in_channels)
+    fail(ErrorCode::InvalidArgument, o.head + " takes " + std::to_string(m.clusters[0].spec.in_channels) +
+                                         "-d input but backbone " + o.backbone + " gives " +
+                                         std::to_string(net->channels()));
+  m.backbone = net->name();
+  m.backbone_hash = net->weights_hash();
+  m.image_height = 480;
+  m.gray_mode = "luma";
+  m.metadata["imported_from"] = std::filesystem::path(o.head).filename().string();
+  map::write_map(o.out, m);
+  if (!g.quiet)
+    std::printf("imported %s (%s backbone) -> %s (%ju bytes)\n", o.head.c_str(), m.backbone.c_str(), o.out.c_str(),
+                static_cast<uintmax_t>(std::filesystem::file_size(o.out)));
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_import_command(CLI::App& app, const GlobalOptions& g, int& code) {
+  auto o = std::make_shared<ImportOptions>();
+  CLI::App* cmd = app.add_subcommand("import-ace", "Turn a head trained by ACE's PyTorch code (head.pt) into a map");
+  cmd->add_option("head", o->head, "ACE's head file (head.pt)")->required();
+  cmd->add_option("map", o->out, "Output map file")->required();
+  cmd->add_option("--backbone", o->backbone, "The backbone the head was trained on: xfeat (default) or ace")
+      ->check(CLI::IsMember({"xfeat", "ace"}));
+  cmd->add_option("--weights", o->weights, "Its weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");
+  cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_import_ace(g, *o); }); });
+}
+
+}  // namespace focustune::cli

@@ -1,0 +1,35 @@
+#include "cli/head_source_args.h"
+
+#include <CLI/CLI.hpp>
+
+namespace focustune::cli {
+
+void add_head_source_options(CLI::App* cmd, HeadSourceArgs& a) {
+  cmd->add_option("--ace-head", a.ace_head, "ACE's head file (head.pt) instead of a map");
+  cmd->add_option("--backbone", a.backbone, "xfeat or ace (default: the map's; xfeat for --ace-head)")
+      ->check(CLI::IsMember({"xfeat", "ace"}));
+  cmd->add_option("--weights", a.weights,
+                  "Backbone weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx; ace: ACE's encoder .pt)");
+  cmd->add_option("--gray", a.gray, "Grayscale conversion: luma (default for --ace-head) or mean (default: the map's)")
+      ->check(CLI::IsMember({"luma", "mean"}));
+  cmd->add_option("--precision", a.precision, "Backbone activation storage: fp32 (default), fp16 or auto")
+      ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
+}
+
+localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourceArgs& a) {
+  localize::HeadSource s;
+  if (!a.ace_head.empty()) {
+    s = localize::head_source_from_ace_head(a.ace_head, a.backbone.empty() ? "xfeat" : a.backbone);
+  } else {
+    s = localize::head_source_from_map(a.map);
+    if (!a.backbone.empty() && a.backbone != s.backbone.name)
+      fail(ErrorCode::InvalidArgument, a.map + " was made with the " + s.backbone.name + " backbone, not " +
+                                           a.backbone + " (leave out --backbone)");
+  }
+  if (a.gray == "luma") s.gray = image::GrayMode::Luma;
+  if (a.gray == "mean") s.gray = image::GrayMode::MeanRgb;
+  s.backbone.weights = backbone_weights(g, s.backbone.name, a.weights);
+  return s;
+}
+
+}  // namespace focustune::cli

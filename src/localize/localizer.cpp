@@ -1,0 +1,146 @@
+#include "localize/localizer.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "common/error.h"
+#include "head/ace_head_file.h"
+#include "localize/head_inference.h"
+#include "map/map_file.h"
+
+namespace focustune::localize {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void ensure(gpu::Context& ctx, gpu::Buffer& b, VkDeviceSize bytes, const char* name) {
+  if (b.valid() && b.size() >= bytes) return;
+  b = ctx.create_buffer(bytes, name);
+}
+
+}  // namespace
+
+HeadSource head_source_from_map(const std::string& map_path) {
+  map::Map m = map::read_map(map_path);
+  HeadSource s;
+  s.heads = std::move(m.clusters);
+  s.backbone.name = m.backbone;
+  s.backbone_hash = m.backbone_hash;
+  s.gray = m.gray_mode == "luma" ? image::GrayMode::Luma : image::GrayMode::MeanRgb;
+  s.height = m.image_height;
+  s.origin = map_path;
+  return s;
+}
+
+HeadSource head_source_from_ace_head(const std::string& head_path, const std::string& backbone_name) {
+  HeadSource s;
+  s.heads.push_back(head::load_ace_head(head_path));
+  s.backbone.name = backbone_name;
+  // ACE's loader converts to gray with luma weights before its encoder (or XFeat).
+  s.gray = image::GrayMode::Luma;
+  s.height = 480;
+  s.origin = head_path;
+  return s;
+}
+
+Localizer::Localizer(gpu::Context& ctx, const HeadSource& source, const LocalizerOptions& options)
+    : ctx_(ctx), options_(options), height_(options.height ? options.height : source.height) {
+  if (source.heads.empty()) fail(ErrorCode::InvalidArgument, "localize: " + source.origin + " holds no head");
+  if (height_ < 8) fail(ErrorCode::InvalidArgument, "localize: the query height must be at least 8 rows");
+  net_ = backbone::create_backbone(ctx, source.backbone);
+  if (source.backbone_hash && *source.backbone_hash != net_->weights_hash())
+    fail(ErrorCode::InvalidArgument, "localize: " + source.origin + " was made with other " + source.backbone.name +
+                                         " weights than " + source.backbone.weights + " (weights hash differs)");
+  for (const head::HeadParams& h : source.heads) {
+    if (net_->channels() != h.spec.in_channels)
+      fail(ErrorCode::InvalidArgument, "localize: the head of " + source.origin + " takes " +
+                                           std::to_string(h.spec.in_channels) + "-d input but backbone " +
+                                           net_->name() + " gives " + std::to_string(net_->channels()));
+    heads_.push_back(std::make_unique<HeadInference>(ctx, h));
+  }
+  gray_ = net_->gray_conversion();
+  if (source.gray) gray_.mode = *source.gray;
+}
+
+Localizer::~Localizer() = default;
+
+Localization Localizer::localize(const image::RgbaImage& img, const geometry::Intrinsics& K) {
+  if (!(K.fx > 0) || !(K.fy > 0) || !std::isfinite(K.cx) || !std::isfinite(K.cy))
+    fail(ErrorCode::InvalidArgument, "localize: intrinsics need positive focal lengths and a finite principal point");
+  Localization out;
+  const image::WarpPlan plan = image::plan_warp(img.width, img.height, K, height_, image::Augmentation{});
+  if (plan.width == 0 || plan.height == 0)
+    fail(ErrorCode::InvalidArgument, "localize: a " + std::to_string(img.width) + "x" + std::to_string(img.height) +
+                                         " image resized to " + std::to_string(height_) + " rows is empty");
+  out.intrinsics = plan.intrinsics;
+  out.width = plan.width;
+  out.height = plan.height;
+
+  const VkDeviceSize pixels = VkDeviceSize(plan.width) * plan.height;
+  const backbone::FeatureSize fs = net_->feature_size(plan.height, plan.width);
+  const uint32_t cells = fs.height * fs.width;
+  const VkDeviceSize fbytes = VkDeviceSize(net_->channels()) * cells * nn::dtype_bytes(net_->feature_dtype());
+  ensure(ctx_, gray_buf_, pixels * 4, "localize: gray");
+  ensure(ctx_, mask_buf_, pixels * 4, "localize: mask");
+  ensure(ctx_, features_, fbytes, "localize: features");
+
+  // Backbone and every head in one submit; the marks split its device time.
+  auto t0 = Clock::now();
+  const gpu::Buffer rgba = image::upload_image(ctx_, img);
+  gpu::Stream s(ctx_);
+  s.mark();
+  image::warp_to_gray(s, rgba, plan, gray_, img.mean_gray, {&gray_buf_, 0, pixels * 4}, {&mask_buf_, 0, pixels * 4});
+  net_->forward(s, {&gray_buf_, 0, pixels * 4}, plan.height, plan.width, {&features_, 0, fbytes});
+  s.mark();
+  for (auto& h : heads_) h->forward(s, {&features_, 0, fbytes}, net_->feature_dtype(), cells);
+  s.mark();
+  s.submit();
+  std::vector<std::vector<double>> scene;
+  for (auto& h : heads_) scene.push_back(h->download_scene_coordinates());
+  const double wall_ms = ms_since(t0);
+  const std::vector<double> phases = s.take_mark_intervals_ms();
+  if (phases.size() == 2) {
+    out.backbone_ms = phases[0];
+    out.head_ms = wall_ms - phases[0];  // the heads' device time, the download and the submit overhead
+  } else {
+    out.backbone_ms = wall_ms;  // no timestamps: the split is unknown
+  }
+
+  // Cell (x, y) covers pixels [8x, 8x + 8) x [8y, 8y + 8) of the resized image, so its centre
+  // is at (8x + 4, 8y + 4) in continuous coordinates, as ACE's RANSAC uses it.
+  pose::Correspondences corr;
+  corr.pixels.resize(cells);
+  corr.points.resize(cells);
+  for (uint32_t y = 0; y < fs.height; ++y)
+    for (uint32_t x = 0; x < fs.width; ++x) corr.pixels[size_t(y) * fs.width + x] = {8.0 * x + 4.0, 8.0 * y + 4.0};
+
+  t0 = Clock::now();
+  for (size_t h = 0; h < heads_.size(); ++h) {
+    const std::vector<double>& sc = scene[h];
+    for (uint32_t c = 0; c < cells; ++c) corr.points[c] = {sc[size_t(c) * 3], sc[size_t(c) * 3 + 1], sc[size_t(c) * 3 + 2]};
+    geometry::Pose pose = geometry::Pose::Constant(std::numeric_limits<double>::quiet_NaN());
+    pose::RansacStats st;
+    pose::estimate_pose(corr, plan.intrinsics, options_.ransac, &pose, &st);
+    out.head_inliers.push_back(st.inliers);
+    // The most inliers wins; a head without any hypothesis never does. Ties keep the first head.
+    const bool found = pose.allFinite();
+    if (found && (!out.camera_to_world.allFinite() || st.inliers > out.inliers)) {
+      out.camera_to_world = pose;
+      out.inliers = st.inliers;
+      out.head = static_cast<uint32_t>(h);
+      out.ransac = st;
+      out.success = st.success;
+    } else if (!out.camera_to_world.allFinite() && h == 0) {
+      out.ransac = st;  // keeps the failure reason when no head finds anything
+    }
+  }
+  out.ransac_ms = ms_since(t0);
+  // The resize changes no rotation, so the pose in the resized image is the original camera's.
+  return out;
+}
+
+}  // namespace focustune::localize

@@ -1,0 +1,91 @@
+#pragma once
+// One query image to one camera pose (DESIGN.md section 2): image -> backbone features -> every
+// head's scene coordinates (one submit) -> RANSAC per head -> the pose of the head with the most
+// inliers (the ensemble rule). `focustune localize`, `focustune eval` and the C API all go
+// through here.
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "backbone/backbone.h"
+#include "geometry/camera.h"
+#include "gpu/context.h"
+#include "head/head_spec.h"
+#include "image/image.h"
+#include "image/preprocess.h"
+#include "pose/ransac.h"
+
+namespace focustune::localize {
+
+class HeadInference;
+
+// Everything that fixes what the heads expect as input.
+struct HeadSource {
+  std::vector<head::HeadParams> heads;  // one per cluster, all on the same backbone features
+  backbone::BackboneOptions backbone;   // the caller fills in weights (and activation storage)
+  // Grayscale conversion the heads were trained with; unset: the backbone's own. ACE's XFeat
+  // reference head needs Luma (its loader's grayscale); offset and scale stay the backbone's.
+  std::optional<image::GrayMode> gray;
+  // The backbone weights' hash the heads were trained with (a map records it); a mismatch is an
+  // error, because a head is meaningless on other features. Unset for ACE's head files.
+  std::optional<uint64_t> backbone_hash;
+  uint32_t height = 480;  // rows of the images the heads were trained on
+  std::string origin;     // the file(s) it came from, for messages
+};
+
+// A focustune map: its heads, backbone name and hash, gray conversion and mapping height.
+HeadSource head_source_from_map(const std::string& map_path);
+// ACE's head.pt (a single head), trained at 480 rows on luma gray; the backbone is the caller's.
+HeadSource head_source_from_ace_head(const std::string& head_path, const std::string& backbone_name);
+
+struct LocalizerOptions {
+  uint32_t height = 0;  // rows the query is resized to; 0: the source's height
+  pose::RansacOptions ransac;
+};
+
+struct Localization {
+  bool success = false;  // RANSAC's verdict for the chosen head (enough inliers)
+  // Camera-to-world, OpenCV axes, in the frame of the original image (a resize does not change
+  // it). NaN when no head found any hypothesis.
+  geometry::Pose camera_to_world = geometry::Pose::Constant(std::numeric_limits<double>::quiet_NaN());
+  uint32_t inliers = 0;
+  uint32_t head = 0;                  // index of the chosen head
+  std::vector<uint32_t> head_inliers;  // per head
+  pose::RansacStats ransac;           // of the chosen head
+  geometry::Intrinsics intrinsics;    // of the resized query image RANSAC worked in
+  uint32_t width = 0, height = 0;     // of the resized query image
+  double backbone_ms = 0;  // device time of warp + backbone (wall time without timestamps)
+  double head_ms = 0;      // device time of all heads plus the download
+  double ransac_ms = 0;    // host time of RANSAC over all heads
+};
+
+class Localizer {
+ public:
+  // Creates the backbone and uploads the heads. Error(InvalidArgument) when there is no head, the
+  // weights' hash differs from the map's, or the heads' input size differs from the backbone's.
+  Localizer(gpu::Context& ctx, const HeadSource& source, const LocalizerOptions& options = {});
+  ~Localizer();
+
+  // `K` belongs to `image` as given (any size; it is scaled with the resize). Data-dependent
+  // failures only set success = false; Error(InvalidArgument) for unusable intrinsics or an image
+  // that resizes to nothing.
+  Localization localize(const image::RgbaImage& image, const geometry::Intrinsics& K);
+
+  size_t heads() const { return heads_.size(); }
+  uint32_t height() const { return height_; }
+  const backbone::Backbone& backbone() const { return *net_; }
+
+ private:
+  gpu::Context& ctx_;
+  LocalizerOptions options_;
+  uint32_t height_;
+  std::unique_ptr<backbone::Backbone> net_;
+  image::GrayConversion gray_;
+  std::vector<std::unique_ptr<HeadInference>> heads_;
+  gpu::Buffer gray_buf_, mask_buf_, features_;
+};
+
+}  // namespace focustune::localize

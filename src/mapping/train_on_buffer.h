@@ -1,0 +1,39 @@
+#pragma once
+// Phase 2 of mapping (DESIGN.md section 2): ACE's head training on one filled training buffer.
+// Epochs of seeded permutations of the buffer's instances, each batch gathered from the buffer's
+// chunks and fed to one HeadTrainer step (one submit per iteration).
+#include <cstdint>
+#include <functional>
+
+#include "gpu/context.h"
+#include "head/head_spec.h"
+#include "mapping/training_buffer.h"
+
+namespace focustune::mapping {
+
+struct TrainOnBufferOptions {
+  uint32_t epochs = 16;
+  uint32_t batch = 5120;  // capped at the buffer's size
+  uint64_t seed = 2089;
+  uint64_t shuffle_stream = 0;  // separates the shuffles of several heads trained with one seed
+  // Called after each iteration with (iteration, iterations, its batch loss, its valid share).
+  std::function<void(uint64_t, uint64_t, double, double)> on_iteration;
+};
+
+struct TrainedHead {
+  head::HeadParams params;  // the trained weights, with the initial head's mean
+  uint64_t iterations = 0;
+  uint32_t batch = 0;       // the batch size used
+  double first_loss = 0;    // the first iteration's batch loss
+  double final_loss = 0;    // mean batch loss over the last (up to 10) iterations
+  double valid_fraction = 0;  // share of valid predictions in the last batch
+};
+
+// Iterations it will run: epochs * floor(size / batch), at least 1.
+uint64_t training_iterations(uint64_t buffer_size, const TrainOnBufferOptions& options);
+
+// Error(InvalidArgument) for an empty buffer or a head whose input size is not the buffer's.
+TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, const head::HeadParams& init,
+                            const TrainOnBufferOptions& options);
+
+}  // namespace focustune::mapping
