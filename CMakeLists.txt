@@ -12,6 +12,7 @@ endif()
 option(FOCUSTUNE_BUILD_TESTS "Build the unit tests" ON)
 option(FOCUSTUNE_BUILD_BENCHMARKS "Build the benchmarks (needs Google Benchmark and OpenBLAS)" ON)
 option(FOCUSTUNE_WERROR "Treat warnings as errors" ON)
+option(FOCUSTUNE_FUZZ "Build the libFuzzer targets (clang only; tools/fuzz.sh)" OFF)
 
 # -Wno-missing-field-initializers: the Vulkan idiom `VkFoo info{VK_STRUCTURE_TYPE_FOO};` value-
 # initialises every other member by the language rule; warning on it would only add noise.
@@ -38,8 +39,11 @@ focustune_embed_shaders(focustune_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 # The library: everything but the command-line front end.
 file(GLOB_RECURSE FOCUSTUNE_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(FILTER FOCUSTUNE_SOURCES EXCLUDE REGEX "/src/cli/")
+list(FILTER FOCUSTUNE_SOURCES EXCLUDE REGEX "/src/(cli|capi)/")
 add_library(focustune STATIC ${FOCUSTUNE_SOURCES})
+# The static core is what the command, tests and benchmarks link; libfocustune.so (below) is
+# what embedders link.
+set_target_properties(focustune PROPERTIES OUTPUT_NAME focustune_core)
 target_include_directories(focustune
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -59,6 +63,25 @@ if(NOT FOCUSTUNE_GIT_REVISION)
   set(FOCUSTUNE_GIT_REVISION "unknown")
 endif()
 
+# The embedding library: the C API (include/focustune/focustune.h) in a shared object that
+# exports nothing else; the core and its dependencies stay inside it.
+add_library(focustune_c SHARED ${CMAKE_CURRENT_SOURCE_DIR}/src/capi/focustune_c.cpp)
+set_target_properties(focustune_c PROPERTIES OUTPUT_NAME focustune EXPORT_NAME focustune VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(focustune_c
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(focustune_c PRIVATE focustune)
+target_link_options(focustune_c PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+target_compile_options(focustune_c PRIVATE ${FOCUSTUNE_WARNINGS})
+target_compile_definitions(focustune_c PRIVATE
+  FOCUSTUNE_VERSION="${PROJECT_VERSION}" FOCUSTUNE_GIT_REVISION="${FOCUSTUNE_GIT_REVISION}")
+
+# The embedding example, built here against the library target; tests also build it as an
+# outside project against the installed package.
+add_executable(localize_ppm ${CMAKE_CURRENT_SOURCE_DIR}/examples/localize/localize_ppm.c)
+target_link_libraries(localize_ppm PRIVATE focustune_c)
+
 find_package(CLI11 CONFIG QUIET)
 file(GLOB FOCUSTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(focustune_cli ${FOCUSTUNE_CLI_SOURCES})
@@ -72,10 +95,32 @@ if(TARGET CLI11::CLI11)
   target_link_libraries(focustune_cli PRIVATE CLI11::CLI11)
 endif()
 
+# cmake --install: the embedding library, its headers, the command, a CMake package
+# (find_package(focustune) -> focustune::focustune) and a pkg-config file.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS focustune_c EXPORT focustuneTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS focustune_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/focustune DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT focustuneTargets NAMESPACE focustune:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/focustune)
+configure_package_config_file(cmake/focustuneConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/focustuneConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/focustune)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/focustuneConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/focustuneConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/focustuneConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/focustune)
+configure_file(cmake/focustune.pc.in ${CMAKE_CURRENT_BINARY_DIR}/focustune.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/focustune.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
 if(FOCUSTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
 if(FOCUSTUNE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(FOCUSTUNE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

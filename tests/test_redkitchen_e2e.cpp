@@ -1,0 +1,106 @@
+// End to end on real data at a CI budget: `focustune map` on 40 consecutive redkitchen mapping
+// frames (60-99) with FocusTune sampling, then `focustune eval` on the 12 query frames that
+// follow them (100-111) with a floor on the share within 10cm/5deg, and the C API example on one
+// of them. A regression in any stage (backbone, sampling, training, inference, RANSAC) drops the
+// share. Measured when the floor was set (lavapipe, 2 cores): 11 of 12 frames within 10cm/5deg,
+// median 1.7 deg / 7.6 cm, 110 s for the whole test.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli_runner.h"
+#include "eval/metrics.h"
+#include "io/ace_dataset.h"
+#include "shared_data.h"
+
+namespace focustune::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+double json_number(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\": ");
+  if (at == std::string::npos) return -1;
+  return std::stod(json.substr(at + key.size() + 4));
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// An ACE split of frames [first, last] of `from`, as links to the shared files.
+void link_split(const std::string& from, const fs::path& to, int first, int last) {
+  for (const char* sub : {"rgb", "poses", "calibration"}) fs::create_directories(to / sub);
+  for (int i = first; i <= last; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame-%06d", i);
+    const std::string n(name);
+    fs::create_symlink(from + "/rgb/" + n + ".color.jpg", to / "rgb" / (n + ".color.jpg"));
+    fs::create_symlink(from + "/poses/" + n + ".pose.txt", to / "poses" / (n + ".pose.txt"));
+    fs::create_symlink(from + "/calibration/" + n + ".calibration.txt", to / "calibration" / (n + ".calibration.txt"));
+  }
+}
+
+TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
+  const std::string scene = shared_root() + "/data/7scenes_redkitchen";
+  if (shared_path("data/7scenes_redkitchen/sfm/images.bin").empty() ||
+      shared_path("data/7scenes_redkitchen/test/rgb/frame-000111.color.jpg").empty() ||
+      shared_path("weights/xfeat/xfeat.onnx").empty())
+    GTEST_SKIP() << "SHARED DATA MISSING: data/7scenes_redkitchen or weights/xfeat under " << shared_root();
+  const fs::path dir = fs::temp_directory_path() / ("focustune_e2e_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  link_split(scene + "/train", dir / "train", 60, 99);
+  link_split(scene + "/test", dir / "test", 100, 111);
+  const std::string shared = " --shared " + shared_root();
+  const std::string map = (dir / "local.map").string(), stats = (dir / "map.json").string();
+
+  CliRun r = run_cli("map " + (dir / "train").string() + " " + map + " --sfm " + scene + "/sfm" + shared +
+                     " --height 240 --radius 2.5 --head-width 128 --buffer 100000 --batch 1024 --epochs 4 --json " + stats);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string st = read_text(stats);
+  std::printf("%s", st.c_str());
+  EXPECT_EQ(json_number(st, "iterations"), 4 * (100000 / 1024));
+  EXPECT_GT(json_number(st, "allowed_cell_fraction"), 0.08);  // ~16% at 2.5 px of 240 rows
+  EXPECT_LT(json_number(st, "allowed_cell_fraction"), 0.30);
+  EXPECT_LT(json_number(st, "final_loss"), 0.5 * json_number(st, "first_loss"));
+
+  const std::string metrics = (dir / "eval.json").string();
+  r = run_cli("eval " + map + " " + (dir / "test").string() + shared + " -v --json " + metrics);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::printf("%s", r.output.c_str());
+  const std::string m = read_text(metrics);
+  EXPECT_EQ(json_number(m, "frames"), 12);
+  EXPECT_GE(json_number(m, "pct_10cm_5deg"), 60.0) << m;
+  EXPECT_LT(json_number(m, "median_translation_cm"), 15.0) << m;
+
+  // The C API example on the first query (5 cm / 1.7 deg when measured).
+  const std::string ppm = (dir / "query.ppm").string();
+  ASSERT_TRUE(cv::imwrite(ppm, cv::imread(scene + "/test/rgb/frame-000100.color.jpg", cv::IMREAD_COLOR)));
+  r = run_shell("FOCUSTUNE_SHARED=" + shared_root() + " " + FOCUSTUNE_EXAMPLE_PATH + " " + map + " " + ppm +
+                " 525 525 320 240");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const size_t at = r.output.find("camera_to_world");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  std::istringstream in(r.output.substr(at + 15));
+  geometry::Pose est;
+  for (int i = 0; i < 16; ++i) in >> est(i / 4, i % 4);
+  ASSERT_TRUE(in) << r.output;
+  const io::Dataset test = io::read_ace_split((dir / "test").string());
+  const eval::PoseError err = eval::pose_error(est, test.frames.at(0).camera_to_world);
+  std::printf("C API example: %.2f deg, %.1f cm\n", err.rotation_deg, 100 * err.translation_m);
+  EXPECT_LT(err.translation_m, 0.10);
+  EXPECT_LT(err.rotation_deg, 5.0);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace focustune::test

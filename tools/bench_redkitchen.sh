@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# The redkitchen accuracy benchmark (issue 6): maps ../shared/data/7scenes_redkitchen/train with
+# FocusTune sampling and with uniform (ACE) sampling at a named budget, evaluates both on test/,
+# and prints one table (accuracy, mapping and query times, map size, device).
+#
+#   tools/bench_redkitchen.sh [BUDGET] [SEEDS]      BUDGET: ci (default), reference or paper
+#
+# Budgets (per map; the head step dominates, so their cost is iterations x head width^2):
+#   reference  ACE's settings as the issue's reference run: 480 rows, buffer 800,000, 1024 per
+#              image, batch 5120, 16 epochs (2,496 iterations), head width 512.
+#   paper      FocusTune's paper budget: buffer 8,000,000, 16 epochs (only sensible on a GPU).
+#   ci         small enough for CI on lavapipe: 240 rows, a narrow head, few iterations.
+# SEEDS (default 1) maps and evaluates each sampling with seeds 2089, 2090, ... and reports the
+# mean and spread. Outputs (maps, stats, poses, metrics) stay in $BUILD_DIR/bench_redkitchen.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUDGET=${1:-ci}
+SEEDS=${2:-1}
+BUILD_DIR=${FOCUSTUNE_BUILD_DIR:-build}
+SHARED=${FOCUSTUNE_SHARED:-../shared}
+FT="$BUILD_DIR/focustune --shared $SHARED"
+SCENE="$SHARED/data/7scenes_redkitchen"
+OUT="$BUILD_DIR/bench_redkitchen/$BUDGET"
+if [[ ! -d "$SCENE/train" ]]; then
+  echo "bench_redkitchen.sh: $SCENE not found (set FOCUSTUNE_SHARED)" >&2
+  exit 3
+fi
+[[ -x "$BUILD_DIR/focustune" ]] || ./tools/build.sh
+
+case "$BUDGET" in
+  reference) MAP="--height 480 --buffer 800000 --samples-per-image 1024 --batch 5120 --epochs 16 --radius 5"
+             EVAL="" ;;
+  paper)     MAP="--height 480 --buffer 8000000 --samples-per-image 1024 --batch 5120 --epochs 16 --radius 5"
+             EVAL="" ;;
+  ci)        MAP=${FOCUSTUNE_CI_MAP_ARGS:-"--height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5 --head-width 128"}
+             EVAL=${FOCUSTUNE_CI_EVAL_ARGS:-""} ;;
+  *) echo "bench_redkitchen.sh: unknown budget '$BUDGET' (ci, reference or paper)" >&2; exit 2 ;;
+esac
+mkdir -p "$OUT"
+
+for sampling in focus uniform; do
+  for ((k = 0; k < SEEDS; k++)); do
+    seed=$((2089 + k))
+    tag="$sampling-$seed"
+    # shellcheck disable=SC2086
+    $FT map "$SCENE/train" "$OUT/$tag.map" --sfm "$SCENE/sfm" --sampling "$sampling" --seed "$seed" $MAP \
+      --json "$OUT/$tag.map.json"
+    # shellcheck disable=SC2086
+    $FT eval "$OUT/$tag.map" "$SCENE/test" $EVAL --out "$OUT/$tag.poses.txt" --json "$OUT/$tag.eval.json"
+  done
+done
+DEVICE=$($FT devices 2>/dev/null | sed -n 's/^\* \[[0-9]*\] //p' | head -1)
+
+/usr/bin/env python3 - "$OUT" "$BUDGET" "$SEEDS" "$DEVICE" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'
+import json, statistics, sys, os
+out, budget, seeds, device, commit = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], sys.argv[5]
+cols = [("5cm/5deg %", "pct_5cm_5deg", "e"), ("10cm/5deg %", "pct_10cm_5deg", "e"), ("2cm/2deg %", "pct_2cm_2deg", "e"),
+        ("median deg", "median_rotation_deg", "e"), ("median cm", "median_translation_cm", "e"),
+        ("fill s", "fill_seconds", "m"), ("train s", "train_seconds", "m"), ("iterations", "iterations", "m"),
+        ("ms backbone", "ms_backbone", "e"), ("ms head", "ms_head", "e"), ("ms ransac", "ms_ransac", "e"),
+        ("map bytes", "map_bytes", "m")]
+def fmt(vals):
+    if len(vals) == 1: return f"{vals[0]:.4g}"
+    return f"{statistics.mean(vals):.4g} ± {statistics.pstdev(vals):.2g}"
+print(f"\nredkitchen benchmark, budget '{budget}', {seeds} seed(s), device: {device}, commit {commit}")
+print("| sampling | " + " | ".join(c[0] for c in cols) + " |")
+print("|---" * (len(cols) + 1) + "|")
+for sampling in ("focus", "uniform"):
+    rows = []
+    for k in range(seeds):
+        tag = f"{sampling}-{2089 + k}"
+        m = json.load(open(os.path.join(out, tag + ".map.json")))
+        e = json.load(open(os.path.join(out, tag + ".eval.json")))
+        rows.append((m, e))
+    cells = []
+    for _, key, src in cols:
+        vals = [float((m if src == "m" else e)[key] or 0) for m, e in rows]
+        cells.append(fmt(vals))
+    print(f"| {sampling} | " + " | ".join(cells) + " |")
+PY
