@@ -1,5 +1,8 @@
 #include "io/nvm_model.h"
 
+#include <algorithm>
+#include <cstdint>
+
 #include "common/error.h"
 #include "io/text_lines.h"
 
@@ -120,6 +123,10 @@ void read_point(TextLines& lines, SfmModel& model, size_t index, size_t n) {
 
 }  // namespace
 
+// The counts are the file's claims: reserve no more than this up front (a damaged count would
+// otherwise allocate gigabytes, or throw std::length_error, before the records are read).
+constexpr uint64_t kMaxReserve = 1 << 16;
+
 std::vector<SfmModel> read_nvm(const std::string& path) {
   TextLines lines(path);
   const FixedK fixed = read_header(lines);
@@ -129,13 +136,13 @@ std::vector<SfmModel> read_nvm(const std::string& path) {
     if (!read_count_line(lines, "the number of cameras", n_cameras) || n_cameras == 0) break;
     SfmModel model;
     model.path = path;
-    model.images.reserve(n_cameras);
+    model.images.reserve(std::min<uint64_t>(n_cameras, kMaxReserve));
     for (uint64_t i = 0; i < n_cameras; ++i) read_camera(lines, fixed, model, i, n_cameras);
     uint64_t n_points = 0;
     if (!read_count_line(lines, "the number of points", n_points))
       focustune::fail(ErrorCode::Format, lines.where() + ": the file ends after model " +
                                              std::to_string(models.size() + 1) + "'s cameras, expected the number of points");
-    model.points.reserve(n_points);
+    model.points.reserve(std::min<uint64_t>(n_points, kMaxReserve));
     for (uint64_t i = 0; i < n_points; ++i) read_point(lines, model, i, n_points);
     models.push_back(std::move(model));
   }

@@ -82,9 +82,11 @@ void fill_from(TensorFile& out, const onnx::TensorProto& t, const Field& field, 
                Convert convert) {
   if (t.has_raw_data()) {
     const std::string& raw = t.raw_data();
-    if (raw.size() != static_cast<size_t>(numel) * sizeof(Stored))
+    // Compared by division: numel * sizeof(Stored) can wrap around for an absurd shape.
+    if (raw.size() % sizeof(Stored) != 0 || raw.size() / sizeof(Stored) != static_cast<size_t>(numel))
       fail(ErrorCode::Format, what + ": raw_data holds " + std::to_string(raw.size()) + " bytes, shape " +
-                                  shape_string(out.shape) + " needs " + std::to_string(numel * sizeof(Stored)));
+                                  shape_string(out.shape) + " needs " + std::to_string(numel) + " values of " +
+                                  std::to_string(sizeof(Stored)) + " bytes");
     out.data.resize(numel);
     for (int64_t i = 0; i < numel; ++i) {
       Stored v;

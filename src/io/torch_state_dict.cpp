@@ -2,6 +2,7 @@
 
 #include <zip.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <map>
@@ -78,27 +79,32 @@ class ZipArchive {
       fail(ErrorCode::Format, path_ + ": cannot read the size of record '" + name + "': " + zip_strerror(zip_));
     zip_file_t* f = zip_fopen_index(zip_, static_cast<zip_uint64_t>(index), 0);
     if (!f) fail(ErrorCode::Format, path_ + ": cannot open record '" + name + "': " + zip_strerror(zip_));
-    std::string bytes(static_cast<size_t>(st.size), '\0');
-    size_t got = 0;
+    // The recorded size is the file's claim, not a promise: a damaged or hostile directory may
+    // say gigabytes for a record of a few bytes. So memory grows with the data libzip actually
+    // delivers, in bounded chunks, and the claim is checked against it at the end.
+    constexpr zip_uint64_t kChunk = zip_uint64_t(1) << 20;
+    std::string bytes;
     std::string error;
     for (;;) {
-      char spare;
-      char* dst = got < bytes.size() ? &bytes[got] : &spare;
-      const zip_uint64_t want = got < bytes.size() ? bytes.size() - got : 1;
-      const zip_int64_t n = zip_fread(f, dst, want);
+      const size_t got = bytes.size();
+      // Up to the recorded size, then one byte more to catch a record longer than recorded.
+      const size_t want = static_cast<size_t>(got < st.size ? std::min<zip_uint64_t>(st.size - got, kChunk) : 1);
+      bytes.resize(got + want);
+      const zip_int64_t n = zip_fread(f, &bytes[got], want);
+      bytes.resize(got + static_cast<size_t>(std::max<zip_int64_t>(n, 0)));
       if (n < 0) {
         error = zip_file_strerror(f);
         break;
       }
       if (n == 0) break;
-      if (got >= bytes.size()) {
-        error = "more data than its recorded size";
+      if (bytes.size() > st.size) {
+        error = "more data than its recorded size " + std::to_string(st.size);
         break;
       }
-      got += static_cast<size_t>(n);
     }
     zip_fclose(f);
-    if (error.empty() && got != bytes.size()) error = "ends early";
+    if (error.empty() && bytes.size() != st.size)
+      error = "ends after " + std::to_string(bytes.size()) + " of its recorded " + std::to_string(st.size) + " bytes";
     if (!error.empty()) fail(ErrorCode::Format, path_ + ": record '" + name + "' is corrupt (" + error + ")");
     return bytes;
   }
@@ -351,9 +357,11 @@ class Unpickler {
     auto& bytes = storages_[key];
     if (!bytes) bytes = std::make_shared<const std::string>(zip_.read(prefix_ + "data/" + key));
     const size_t need = static_cast<size_t>(numel) * kind->second.bytes;
-    if (bytes->size() != need)
+    // Checked by division too: the product wraps around for an absurd numel.
+    if (bytes->size() != need || bytes->size() / kind->second.bytes != static_cast<size_t>(numel))
       bad("storage '" + key + "' holds " + std::to_string(bytes->size()) + " bytes, its " + std::to_string(numel) + " " +
-          stored_type_name(kind->second.type) + " elements need " + std::to_string(need));
+          stored_type_name(kind->second.type) + " elements need " + std::to_string(numel) + " x " +
+          std::to_string(kind->second.bytes));
     ValuePtr v = make(Value::Kind::Storage);
     v->storage = Storage{kind->second.type, kind->second.bytes, numel, bytes};
     return v;

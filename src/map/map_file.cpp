@@ -207,8 +207,11 @@ Map decode_map(const std::string& b, const std::string& name) {
       for (head::Layer& l : h.layers) {
         if (sr.str() != l.name) sr.bad("expected layer " + l.name);
         for (std::vector<float>* v : {&l.weight, &l.bias}) {
-          v->resize(v == &l.weight ? size_t(l.in) * l.out : l.out);
-          const char* p = sr.take(v->size() * 2, "weights");
+          // The section must hold the values before they are allocated: a damaged head
+          // configuration may ask for billions.
+          const size_t n = v == &l.weight ? size_t(l.in) * l.out : l.out;
+          const char* p = sr.take(n * 2, ("the weights of layer " + l.name).c_str());
+          v->resize(n);
           for (size_t i = 0; i < v->size(); ++i) {
             uint16_t hv;
             std::memcpy(&hv, p + 2 * i, 2);
