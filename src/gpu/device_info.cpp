@@ -91,6 +91,7 @@ static DeviceInfo read_device(VkPhysicalDevice dev, uint32_t index) {
   info.non_coherent_atom_size = lim.nonCoherentAtomSize;
   info.timestamp_period_ns = lim.timestampPeriod;
   info.subgroup_size = subgroup.subgroupSize;
+  if (subgroup.supportedStages & VK_SHADER_STAGE_COMPUTE_BIT) info.subgroup_operations = subgroup.supportedOperations;
   if (size_control_ext) {
     info.subgroup_size_control = true;
     info.min_subgroup_size = size_control.minSubgroupSize;

@@ -36,6 +36,7 @@ struct DeviceInfo {
   uint32_t min_subgroup_size = 0;  // from subgroup size control, 0 when unsupported
   uint32_t max_subgroup_size = 0;
   bool subgroup_size_control = false;
+  VkSubgroupFeatureFlags subgroup_operations = 0;  // supported in compute shaders, 0 when not
 
   bool storage_16bit = false;  // storageBuffer16BitAccess: fp16 storage in buffers
   bool float16_arithmetic = false;  // shaderFloat16

@@ -59,7 +59,39 @@ void check_tiling(const gpu::Context& ctx, const GemmTiling& t) {
                                      "'s limits");
 }
 
+void check_subgroup_tiling(const gpu::Context& ctx, const GemmArgs& a, const GemmTiling& t) {
+  const uint32_t sg = ctx.info().subgroup_size;
+  if (t.tile_m == 0 || t.tile_n == 0 || t.subgroups == 0 || t.tile_n % (4 * sg) != 0 ||
+      (a.form == GemmForm::TN && t.tile_m % 4 != 0))
+    fail(ErrorCode::InvalidArgument,
+         "gemm: the subgroup kernel needs tile_n a multiple of 4 * the subgroup size (" + std::to_string(sg) +
+             ") and, for TN, tile_m a multiple of 4");
+  const uint64_t inv = uint64_t(sg) * t.subgroups;
+  if (inv > ctx.info().max_workgroup_invocations || inv > ctx.info().max_workgroup_size[0])
+    fail(ErrorCode::Unsupported, "gemm: " + std::to_string(t.subgroups) + " subgroups of " + std::to_string(sg) +
+                                     " exceed " + ctx.info().name + "'s work-group limits");
+}
+
+// The Subgroup kernel reads A and B only as whole quads along their contiguous dimension.
+bool quad_aligned(const GemmArgs& a) {
+  const bool a_km = a.form == GemmForm::TN, b_nk = a.form == GemmForm::NT;
+  const uint32_t lda = a.lda ? a.lda : (a_km ? a.m : a.k), ldb = a.ldb ? a.ldb : (b_nk ? a.k : a.n);
+  const size_t ea = dtype_bytes(a.a_dtype), eb = dtype_bytes(a.b_dtype);
+  return a.a.offset % (4 * ea) == 0 && a.b.offset % (4 * eb) == 0 && lda % 4 == 0 && ldb % 4 == 0 &&
+         (a_km ? a.m : a.k) % 4 == 0 && (b_nk ? a.k : a.n) % 4 == 0;
+}
+
 }  // namespace
+
+bool gemm_subgroup_applies(const gpu::Context& ctx, const GemmArgs& a) {
+  const auto& info = ctx.info();
+  const VkSubgroupFeatureFlags need = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_BALLOT_BIT;
+  const uint32_t sg = info.subgroup_size;
+  // The shader sizes its register tiles by the subgroup size, so that size must be fixed.
+  const bool fixed_size = !info.subgroup_size_control || info.min_subgroup_size == info.max_subgroup_size;
+  return (info.subgroup_operations & need) == need && sg >= 4 && sg <= 64 && (sg & (sg - 1)) == 0 && fixed_size &&
+         quad_aligned(a);
+}
 
 GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
   const uint32_t max_inv = std::min<uint32_t>(ctx.info().max_workgroup_invocations, ctx.info().max_workgroup_size[0]);
@@ -68,6 +100,17 @@ GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
   // compiled at run time. Small products take 4x4 micro-tiles, which compile in a fraction of a
   // second and waste little on tails.
   GemmTiling t;
+  const uint32_t sg = ctx.info().subgroup_size;
+  if (ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU && uint64_t(a.m) * a.n > 256 * 256 &&
+      gemm_subgroup_applies(ctx, a)) {
+    // On lavapipe (bench/bench_gemm_variants.cpp, head shapes) 16 rows per lane x 32 columns ran
+    // 2.2x (NN) to 4x (NT) faster than the shared-memory kernel; larger tiles compile for longer.
+    t.kernel = GemmKernel::Subgroup;
+    t.tile_m = 16;
+    t.tile_n = 32 % (4 * sg) == 0 ? 32 : 4 * sg;
+    t.subgroups = 1;
+    return t;
+  }
   if (uint64_t(a.m) * a.n <= 256 * 256) {
     t = {16, 16, 16, 4, 4};
   } else {
@@ -106,7 +149,15 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
     bad("the output C overlaps an input range");
 
   const GemmTiling t = tiling ? *tiling : gemm_default_tiling(ctx, a);
-  check_tiling(ctx, t);
+  const bool subgroup = t.kernel == GemmKernel::Subgroup;
+  if (subgroup) {
+    if (!gemm_subgroup_applies(ctx, a))
+      fail(ErrorCode::Unsupported, "gemm: the subgroup kernel needs ballot subgroup operations at a fixed size and "
+                                   "A and B aligned to quads along their contiguous dimension");
+    check_subgroup_tiling(ctx, a, t);
+  } else {
+    check_tiling(ctx, t);
+  }
 
   struct Push {
     uint32_t m, n, k;
@@ -116,8 +167,9 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
     uint32_t tiles_m, tiles_n;
   };
   static_assert(sizeof(Push) == 15 * 4, "matches the shader's push-constant block");
-  const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.m, t.block_m));
-  const uint32_t tiles_n = static_cast<uint32_t>(ceil_div(a.n, t.block_n));
+  const uint32_t sg = ctx.info().subgroup_size;
+  const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.m, subgroup ? sg * t.tile_m : t.block_m));
+  const uint32_t tiles_n = static_cast<uint32_t>(ceil_div(a.n, subgroup ? t.tile_n : t.block_n));
   const Push push{a.m,
                   a.n,
                   a.k,
@@ -139,6 +191,26 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
     return e.first % 4 == 0 && v.ld % 4 == 0 && v.cols % 4 == 0;
   };
   const uint32_t vec = (quads(ba, va) ? 1u : 0u) | (quads(bb, vb) ? 2u : 0u);
+  const gpu::Arg c_arg = a.accumulate ? gpu::inout(bc.range) : gpu::out(bc.range);
+  if (subgroup) {
+    if (ba.first % 4 != 0 || bb.first % 4 != 0)
+      fail(ErrorCode::Unsupported, "gemm: the subgroup kernel needs A and B bound at whole quads on " +
+                                       ctx.info().name);
+    // C a quad at a time where its base, stride and row length allow (the view then spans whole quads).
+    const bool c4 = bc.first % 4 == 0 && vc.ld % 4 == 0 && vc.cols % 4 == 0;
+    const gpu::PipelineDesc desc{std::string("gemm_sg_") + dtype_suffix(a.a_dtype) + "_" + dtype_suffix(a.b_dtype) +
+                                     (c4 ? "_c4" : ""),
+                                 {sg * t.subgroups, 1, 1},
+                                 {sg, t.tile_m, t.tile_n, static_cast<uint32_t>(a.form), t.subgroups,
+                                  t.share_b ? 1u : 0u},
+                                 0,
+                                 4,
+                                 sizeof(Push)};
+    const gpu::Pipeline& p = ctx.pipeline(desc);
+    s.dispatch(p, {gpu::in(ba.range), gpu::in(bb.range), gpu::in(bbias.range), c_arg}, push,
+               gpu::fold_groups(ceil_div(uint64_t(tiles_m) * tiles_n, t.subgroups), ctx));
+    return;
+  }
   const gpu::PipelineDesc desc{
       std::string("gemm_") + dtype_suffix(a.a_dtype) + "_" + dtype_suffix(a.b_dtype),
       {t.invocations(), 1, 1},
@@ -147,7 +219,6 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
       4,
       sizeof(Push)};
   const gpu::Pipeline& p = ctx.pipeline(desc);
-  const gpu::Arg c_arg = a.accumulate ? gpu::inout(bc.range) : gpu::out(bc.range);
   s.dispatch(p, {gpu::in(ba.range), gpu::in(bb.range), gpu::in(bbias.range), c_arg}, push,
              gpu::fold_groups(uint64_t(tiles_m) * tiles_n, ctx));
 }

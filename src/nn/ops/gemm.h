@@ -33,13 +33,31 @@ struct GemmArgs {
   uint64_t flops() const { return 2ull * m * n * k; }
 };
 
-// How one dispatch is tiled (the shader's specialization constants): a work group computes a
-// block_m x block_n tile of C, stepping block_k along K; each of its
-// (block_m / tile_m) * (block_n / tile_n) invocations owns a tile_m x tile_n micro-tile.
-// tile_m, tile_n and block_k are multiples of 4 (the shader reads shared memory as vec4).
+// Which shader computes the product.
+//   SharedTiles (shaders/gemm.comp): work groups stage tiles of A and B in shared memory; the
+//     kernel for GPUs, and for any shape or alignment.
+//   Subgroup (shaders/gemm_subgroup.comp): no shared memory, each subgroup loads its operands as
+//     vec4s and shares B between its lanes by subgroup broadcasts; for CPU drivers (lavapipe),
+//     where every memory access is a loop over the SIMD lanes. Needs the ballot subgroup
+//     operations and quad-aligned A and B (gemm_subgroup_applies()).
+enum class GemmKernel { SharedTiles, Subgroup };
+
+// How one dispatch is tiled (the shader's specialization constants).
+// SharedTiles: a work group computes a block_m x block_n tile of C, stepping block_k along K;
+// each of its (block_m / tile_m) * (block_n / tile_n) invocations owns a tile_m x tile_n
+// micro-tile. tile_m, tile_n and block_k are multiples of 4 (the shader reads shared memory as
+// vec4).
+// Subgroup: each subgroup computes a (subgroup size * tile_m) x tile_n tile of C, every lane
+// tile_m of its rows (a multiple of 4 for TN) and all tile_n columns (a multiple of 4 * subgroup
+// size); a work group holds `subgroups` subgroups. block_* are unused.
 struct GemmTiling {
   uint32_t block_m = 64, block_n = 64, block_k = 16;
   uint32_t tile_m = 16, tile_n = 16;
+  GemmKernel kernel = GemmKernel::SharedTiles;
+  uint32_t subgroups = 1;
+  // Subgroup: B loaded once per subgroup, a different quad per lane, and spread by broadcasts,
+  // instead of every lane loading the same quads (on lavapipe the latter won at 16 x 32).
+  bool share_b = false;
 
   uint32_t invocations() const { return (block_m / tile_m) * (block_n / tile_n); }
   // Either shared layout of each tile (the shader picks one by alignment), so the larger.
@@ -49,6 +67,9 @@ struct GemmTiling {
     return 16 * (a + b);
   }
 };
+
+// Whether the Subgroup kernel can compute this product on this device.
+bool gemm_subgroup_applies(const gpu::Context& ctx, const GemmArgs& args);
 
 // The tiling gemm() picks for this shape on this device (within 128 invocations and 16 KiB of
 // shared memory, DESIGN.md section 5).
