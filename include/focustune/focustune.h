@@ -42,7 +42,8 @@ typedef enum ft_status {
   FT_ERROR_OUT_OF_MEMORY = 6,    /* host or device memory */
   FT_ERROR_DEVICE_LOST = 7,
   FT_ERROR_VULKAN = 8,           /* any other Vulkan failure */
-  FT_ERROR_INTERNAL = 9          /* a bug: please report it */
+  FT_ERROR_INTERNAL = 9,         /* a bug: please report it */
+  FT_ERROR_INTERRUPTED = 10      /* a long job was asked to stop */
 } ft_status;
 
 typedef enum ft_pixel_format {

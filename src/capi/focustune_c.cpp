@@ -47,6 +47,7 @@ ft_status status_of(ErrorCode code) {
     case ErrorCode::DeviceLost: return FT_ERROR_DEVICE_LOST;
     case ErrorCode::Vulkan: return FT_ERROR_VULKAN;
     case ErrorCode::Internal: return FT_ERROR_INTERNAL;
+    case ErrorCode::Interrupted: return FT_ERROR_INTERRUPTED;
   }
   return FT_ERROR_INTERNAL;
 }

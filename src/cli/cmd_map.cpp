@@ -1,6 +1,7 @@
 // `focustune map SCENE/train MAP --sfm MODEL`: the buffer fill, the head training and the map
 // file (mapping/map_scene.h), with progress on stderr and the stats as JSON for scripts.
 #include <chrono>
+#include <csignal>
 #include <cinttypes>
 #include <cstdio>
 #include <memory>
@@ -94,7 +95,31 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
       progress->update("train", p.done, p.total, buf);
     }
   };
-  const mapping::MapStats st = mapping::map_scene(ctx, o);
+  // SIGINT/SIGTERM: the job stops at the next visit or iteration (seconds at most), the map is
+  // never written, and a second signal kills as usual.
+  static volatile std::sig_atomic_t stop = 0;
+  stop = 0;
+  auto on_signal = [](int sig) {
+    stop = 1;
+    std::signal(sig, SIG_DFL);
+  };
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  o.stop_requested = [] { return stop != 0; };
+  struct RestoreSignals {
+    ~RestoreSignals() {
+      std::signal(SIGINT, SIG_DFL);
+      std::signal(SIGTERM, SIG_DFL);
+    }
+  } restore;
+  const mapping::MapStats st = [&] {
+    try {
+      return mapping::map_scene(ctx, o);
+    } catch (...) {
+      progress->finish();
+      throw;
+    }
+  }();
   progress->finish();
   if (!json_path.empty()) io::write_file_atomically(json_path, stats_json(o, st));
   if (!g.quiet) {

@@ -18,6 +18,7 @@ int exit_code_for(ErrorCode code) {
     case ErrorCode::DeviceLost:
     case ErrorCode::Vulkan: return kExitDevice;
     case ErrorCode::Internal: return kExitInternal;
+    case ErrorCode::Interrupted: return kExitInterrupted;
   }
   return kExitInternal;
 }

@@ -24,6 +24,7 @@ enum ExitCode : int {
   kExitNoDevice = 4,      // no usable Vulkan device, or a missing device feature
   kExitDevice = 5,        // GPU out of memory, device lost, other Vulkan failures
   kExitInternal = 6,      // a bug: please report it
+  kExitInterrupted = 130, // SIGINT/SIGTERM: the job stopped early and wrote nothing
 };
 
 int exit_code_for(ErrorCode code);

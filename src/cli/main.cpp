@@ -15,7 +15,7 @@ int main(int argc, char** argv) {
   app.footer(
       "Exit codes: 0 ok, 1 the job ran and failed (e.g. a self-check), 2 bad command line,\n"
       "3 bad input (files, arguments), 4 no usable Vulkan device or feature, 5 GPU error\n"
-      "(out of memory, device lost), 6 internal error.\n"
+      "(out of memory, device lost), 6 internal error, 130 interrupted (SIGINT/SIGTERM).\n"
       "Environment: FOCUSTUNE_DEVICE (device index or name), FOCUSTUNE_VALIDATION=1|sync,\n"
       "FOCUSTUNE_PROFILE=1, FOCUSTUNE_SHARED (data and weights folder, like --shared).");
 

@@ -13,6 +13,7 @@ const char* error_code_name(ErrorCode code) {
     case ErrorCode::DeviceLost: return "device lost";
     case ErrorCode::Vulkan: return "Vulkan error";
     case ErrorCode::Internal: return "internal error";
+    case ErrorCode::Interrupted: return "interrupted";
   }
   return "unknown error";
 }

@@ -16,6 +16,7 @@ enum class ErrorCode {
   DeviceLost,       // the GPU was lost (driver reset, timeout)
   Vulkan,           // any other Vulkan failure
   Internal,         // a bug in focustune
+  Interrupted,      // the user (or the embedding application) asked a long job to stop
 };
 
 const char* error_code_name(ErrorCode code);

@@ -128,6 +128,9 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   for (uint32_t pass = 0; pass < o.max_passes && !all_full(); ++pass) {
     stats.passes = pass + 1;
     for (uint32_t fi : permutation(frames, o.seed, kFrameOrderStream, pass)) {
+      if (o.stop_requested && o.stop_requested())
+        fail(ErrorCode::Interrupted, "map: interrupted during the buffer fill after " + std::to_string(stats.visits) +
+                                         " visits; " + o.out + " was not written");
       TrainingBuffer& buffer = *buffers[clustering.cluster_of[fi]];
       if (buffer.full()) continue;
       const io::Frame& f = scene.frames[fi];
@@ -193,6 +196,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   topt.epochs = o.epochs;
   topt.batch = o.batch;
   topt.seed = o.seed;
+  topt.stop_requested = o.stop_requested;
   uint64_t all_iterations = 0;
   for (const auto& b : buffers) all_iterations += training_iterations(b->size(), topt);
   stats.iterations = all_iterations;
@@ -209,7 +213,14 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
       ++done;
       if (o.progress) o.progress({MapProgress::Phase::Train, done, all_iterations, loss, valid});
     };
-    TrainedHead trained = train_on_buffer(ctx, *buffers[c], init, topt);
+    TrainedHead trained = [&] {
+      try {
+        return train_on_buffer(ctx, *buffers[c], init, topt);
+      } catch (const Error& e) {
+        if (e.code() != ErrorCode::Interrupted) throw;
+        fail(ErrorCode::Interrupted, std::string("map: ") + e.what() + "; " + o.out + " was not written");
+      }
+    }();
     if (c == 0) stats.first_loss = trained.first_loss;
     stats.final_loss += trained.final_loss / o.clusters;
     stats.valid_fraction += trained.valid_fraction / o.clusters;

@@ -48,6 +48,9 @@ struct MapOptions {
   uint32_t max_passes = 100;  // the fill stops after this many passes over tiny scenes
   uint32_t max_frames = 0;    // > 0: map only the first frames (by name); tests and quick looks
   std::function<void(const MapProgress&)> progress;  // called per visit and per iteration
+  // Polled per visit and per iteration; true stops mapping with Error(Interrupted) before
+  // anything is written (SIGINT in the command).
+  std::function<bool()> stop_requested;
 };
 
 struct ClusterStats {

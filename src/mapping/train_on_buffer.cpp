@@ -58,6 +58,9 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
   std::vector<double> recent;
   gpu::Stream s(ctx);
   for (uint64_t it = 0; it < total; ++it) {
+    if (o.stop_requested && o.stop_requested())
+      fail(ErrorCode::Interrupted, "training interrupted at iteration " + std::to_string(it) + " of " +
+                                       std::to_string(total));
     const uint64_t epoch = it / per_epoch, k = it % per_epoch;
     if (k == 0) perm = permutation(size, o.seed, kShuffleStream + o.shuffle_stream, epoch);
     // (index in its chunk, slot) pairs, grouped by chunk so each chunk is one gather.

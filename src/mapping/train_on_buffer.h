@@ -18,6 +18,8 @@ struct TrainOnBufferOptions {
   uint64_t shuffle_stream = 0;  // separates the shuffles of several heads trained with one seed
   // Called after each iteration with (iteration, iterations, its batch loss, its valid share).
   std::function<void(uint64_t, uint64_t, double, double)> on_iteration;
+  // Polled before each iteration; true stops training with Error(Interrupted).
+  std::function<bool()> stop_requested;
 };
 
 struct TrainedHead {
