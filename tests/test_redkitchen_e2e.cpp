@@ -102,5 +102,35 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
   fs::remove_all(dir);
 }
 
+// The `ci` budget of tools/bench_redkitchen.sh on the whole scene (500 mapping frames, all 300
+// queries), FocusTune sampling: measured 45.7% within 5cm/5deg, 69.3% within 10cm/5deg, median
+// 1.38 deg / 5.5 cm, ~3 minutes of mapping on lavapipe (uniform sampling: 22.0% / 66.0%).
+TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
+  const std::string scene = shared_root() + "/data/7scenes_redkitchen";
+  if (shared_path("data/7scenes_redkitchen/sfm/images.bin").empty() ||
+      shared_path("data/7scenes_redkitchen/test/rgb/frame-000999.color.jpg").empty() ||
+      shared_path("weights/xfeat/xfeat.onnx").empty())
+    GTEST_SKIP() << "SHARED DATA MISSING: data/7scenes_redkitchen or weights/xfeat under " << shared_root();
+  const fs::path dir = fs::temp_directory_path() / ("focustune_e2e_whole_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string shared = " --shared " + shared_root();
+  const std::string map = (dir / "ci.map").string();
+  // The same arguments as the ci budget in tools/bench_redkitchen.sh.
+  CliRun r = run_cli("map " + scene + "/train " + map + " --sfm " + scene + "/sfm" + shared +
+                     " --height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5"
+                     " --head-width 128 -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string metrics = (dir / "eval.json").string();
+  r = run_cli("eval " + map + " " + scene + "/test" + shared + " -q --json " + metrics);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::printf("%s", r.output.c_str());
+  const std::string m = read_text(metrics);
+  EXPECT_EQ(json_number(m, "frames"), 300);
+  EXPECT_GE(json_number(m, "pct_5cm_5deg"), 30.0) << m;
+  EXPECT_GE(json_number(m, "pct_10cm_5deg"), 55.0) << m;
+  EXPECT_LT(json_number(m, "median_translation_cm"), 9.0) << m;
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace focustune::test
