@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "common/error.h"
+#include "gemm_fixture.h"
 #include "gpu_test.h"
 #include "nn/ops/gemm.h"
-#include "nn/reference/gemm.h"
 
 // Tolerance: max |got - want| / max |want| over C (max_relative_error with the floor at max |C|),
 // 1e-5 for every storage type. Inputs are U(-1, 1) with K <= 129, so |C| is O(1..10) and fp32
@@ -25,75 +25,7 @@ namespace {
 
 constexpr double kTol = 1e-5;
 
-const char* form_name(GemmForm f) { return f == GemmForm::NN ? "NN" : f == GemmForm::NT ? "NT" : "TN"; }
-
-struct Case {
-  GemmForm form;
-  uint32_t m, n, k;
-  DType a_dtype, b_dtype;
-  bool bias, relu, accumulate;
-  // Extra elements per row beyond the packed length (strided views) and leading elements before
-  // each matrix in its buffer (ranges at offsets).
-  uint32_t pad = 0, offset = 0;
-};
-
-std::ostream& operator<<(std::ostream& os, const Case& c) {
-  return os << form_name(c.form) << " M" << c.m << " N" << c.n << " K" << c.k << " A" << nn::dtype_suffix(c.a_dtype)
-            << " B" << nn::dtype_suffix(c.b_dtype) << (c.bias ? " bias" : "") << (c.relu ? " relu" : "")
-            << (c.accumulate ? " acc" : "") << " pad" << c.pad << " offset" << c.offset;
-}
-
-class GemmFixture : public GpuTest {
- protected:
-  double run(const Case& c, const nn::GemmTiling* tiling = nullptr, uint32_t seed = 1) {
-    const bool a_km = c.form == GemmForm::TN, b_nk = c.form == GemmForm::NT;
-    const uint32_t a_rows = a_km ? c.k : c.m, a_cols = a_km ? c.m : c.k;
-    const uint32_t b_rows = b_nk ? c.n : c.k, b_cols = b_nk ? c.k : c.n;
-    const uint32_t lda = a_cols + c.pad, ldb = b_cols + c.pad, ldc = c.n + c.pad;
-    // The whole buffer is random, padding included, so a kernel reading a stride's gap or the
-    // leading elements shows up as an error.
-    auto a = random_vector(c.offset + size_t(a_rows) * lda, seed);
-    auto b = random_vector(c.offset + size_t(b_rows) * ldb, seed + 1);
-    if (c.a_dtype == DType::F16) a = round_to_half(a);
-    if (c.b_dtype == DType::F16) b = round_to_half(b);
-    const auto bias = c.bias ? random_vector(c.n, seed + 2) : std::vector<float>{};
-    const auto c0 = random_vector(c.offset + size_t(c.m) * ldc, seed + 3);
-
-    std::vector<float> want = c0;
-    {
-      const std::vector<float> av(a.begin() + c.offset, a.end()), bv(b.begin() + c.offset, b.end());
-      std::vector<float> cv(want.begin() + c.offset, want.end());
-      nn::ref::gemm(c.form, c.m, c.n, c.k, av, lda, bv, ldb, cv, ldc, bias, c.relu, c.accumulate);
-      std::copy(cv.begin(), cv.end(), want.begin() + c.offset);
-    }
-
-    gpu::Buffer ga = upload(a, c.a_dtype), gb = upload(b, c.b_dtype), gc = upload(c0);
-    gpu::Buffer gbias = c.bias ? upload(bias) : gpu::Buffer{};
-    nn::GemmArgs g;
-    g.form = c.form;
-    g.m = c.m;
-    g.n = c.n;
-    g.k = c.k;
-    g.lda = c.pad ? lda : 0;
-    g.ldb = c.pad ? ldb : 0;
-    g.ldc = c.pad ? ldc : 0;
-    g.a_dtype = c.a_dtype;
-    g.b_dtype = c.b_dtype;
-    g.a = {&ga, c.offset * nn::dtype_bytes(c.a_dtype)};
-    g.b = {&gb, c.offset * nn::dtype_bytes(c.b_dtype)};
-    g.c = {&gc, c.offset * 4ull};
-    if (c.bias) g.bias = {&gbias};
-    g.relu = c.relu;
-    g.accumulate = c.accumulate;
-    gpu::Stream s(ctx());
-    nn::gemm(s, g, tiling);
-    s.submit();
-    // The whole of C is compared: elements outside the view (gaps, leading) must be untouched.
-    double scale = 0;
-    for (float v : want) scale = std::max(scale, double(std::fabs(v)));
-    return max_relative_error(download(gc, want.size()), want, std::max(scale, 1e-30));
-  }
-};
+using Case = GemmCase;
 
 class GemmTest : public GemmFixture, public ::testing::WithParamInterface<Case> {};
 

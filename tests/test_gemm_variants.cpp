@@ -9,9 +9,9 @@
 
 #include "common/error.h"
 #include "common/numeric.h"
+#include "gemm_fixture.h"
 #include "gpu_test.h"
 #include "nn/ops/gemm.h"
-#include "nn/reference/gemm.h"
 
 namespace focustune::test {
 
@@ -22,95 +22,40 @@ namespace {
 
 constexpr double kTol = 1e-5;
 
+// A GEMM case and the Subgroup tiling forced on it.
 struct Case {
-  GemmForm form;
-  uint32_t m, n, k;
-  DType a_dtype = DType::F32, b_dtype = DType::F32;
-  bool bias = false, relu = false, accumulate = false;
-  uint32_t pad = 0, offset = 0;  // extra elements per row; leading elements before each matrix
+  GemmCase gemm;
   uint32_t tile_m = 4, tile_n = 0, subgroups = 2;  // tile_n 0: 4 * subgroup size
 };
 
 std::ostream& operator<<(std::ostream& os, const Case& c) {
-  const char* f = c.form == GemmForm::NN ? "NN" : c.form == GemmForm::NT ? "NT" : "TN";
-  return os << f << " M" << c.m << " N" << c.n << " K" << c.k << " A" << nn::dtype_suffix(c.a_dtype) << " B"
-            << nn::dtype_suffix(c.b_dtype) << (c.bias ? " bias" : "") << (c.relu ? " relu" : "")
-            << (c.accumulate ? " acc" : "") << " pad" << c.pad << " offset" << c.offset << " tile " << c.tile_m << "x"
-            << c.tile_n << " subgroups " << c.subgroups;
+  return os << c.gemm << " tile " << c.tile_m << "x" << c.tile_n << " subgroups " << c.subgroups;
 }
 
-nn::GemmArgs args_for(const Case& c) {
-  nn::GemmArgs g;
-  g.form = c.form;
-  g.m = c.m;
-  g.n = c.n;
-  g.k = c.k;
-  g.a_dtype = c.a_dtype;
-  g.b_dtype = c.b_dtype;
-  return g;
-}
-
-class GemmSubgroupTest : public GpuTest, public ::testing::WithParamInterface<Case> {
+class GemmSubgroupTest : public GemmFixture, public ::testing::WithParamInterface<Case> {
  protected:
   void SetUp() override {
-    GpuTest::SetUp();
+    GemmFixture::SetUp();
     nn::GemmArgs probe;
     probe.m = probe.n = probe.k = 4;
     if (!nn::gemm_subgroup_applies(ctx(), probe))
       GTEST_SKIP() << ctx().info().name << " lacks the subgroup operations of the Subgroup gemm kernel";
   }
 
-  double run(const Case& c) {
-    const bool a_km = c.form == GemmForm::TN, b_nk = c.form == GemmForm::NT;
-    const uint32_t a_rows = a_km ? c.k : c.m, a_cols = a_km ? c.m : c.k;
-    const uint32_t b_rows = b_nk ? c.n : c.k, b_cols = b_nk ? c.k : c.n;
-    const uint32_t lda = a_cols + c.pad, ldb = b_cols + c.pad, ldc = c.n + c.pad;
-    auto a = random_vector(c.offset + size_t(a_rows) * lda, 11);
-    auto b = random_vector(c.offset + size_t(b_rows) * ldb, 12);
-    if (c.a_dtype == DType::F16) a = round_to_half(a);
-    if (c.b_dtype == DType::F16) b = round_to_half(b);
-    const auto bias = c.bias ? random_vector(c.n, 13) : std::vector<float>{};
-    const auto c0 = random_vector(c.offset + size_t(c.m) * ldc, 14);
-
-    std::vector<float> want = c0;
-    {
-      const std::vector<float> av(a.begin() + c.offset, a.end()), bv(b.begin() + c.offset, b.end());
-      std::vector<float> cv(want.begin() + c.offset, want.end());
-      nn::ref::gemm(c.form, c.m, c.n, c.k, av, lda, bv, ldb, cv, ldc, bias, c.relu, c.accumulate);
-      std::copy(cv.begin(), cv.end(), want.begin() + c.offset);
-    }
-
-    gpu::Buffer ga = upload(a, c.a_dtype), gb = upload(b, c.b_dtype), gc = upload(c0);
-    gpu::Buffer gbias = c.bias ? upload(bias) : gpu::Buffer{};
-    nn::GemmArgs g = args_for(c);
-    g.lda = c.pad ? lda : 0;
-    g.ldb = c.pad ? ldb : 0;
-    g.ldc = c.pad ? ldc : 0;
-    g.a = {&ga, c.offset * nn::dtype_bytes(c.a_dtype)};
-    g.b = {&gb, c.offset * nn::dtype_bytes(c.b_dtype)};
-    g.c = {&gc, c.offset * 4ull};
-    if (c.bias) g.bias = {&gbias};
-    g.relu = c.relu;
-    g.accumulate = c.accumulate;
-    EXPECT_TRUE(nn::gemm_subgroup_applies(ctx(), g)) << c;
+  double run_subgroup(const Case& c) {
     nn::GemmTiling t;
     t.kernel = nn::GemmKernel::Subgroup;
     t.tile_m = c.tile_m;
     t.tile_n = c.tile_n ? c.tile_n : 4 * ctx().info().subgroup_size;
     t.subgroups = c.subgroups;
-    gpu::Stream s(ctx());
-    nn::gemm(s, g, &t);
-    s.submit();
-    double scale = 0;
-    for (float v : want) scale = std::max(scale, double(std::fabs(v)));
-    return max_relative_error(download(gc, want.size()), want, std::max(scale, 1e-30));
+    return run(c.gemm, &t, 11, [&](const nn::GemmArgs& g) { EXPECT_TRUE(nn::gemm_subgroup_applies(ctx(), g)) << c; });
   }
 };
 
 TEST_P(GemmSubgroupTest, MatchesReference) {
   const Case c = GetParam();
-  if (c.a_dtype == DType::F16 || c.b_dtype == DType::F16) skip_without_fp16();
-  EXPECT_LE(run(c), kTol) << c;
+  if (c.gemm.a_dtype == DType::F16 || c.gemm.b_dtype == DType::F16) skip_without_fp16();
+  EXPECT_LE(run_subgroup(c), kTol) << c;
 }
 
 std::vector<Case> cases() {
@@ -119,21 +64,21 @@ std::vector<Case> cases() {
   // The kernel's quads run along K for NN/NT A, K for NT B, N for NN/TN B and M for TN A, so those
   // stay multiples of 4; the other dimensions get tails against the 32-row and 32-column tiles
   // and a tile count that is not a multiple of the subgroups per group.
-  out.push_back({GemmForm::NT, 37, 29, 36, F32, F32, true, true, false});  // N % 4 != 0: scalar C
-  out.push_back({GemmForm::NT, 1, 33, 4, F32, F32, true, false, true});
-  out.push_back({GemmForm::NT, 70, 68, 132, F16, F32, false, false, true});
-  out.push_back({GemmForm::NT, 33, 40, 20, F32, F16, true, true, true, 4, 8});  // strided, offset
-  out.push_back({GemmForm::NN, 37, 36, 28, F32, F32, true, true, false});
-  out.push_back({GemmForm::NN, 65, 4, 132, F16, F16, false, false, true});
-  out.push_back({GemmForm::NN, 9, 100, 8, F32, F32, true, false, true, 8, 4});
-  out.push_back({GemmForm::TN, 36, 44, 37, F32, F32, true, true, false});  // K tail
-  out.push_back({GemmForm::TN, 4, 36, 1, F32, F32, false, false, true});
-  out.push_back({GemmForm::TN, 68, 72, 130, F16, F32, true, false, true, 4, 4});
-  out.push_back({GemmForm::NT, 40, 33, 12, F32, F16, false, true, false, 0, 4});  // scalar C
+  out.push_back({{GemmForm::NT, 37, 29, 36, F32, F32, true, true, false}});  // N % 4 != 0: scalar C
+  out.push_back({{GemmForm::NT, 1, 33, 4, F32, F32, true, false, true}});
+  out.push_back({{GemmForm::NT, 70, 68, 132, F16, F32, false, false, true}});
+  out.push_back({{GemmForm::NT, 33, 40, 20, F32, F16, true, true, true, 4, 8}});  // strided, offset
+  out.push_back({{GemmForm::NN, 37, 36, 28, F32, F32, true, true, false}});
+  out.push_back({{GemmForm::NN, 65, 4, 132, F16, F16, false, false, true}});
+  out.push_back({{GemmForm::NN, 9, 100, 8, F32, F32, true, false, true, 8, 4}});
+  out.push_back({{GemmForm::TN, 36, 44, 37, F32, F32, true, true, false}});  // K tail
+  out.push_back({{GemmForm::TN, 4, 36, 1, F32, F32, false, false, true}});
+  out.push_back({{GemmForm::TN, 68, 72, 130, F16, F32, true, false, true, 4, 4}});
+  out.push_back({{GemmForm::NT, 40, 33, 12, F32, F16, false, true, false, 0, 4}});  // scalar C
   // The tilings the bench compares (bench/bench_gemm_variants.cpp), on head-like shapes.
   for (GemmForm f : {GemmForm::NN, GemmForm::NT, GemmForm::TN}) {
-    out.push_back({f, 96, 72, 64, F32, F32, true, true, false, 0, 0, 8, 0, 4});
-    out.push_back({f, 72, 136, 40, F32, F32, false, false, true, 0, 0, 4, 64, 1});
+    out.push_back({{f, 96, 72, 64, F32, F32, true, true, false, 0, 0}, 8, 0, 4});
+    out.push_back({{f, 72, 136, 40, F32, F32, false, false, true, 0, 0}, 4, 64, 1});
   }
   return out;
 }
