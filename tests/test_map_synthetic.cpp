@@ -11,9 +11,11 @@
 #include <memory>
 
 #include "backbone/backbone.h"
+#include "common/numeric.h"
 #include "common/stopwatch.h"
 #include "eval/metrics.h"
 #include "gpu_test.h"
+#include "head/head_spec.h"
 #include "image/image.h"
 #include "image/preprocess.h"
 #include "io/ace_dataset.h"
@@ -297,5 +299,47 @@ class MapSyntheticTest : public GpuTest {
 
 // Measured: 9-11 px median on held-out views (frame medians 6-19 px).
 TEST_F(MapSyntheticTest, FocusHeadReprojectsHeldOutViews) { map_and_check(mapping::SamplingMode::Focus, 16.0); }
+
+// --max-lr reaches the optimiser: with a peak learning rate of 1e-12 the head a map stores is
+// ACE's initialisation with the run's seed, to the last fp16 bit (AdamW moves no weight by more
+// than lr per step); at ACE's 5e-3 the same run moves it.
+class PeakLearningRate : public GpuTest {};
+
+TEST_F(PeakLearningRate, ReachesTheOptimiser) {
+  const std::string weights = shared_path("weights/xfeat/xfeat.onnx");
+  if (weights.empty()) GTEST_SKIP() << "SHARED DATA MISSING: weights/xfeat/xfeat.onnx under " << shared_root();
+  const std::string root = temp_path("peak_lr");
+  const SyntheticScene scene = write_synthetic_scene(root, tiny_scene_options());
+  mapping::MapOptions o;
+  o.scene = scene.train();
+  o.sfm = scene.sfm();
+  o.weights = weights;
+  o.activations = ctx().info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
+  o.height = 48;
+  o.buffer = 2000;
+  o.samples_per_image = 64;
+  o.epochs = 2;
+  o.batch = 256;
+  o.head_width = 16;
+  const auto largest_change = [&](double max_lr) {
+    o.max_lr = max_lr;
+    o.out = root + "/lr.map";
+    mapping::map_scene(ctx(), o);
+    const map::Map m = map::read_map(o.out);
+    EXPECT_EQ(m.metadata.at("max_lr"), max_lr == 0.005 ? "0.005" : "1e-12");
+    const head::HeadParams init = head::init_head(m.clusters.at(0).spec, o.seed);
+    double change = 0;
+    for (size_t i = 0; i < init.layers.size(); ++i) {
+      const std::vector<float> w0 = round_to_half(init.layers[i].weight);
+      const std::vector<float>& w = m.clusters[0].layers.at(i).weight;
+      EXPECT_EQ(w.size(), w0.size());
+      for (size_t k = 0; k < std::min(w.size(), w0.size()); ++k) change = std::max(change, double(std::fabs(w[k] - w0[k])));
+    }
+    return change;
+  };
+  EXPECT_EQ(largest_change(1e-12), 0.0);
+  EXPECT_GT(largest_change(0.005), 1e-3);
+  fs::remove_all(root);
+}
 
 }  // namespace focustune::test

@@ -33,6 +33,7 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.integer("samples_per_image", o.samples_per_image);
   j.integer("epochs", o.epochs);
   j.integer("batch", o.batch);
+  j.number("max_lr", o.max_lr);
   j.integer("seed", o.seed);
   j.text("backbone", o.backbone);
   j.integer("height", o.height);

@@ -84,6 +84,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   map_cmd->add_option("--epochs", mc.map.epochs, "Passes over the buffer (default 16)")->check(CLI::PositiveNumber);
   map_cmd->add_option("--batch", mc.map.batch, "Instances per iteration (default 5120)")->check(CLI::Range(1u, 65536u));
+  map_cmd->add_option("--max-lr", mc.map.max_lr, "Peak learning rate of the one-cycle schedule (default 0.005, as ACE)")
+      ->check(CLI::PositiveNumber);
   map_cmd->add_option("--seed", mc.map.seed, "Seed of every random choice (default 2089)");
   map_cmd->add_option("--backbone", mc.map.backbone, "xfeat (default) or ace")->check(CLI::IsMember({"xfeat", "ace"}));
   map_cmd->add_option("--weights", mc.map.weights, "Backbone weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");

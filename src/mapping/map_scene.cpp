@@ -54,6 +54,8 @@ void check_options(const MapOptions& o) {
   if (o.height < 8) fail(ErrorCode::InvalidArgument, "map: --height must be at least 8");
   if (o.head_width == 0) fail(ErrorCode::InvalidArgument, "map: the head width must be positive");
   if (!(o.radius > 0)) fail(ErrorCode::InvalidArgument, "map: --radius must be positive");
+  if (!(o.max_lr > 0) || !std::isfinite(o.max_lr))
+    fail(ErrorCode::InvalidArgument, "map: --max-lr must be a positive number");
   if (o.max_passes == 0) fail(ErrorCode::InvalidArgument, "map: max_passes must be positive");
   if (o.clusters == 0) fail(ErrorCode::InvalidArgument, "map: --clusters must be at least 1");
 }
@@ -228,6 +230,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   TrainOnBufferOptions topt;
   topt.epochs = o.epochs;
   topt.batch = o.batch;
+  topt.max_lr = o.max_lr;
   topt.seed = o.seed;
   topt.stop_requested = o.stop_requested;
   uint64_t all_iterations = 0;
@@ -283,6 +286,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   m.metadata["samples_per_image"] = std::to_string(o.samples_per_image);
   m.metadata["epochs"] = std::to_string(o.epochs);
   m.metadata["batch"] = std::to_string(batch);
+  m.metadata["max_lr"] = number(o.max_lr);
   m.metadata["seed"] = std::to_string(o.seed);
   m.metadata["images"] = std::to_string(stats.images);
   m.metadata["visits"] = std::to_string(stats.visits);

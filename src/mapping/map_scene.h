@@ -39,6 +39,7 @@ struct MapOptions {
   uint32_t samples_per_image = 1024;
   uint32_t epochs = 16;
   uint32_t batch = 5120;
+  double max_lr = 0.005;  // peak learning rate of the one-cycle schedule (ACE: 5e-3)
   uint64_t seed = 2089;
   std::string backbone = "xfeat";
   std::string weights;  // the backbone's weights file (required here; the command finds defaults)

@@ -34,6 +34,7 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
 
   train::HeadTrainerOptions topt;
   topt.max_batch = batch;
+  topt.lr.max_lr = o.max_lr;
   train::HeadTrainer trainer(ctx, init, topt);
   const nn::DType bt = buffer.feature_type();
   const gpu::Buffer table = buffer.upload_visit_table();

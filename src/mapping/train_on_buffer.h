@@ -14,6 +14,7 @@ namespace focustune::mapping {
 struct TrainOnBufferOptions {
   uint32_t epochs = 16;
   uint32_t batch = 5120;  // capped at the buffer's size
+  double max_lr = 0.005;  // the one-cycle schedule's peak (ACE's 5e-3)
   uint64_t seed = 2089;
   uint64_t shuffle_stream = 0;  // separates the shuffles of several heads trained with one seed
   // Called after each iteration with (iteration, iterations, its batch loss, its valid share).
