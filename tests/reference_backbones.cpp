@@ -61,7 +61,7 @@ io::ConvLayer random_layer(const std::string& name, int cin, int cout, int k, in
 }  // namespace
 
 std::vector<float> reference_xfeat(const io::XFeatWeights& wts, const std::vector<float>& gray, uint32_t h,
-                                   uint32_t w) {
+                                   uint32_t w, bool multiscale) {
   const auto& L = wts.layers;
   const auto norm = nn::ref::instance_norm(gray, 1, h * w, wts.instance_norm_epsilon);
   const uint32_t hp = (h + 31) / 32 * 32, wp = (w + 31) / 32 * 32;
@@ -76,6 +76,14 @@ std::vector<float> reference_xfeat(const io::XFeatWeights& wts, const std::vecto
                       conv(find(L, "block5.2"), conv(find(L, "block5.1"), conv(find(L, "block5.0"), x4))));
   const Map up4{nn::ref::resize_bilinear(x4.v, 64, x4.h, x4.w, x3.h, x3.w), 64, x3.h, x3.w};
   const Map up5{nn::ref::resize_bilinear(x5.v, 64, x5.h, x5.w, x3.h, x3.w), 64, x3.h, x3.w};
+  if (multiscale) {
+    std::vector<float> out;
+    for (const Map* m : {&x3, &up4, &up5}) {
+      const auto crop = nn::ref::copy_window(m->v, 64, m->h, m->w, (h + 7) / 8, (w + 7) / 8, 0, 0);
+      out.insert(out.end(), crop.begin(), crop.end());
+    }
+    return out;
+  }
   Map f = add(add(x3, up4), up5);
   f = conv(find(L, "fusion.2"), conv(find(L, "fusion.1"), conv(find(L, "fusion.0"), f)));
   return nn::ref::copy_window(f.v, 64, f.h, f.w, (h + 7) / 8, (w + 7) / 8, 0, 0);

@@ -9,7 +9,9 @@
 namespace focustune::test {
 
 // gray: h x w, already normalised as the backbone expects. Returns C x ceil(h/8) x ceil(w/8).
-std::vector<float> reference_xfeat(const io::XFeatWeights& w, const std::vector<float>& gray, uint32_t h, uint32_t wd);
+// multiscale: the 1/8, 1/16 and 1/32 maps at 1/8 concatenated (192 channels) instead of fused.
+std::vector<float> reference_xfeat(const io::XFeatWeights& w, const std::vector<float>& gray, uint32_t h, uint32_t wd,
+                                   bool multiscale = false);
 std::vector<float> reference_ace_encoder(const std::vector<io::ConvLayer>& layers, const std::vector<float>& gray,
                                          uint32_t h, uint32_t w);
 

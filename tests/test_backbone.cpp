@@ -48,6 +48,32 @@ TEST_F(BackboneTest, XFeatMatchesReferenceOnOddSizes) {
   }
 }
 
+// xfeat-multiscale: the three maps before fusion, each cropped into its 64-channel block (odd
+// cell counts put the blocks at odd element offsets).
+TEST_F(BackboneTest, XFeatMultiscaleMatchesReference) {
+  const auto weights = random_xfeat_weights(4);
+  for (DType t : {DType::F32, DType::F16}) {
+    if (t == DType::F16 && !ctx().info().storage_16bit) continue;
+    auto net = backbone::create_xfeat(ctx(), weights, t, true);
+    EXPECT_EQ(net->channels(), 192u);
+    EXPECT_EQ(net->name(), "xfeat-multiscale");
+    for (auto [h, w] : {std::pair<uint32_t, uint32_t>{70, 90}, {33, 47}}) {
+      const auto gray = random_vector(size_t(h) * w, h * 17 + w, 0.0f, 1.0f);
+      const auto want = reference_xfeat(weights, gray, h, w, true);
+      const auto got = run(*net, gray, h, w);
+      ASSERT_EQ(got.size(), want.size());
+      EXPECT_LE(map_relative_error(got, want), t == DType::F32 ? 1e-5 : 1e-2) << h << "x" << w;
+      // Each block on its own, so a block written into its neighbour's place shows.
+      const size_t block = want.size() / 3;
+      for (size_t b = 0; b < 3; ++b) {
+        const std::vector<float> g(got.begin() + b * block, got.begin() + (b + 1) * block);
+        const std::vector<float> r(want.begin() + b * block, want.begin() + (b + 1) * block);
+        EXPECT_LE(map_relative_error(g, r), t == DType::F32 ? 1e-5 : 1e-2) << h << "x" << w << " block " << b;
+      }
+    }
+  }
+}
+
 TEST_F(BackboneTest, XFeatFp16ActivationsStayClose) {
   skip_without_fp16();
   const auto weights = random_xfeat_weights(5);

@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "backbone/backbone.h"
+#include "common/error.h"
 #include "common/numeric.h"
 #include "common/stopwatch.h"
 #include "eval/metrics.h"
@@ -21,6 +22,7 @@
 #include "io/ace_dataset.h"
 #include "io/colmap_model.h"
 #include "localize/head_inference.h"
+#include "localize/localizer.h"
 #include "map/map_file.h"
 #include "mapping/map_scene.h"
 #include "pose/ransac.h"
@@ -300,30 +302,46 @@ class MapSyntheticTest : public GpuTest {
 // Measured: 9-11 px median on held-out views (frame medians 6-19 px).
 TEST_F(MapSyntheticTest, FocusHeadReprojectsHeldOutViews) { map_and_check(mapping::SamplingMode::Focus, 16.0); }
 
-// --max-lr reaches the optimiser: with a peak learning rate of 1e-12 the head a map stores is
-// ACE's initialisation with the run's seed, to the last fp16 bit (AdamW moves no weight by more
-// than lr per step); at ACE's 5e-3 the same run moves it.
-class PeakLearningRate : public GpuTest {};
-
-TEST_F(PeakLearningRate, ReachesTheOptimiser) {
-  const std::string weights = shared_path("weights/xfeat/xfeat.onnx");
-  if (weights.empty()) GTEST_SKIP() << "SHARED DATA MISSING: weights/xfeat/xfeat.onnx under " << shared_root();
-  const std::string root = temp_path("peak_lr");
-  const SyntheticScene scene = write_synthetic_scene(root, tiny_scene_options());
+// A seconds-long mapping budget on tests/synthetic_scene.h's tiny_scene_options() scene.
+static mapping::MapOptions tiny_map_options(const SyntheticScene& scene, const std::string& weights, gpu::Context& ctx) {
   mapping::MapOptions o;
   o.scene = scene.train();
   o.sfm = scene.sfm();
+  o.out = scene.root + "/tiny.map";
   o.weights = weights;
-  o.activations = ctx().info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
+  o.activations = ctx.info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
   o.height = 48;
   o.buffer = 2000;
   o.samples_per_image = 64;
   o.epochs = 2;
   o.batch = 256;
   o.head_width = 16;
+  return o;
+}
+
+class TinyMapTest : public GpuTest {
+ protected:
+  void SetUp() override {
+    GpuTest::SetUp();
+    weights_ = shared_path("weights/xfeat/xfeat.onnx");
+    if (weights_.empty()) GTEST_SKIP() << "SHARED DATA MISSING: weights/xfeat/xfeat.onnx under " << shared_root();
+    scene_ = write_synthetic_scene(temp_path("tiny_map"), tiny_scene_options());
+  }
+  void TearDown() override {
+    if (!scene_.root.empty()) fs::remove_all(scene_.root);
+    GpuTest::TearDown();
+  }
+  std::string weights_;
+  SyntheticScene scene_;
+};
+
+// --max-lr reaches the optimiser: with a peak learning rate of 1e-12 the head a map stores is
+// ACE's initialisation with the run's seed, to the last fp16 bit (AdamW moves no weight by more
+// than lr per step); at ACE's 5e-3 the same run moves it.
+TEST_F(TinyMapTest, PeakLearningRateReachesTheOptimiser) {
+  mapping::MapOptions o = tiny_map_options(scene_, weights_, ctx());
   const auto largest_change = [&](double max_lr) {
     o.max_lr = max_lr;
-    o.out = root + "/lr.map";
     mapping::map_scene(ctx(), o);
     const map::Map m = map::read_map(o.out);
     EXPECT_EQ(m.metadata.at("max_lr"), max_lr == 0.005 ? "0.005" : "1e-12");
@@ -339,7 +357,30 @@ TEST_F(PeakLearningRate, ReachesTheOptimiser) {
   };
   EXPECT_EQ(largest_change(1e-12), 0.0);
   EXPECT_GT(largest_change(0.005), 1e-3);
-  fs::remove_all(root);
+}
+
+// The multi-scale XFeat backbone end to end: the map records it, its head takes 192 channels,
+// and the one Localizer builds the same backbone from the map and localizes with it.
+TEST_F(TinyMapTest, MultiscaleBackboneMapsAndLocalizes) {
+  mapping::MapOptions o = tiny_map_options(scene_, weights_, ctx());
+  o.backbone = "xfeat-multiscale";
+  mapping::map_scene(ctx(), o);
+  const map::Map m = map::read_map(o.out);
+  EXPECT_EQ(m.backbone, "xfeat-multiscale");
+  EXPECT_EQ(m.clusters.at(0).spec.in_channels, 192u);
+  localize::HeadSource source = localize::head_source_from_map(o.out);
+  source.backbone.weights = weights_;
+  localize::Localizer localizer(ctx(), source);
+  const io::Dataset test = io::read_ace_split(scene_.test());
+  ASSERT_FALSE(test.frames.empty());
+  const image::RgbaImage img = image::load_image(test.frames[0].image_path);
+  const localize::Localization l = localizer.localize(img, test.frames[0].intrinsics(img.width, img.height));
+  ASSERT_EQ(l.scene_coordinates.size(), size_t(l.cells_x) * l.cells_y * 3);
+  EXPECT_GT(l.cells_x * l.cells_y, 0u);
+  for (double v : l.scene_coordinates) ASSERT_TRUE(std::isfinite(v));
+  // The plain XFeat backbone's 64-d features do not fit this head.
+  source.backbone.name = "xfeat";
+  EXPECT_THROW(localize::Localizer(ctx(), source), Error);
 }
 
 }  // namespace focustune::test

@@ -17,7 +17,9 @@ struct FeatureSize {
 };
 
 struct BackboneOptions {
-  std::string name = "xfeat";  // "xfeat" (ONNX weights) or "ace" (ACE's encoder .pt)
+  // "xfeat" or "xfeat-multiscale" (XFeat's ONNX weights, backbone/xfeat.h), or "ace" (ACE's
+  // encoder .pt)
+  std::string name = "xfeat";
   std::string weights;         // path
   // Storage of activations and features: fp16 halves memory traffic where the device has 16-bit
   // storage; fp32 is exact to ~1e-6. Arithmetic is fp32 either way.
@@ -48,6 +50,10 @@ class Backbone {
   nn::DType activations_ = nn::DType::F32;
   uint64_t weights_hash_ = 0;
 };
+
+// The backbone's default weights under the shared folder ("weights/xfeat/xfeat.onnx" for both
+// XFeat backbones), or empty when it has none (ACE's encoder must be given).
+std::string shared_weights_file(const std::string& name);
 
 // Loads the weights (Error(Io/Format) naming the file and what differs from the architecture) and
 // uploads them. Error(Unsupported) for fp16 activations on a device without 16-bit storage.

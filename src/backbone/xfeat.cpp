@@ -13,13 +13,16 @@ namespace {
 
 class XFeat final : public Backbone {
  public:
-  XFeat(gpu::Context& ctx, const io::XFeatWeights& w, nn::DType activations)
-      : stack_(ctx, w.layers, activations), eps_(w.instance_norm_epsilon) {
+  XFeat(gpu::Context& ctx, const io::XFeatWeights& w, nn::DType activations, bool multiscale)
+      : name_(multiscale ? "xfeat-multiscale" : "xfeat"),
+        multiscale_(multiscale),
+        stack_(ctx, w.layers, activations),
+        eps_(w.instance_norm_epsilon) {
     activations_ = activations;
     weights_hash_ = stack_.hash();
   }
   const std::string& name() const override { return name_; }
-  uint32_t channels() const override { return 64; }
+  uint32_t channels() const override { return multiscale_ ? 192 : 64; }
   image::GrayConversion gray_conversion() const override { return {image::GrayMode::MeanRgb, 0.0f, 1.0f}; }
 
   void forward(gpu::Stream& s, gpu::BufferRange gray, uint32_t h, uint32_t w, gpu::BufferRange features) override {
@@ -62,11 +65,21 @@ class XFeat final : public Backbone {
     nn::resize_bilinear(s, x4.range(), up4.range(), 1, 64, x4.height, x4.width, x3.height, x3.width, t, t);
     const Activation up5 = stack_.activation("up5", 64, x3.height, x3.width);
     nn::resize_bilinear(s, x5.range(), up5.range(), 1, 64, x5.height, x5.width, x3.height, x3.width, t, t);
+    const FeatureSize out = feature_size(h, w);
+    if (multiscale_) {
+      // Planes are channel-major, so concatenation is three crops into consecutive channel blocks.
+      const VkDeviceSize block = VkDeviceSize(64) * out.height * out.width * nn::dtype_bytes(t);
+      const Activation* maps[3] = {&x3, &up4, &up5};
+      for (uint32_t i = 0; i < 3; ++i) {
+        const gpu::BufferRange dst{features.buffer, features.offset + i * block, block};
+        nn::copy_window(s, {64, x3.height, x3.width, out.height, out.width, 0, 0, t, t, maps[i]->range(), dst});
+      }
+      return;
+    }
     Activation f = stack_.add(s, "fusion.in", stack_.add(s, "fusion.sum", x3, up4), up5);
     f = stack_.conv(s, "fusion.0", f);
     f = stack_.conv(s, "fusion.1", f);
 
-    const FeatureSize out = feature_size(h, w);
     if (out.height == f.height && out.width == f.width) {
       stack_.conv_into(s, "fusion.2", f, features);
     } else {
@@ -76,7 +89,8 @@ class XFeat final : public Backbone {
   }
 
  private:
-  std::string name_ = "xfeat";
+  std::string name_;
+  bool multiscale_;
   ConvStack stack_;
   float eps_;
   gpu::Buffer scratch_;
@@ -84,8 +98,9 @@ class XFeat final : public Backbone {
 
 }  // namespace
 
-std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const io::XFeatWeights& weights, nn::DType activations) {
-  return std::make_unique<XFeat>(ctx, weights, activations);
+std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const io::XFeatWeights& weights, nn::DType activations,
+                                       bool multiscale) {
+  return std::make_unique<XFeat>(ctx, weights, activations, multiscale);
 }
 
 }  // namespace focustune::backbone

@@ -6,7 +6,11 @@
 
 namespace focustune::backbone {
 
-// XFeat's descriptor path (Potje et al., CVPR 2024) from its ONNX weights.
-std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const io::XFeatWeights& weights, nn::DType activations);
+// XFeat's descriptor path (Potje et al., CVPR 2024) from its ONNX weights: "xfeat", the 64-d fused
+// descriptors. With `multiscale`, "xfeat-multiscale": the three maps XFeat fuses (1/8, and 1/16
+// and 1/32 bilinearly upsampled to 1/8, 64 channels each) concatenated into 192 channels instead
+// of fused, for the head to weigh (issue 6's lever; the fusion layers are skipped).
+std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const io::XFeatWeights& weights, nn::DType activations,
+                                       bool multiscale = false);
 
 }  // namespace focustune::backbone

@@ -9,6 +9,7 @@
 #include <new>
 #include <string>
 
+#include "backbone/backbone.h"
 #include "common/error.h"
 #include "common/shared_data.h"
 #include "gpu/context.h"
@@ -133,10 +134,11 @@ ft_status ft_localizer_create(ft_context* ctx, const ft_map* map, const char* ba
     if (backbone_weights && *backbone_weights) {
       source.backbone.weights = backbone_weights;
     } else {
-      if (source.backbone.name != "xfeat")
+      const std::string file = focustune::backbone::shared_weights_file(source.backbone.name);
+      if (file.empty())
         focustune::fail(ErrorCode::InvalidArgument, "ft_localizer_create: the map's " + source.backbone.name +
                                                         " backbone has no default weights; pass backbone_weights");
-      source.backbone.weights = focustune::find_shared_file("weights/xfeat/xfeat.onnx", "");
+      source.backbone.weights = focustune::find_shared_file(file, "");
     }
     auto l = std::make_unique<ft_localizer>();
     l->context = ctx;

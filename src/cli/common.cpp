@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "backbone/backbone.h"
 #include "common/byte_size.h"
 #include "common/shared_data.h"
 
@@ -61,9 +62,10 @@ nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision
 
 std::string backbone_weights(const GlobalOptions& g, const std::string& backbone, const std::string& weights) {
   if (!weights.empty()) return weights;
-  if (backbone != "xfeat")
+  const std::string file = backbone::shared_weights_file(backbone);
+  if (file.empty())
     fail(ErrorCode::InvalidArgument, "--backbone " + backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
-  return find_shared_file("weights/xfeat/xfeat.onnx", g.shared);
+  return find_shared_file(file, g.shared);
 }
 
 void print_profile(gpu::Context& ctx, const GlobalOptions& g) {

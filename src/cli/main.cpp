@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
   CLI::App* features = app.add_subcommand("features", "Write one image's descriptor map as a .npy (C x H x W, float32)");
   features->add_option("image", fo.image, "Image file (anything OpenCV decodes)")->required();
   features->add_option("-o,--out", fo.out, "Output .npy file")->required();
-  features->add_option("--backbone", fo.backbone, "xfeat (default) or ace")->check(CLI::IsMember({"xfeat", "ace"}));
+  features->add_option("--backbone", fo.backbone, "xfeat (default), xfeat-multiscale or ace")
+      ->check(CLI::IsMember({"xfeat", "xfeat-multiscale", "ace"}));
   features->add_option("--weights", fo.weights, "Weights file (xfeat: .onnx, default <shared>/weights/xfeat/xfeat.onnx; ace: .pt)");
   features->add_option("--height", fo.height, "Resize to this many rows first (default 480)")->check(CLI::Range(8u, 8192u));
   features->add_flag("--normalize", fo.normalize, "L2-normalise each descriptor (as XFeat does for matching)");
@@ -87,7 +88,9 @@ int main(int argc, char** argv) {
   map_cmd->add_option("--max-lr", mc.map.max_lr, "Peak learning rate of the one-cycle schedule (default 0.005, as ACE)")
       ->check(CLI::PositiveNumber);
   map_cmd->add_option("--seed", mc.map.seed, "Seed of every random choice (default 2089)");
-  map_cmd->add_option("--backbone", mc.map.backbone, "xfeat (default) or ace")->check(CLI::IsMember({"xfeat", "ace"}));
+  map_cmd->add_option("--backbone", mc.map.backbone,
+                      "xfeat (default), xfeat-multiscale (XFeat's three scales concatenated, 192-d) or ace")
+      ->check(CLI::IsMember({"xfeat", "xfeat-multiscale", "ace"}));
   map_cmd->add_option("--weights", mc.map.weights, "Backbone weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");
   map_cmd->add_option("--head-width", mc.map.head_width, "Channels of the head's hidden layers (default 512, as ACE)")
       ->check(CLI::Range(8u, 4096u));

@@ -21,7 +21,7 @@ namespace focustune::map {
 constexpr uint32_t kMapVersion = 1;
 
 struct Map {
-  std::string backbone;           // "xfeat" or "ace"
+  std::string backbone;           // "xfeat", "xfeat-multiscale" or "ace"
   uint64_t backbone_hash = 0;     // Backbone::weights_hash() of the weights it was mapped with
   uint32_t image_height = 480;
   std::string gray_mode = "mean"; // "mean" or "luma": how images were turned gray for the backbone
