@@ -101,10 +101,12 @@ GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
   // second and waste little on tails.
   GemmTiling t;
   const uint32_t sg = ctx.info().subgroup_size;
-  if (ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU && uint64_t(a.m) * a.n > 256 * 256 &&
+  if (ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU && uint64_t(a.m) * a.n * a.k >= (uint64_t(1) << 22) &&
       gemm_subgroup_applies(ctx, a)) {
     // On lavapipe (bench/bench_gemm_variants.cpp, head shapes) 16 rows per lane x 32 columns ran
     // 2.2x (NN) to 4x (NT) faster than the shared-memory kernel; larger tiles compile for longer.
+    // The size test counts multiply-adds, not outputs: a 128-wide head's weight gradient (128 x
+    // 128 outputs over a batch of 1024) also runs 2x faster here than on shared tiles.
     t.kernel = GemmKernel::Subgroup;
     t.tile_m = 16;
     t.tile_n = 32 % (4 * sg) == 0 ? 32 : 4 * sg;
