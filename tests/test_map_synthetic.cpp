@@ -11,6 +11,7 @@
 #include <memory>
 
 #include "backbone/backbone.h"
+#include "cli_runner.h"
 #include "common/error.h"
 #include "common/numeric.h"
 #include "common/stopwatch.h"
@@ -357,6 +358,33 @@ TEST_F(TinyMapTest, PeakLearningRateReachesTheOptimiser) {
   };
   EXPECT_EQ(largest_change(1e-12), 0.0);
   EXPECT_GT(largest_change(0.005), 1e-3);
+}
+
+TEST(TrainingDiverged, MeansAFinalLossOverTenTimesTheFirstOrNotFinite) {
+  EXPECT_FALSE(mapping::training_diverged(19.3, 3.6));  // the ci budget on redkitchen
+  EXPECT_FALSE(mapping::training_diverged(19.3, 193));
+  EXPECT_TRUE(mapping::training_diverged(19.3, 194));
+  EXPECT_TRUE(mapping::training_diverged(18.1, 1.38e6));  // redkitchen, batch 1024, 3,900 iterations
+  EXPECT_TRUE(mapping::training_diverged(19.3, std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_TRUE(mapping::training_diverged(19.3, std::numeric_limits<double>::infinity()));
+}
+
+// A diverged training writes its map and stats (to look at) but fails the command, saying what to
+// change; the same run at ACE's learning rate does not.
+TEST_F(TinyMapTest, DivergedTrainingFailsTheCommandAndKeepsTheMap) {
+  const std::string map = scene_.root + "/diverged.map", json = scene_.root + "/diverged.json";
+  const std::string args = "-q --shared " + shared_root() + " map " + scene_.train() + " " + map + " --sfm " +
+                           scene_.sfm() + " --height 48 --buffer 2000 --samples-per-image 64 --epochs 10 --batch 256"
+                           " --head-width 16 --json " + json;
+  CliRun r = run_cli(args + " --max-lr 1");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_NE(r.output.find("training diverged"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("lower --max-lr (now 1)"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(map));
+  EXPECT_NE(read_bytes(json).find("\"diverged\": true"), std::string::npos) << read_bytes(json);
+  r = run_cli(args);
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(read_bytes(json).find("\"diverged\": false"), std::string::npos) << read_bytes(json);
 }
 
 // The multi-scale XFeat backbone end to end: the map records it, its head takes 192 channels,

@@ -45,6 +45,7 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.integer("iterations", st.iterations);
   j.number("first_loss", st.first_loss);
   j.number("final_loss", st.final_loss);
+  j.boolean("diverged", st.diverged);
   j.number("valid_fraction", st.valid_fraction);
   j.number("fill_seconds", st.fill_seconds);
   j.number("train_seconds", st.train_seconds);
@@ -140,6 +141,14 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
                   o.debug_dir.c_str(), std::min<uint64_t>(st.visits, o.debug_visits), st.debug_points);
   }
   print_profile(ctx, g);
+  if (st.diverged) {
+    // Kept, to look at (focustune info, eval), but the job failed: this map localizes nothing.
+    std::fprintf(stderr,
+                 "focustune map: training diverged (loss %.3g -> %.3g, %.1f%% valid predictions at the end); %s "
+                 "will not localize anything: lower --max-lr (now %g) or raise --batch (now %u)\n",
+                 st.first_loss, st.final_loss, 100 * st.valid_fraction, o.out.c_str(), o.max_lr, o.batch);
+    return kExitFailed;
+  }
   return kExitOk;
 }
 

@@ -36,6 +36,7 @@ class JsonObject {
     raw(key, json_number(v, significant_digits));
   }
   void integer(const char* key, uint64_t v) { raw(key, std::to_string(v)); }
+  void boolean(const char* key, bool v) { raw(key, v ? "true" : "false"); }
   void numbers(const char* key, const std::vector<double>& v, int significant_digits = 17) {
     raw(key, json_number_array(v, significant_digits));
   }

@@ -83,6 +83,10 @@ void picture_visit(gpu::Context& ctx, const std::string& path, const CameraView&
 
 }  // namespace
 
+bool training_diverged(double first_loss, double final_loss) {
+  return !std::isfinite(final_loss) || final_loss > 10 * first_loss;
+}
+
 const char* sampling_name(SamplingMode m) { return m == SamplingMode::Focus ? "focus" : "uniform"; }
 const char* seeds_name(SeedMode m) { return m == SeedMode::Observed ? "observed" : "all-visible"; }
 
@@ -266,8 +270,10 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
     stats.final_loss += trained.final_loss / o.clusters;
     stats.valid_fraction += trained.valid_fraction / o.clusters;
     batch = trained.batch;
+    const bool diverged = training_diverged(trained.first_loss, trained.final_loss);
+    stats.diverged = stats.diverged || diverged;
     stats.clusters.push_back({clustering.sizes[c], buffers[c]->size(), trained.iterations, trained.final_loss,
-                              trained.valid_fraction});
+                              trained.valid_fraction, diverged});
     m.clusters.push_back(std::move(trained.params));
   }
 

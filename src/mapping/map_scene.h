@@ -64,7 +64,14 @@ struct MapOptions {
 struct ClusterStats {
   uint64_t images = 0, instances = 0, iterations = 0;
   double final_loss = 0, valid_fraction = 0;
+  bool diverged = false;  // see training_diverged()
 };
+
+// A head whose training ended far above where it started (final over 10x the first batch loss,
+// or not finite) has diverged: Adam kept pushing weights the invalid-prediction term pulls one
+// way until the outputs left any scene (seen at --max-lr 0.01, and at batch 1024 over 3,900
+// iterations). Such a head localizes nothing.
+bool training_diverged(double first_loss, double final_loss);
 
 struct MapStats {
   double fill_seconds = 0, train_seconds = 0;
@@ -80,6 +87,7 @@ struct MapStats {
   uint64_t instances = 0;  // in the training buffers when training started
   uint64_t buffer_capacity = 0;  // instances per cluster allocated: `buffer`, or fewer with fit_buffer
   uint64_t debug_points = 0;  // in points.ply (with debug_dir)
+  bool diverged = false;      // any head's training diverged (the map is written anyway)
   std::vector<ClusterStats> clusters;
 };
 
