@@ -3,50 +3,41 @@
 # FocusTune sampling and with uniform (ACE) sampling at a named budget, evaluates both on test/,
 # and prints one table (accuracy, mapping and query times, map size, device).
 #
-#   tools/bench_redkitchen.sh [BUDGET] [SEEDS]      BUDGET: ci (default), reference or paper
+#   tools/bench_redkitchen.sh [BUDGET] [SEEDS]      BUDGET: ci (default), fast, reference or paper
 #
 # Budgets (per map; the head step dominates, so their cost is iterations x head width^2):
 #   reference  ACE's settings as the issue's reference run: 480 rows, buffer 800,000, 1024 per
 #              image, batch 5120, 16 epochs (2,496 iterations), head width 512.
 #   paper      FocusTune's paper budget: buffer 8,000,000, 16 epochs (only sensible on a GPU).
+#   fast       the best found within 10 minutes of mapping on the 2-core machine (lavapipe;
+#              tools/bench_levers.sh): 480 rows, a 128-wide head, 3,900 iterations of 1024 at a
+#              peak learning rate of 2.5e-3 (ACE's 5e-3 diverges at this batch and length).
 #   ci         small enough for CI on lavapipe: 240 rows, a narrow head, few iterations.
 # SEEDS (default 1) maps and evaluates each sampling with seeds 2089, 2090, ... and reports the
-# mean and spread. Outputs (maps, stats, poses, metrics) stay in $BUILD_DIR/bench_redkitchen.
+# mean and spread. Outputs (maps, stats, poses, metrics) stay in $BUILD_DIR/bench_redkitchen/BUDGET;
+# a run whose metrics are there is not redone (delete the folder to start over).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUDGET=${1:-ci}
 SEEDS=${2:-1}
-BUILD_DIR=${FOCUSTUNE_BUILD_DIR:-build}
-SHARED=${FOCUSTUNE_SHARED:-../shared}
-FT="$BUILD_DIR/focustune --shared $SHARED"
-SCENE="$SHARED/data/7scenes_redkitchen"
+# shellcheck source=tools/redkitchen_common.sh
+source tools/redkitchen_common.sh
 OUT="$BUILD_DIR/bench_redkitchen/$BUDGET"
-if [[ ! -d "$SCENE/train" ]]; then
-  echo "bench_redkitchen.sh: $SCENE not found (set FOCUSTUNE_SHARED)" >&2
-  exit 3
-fi
-[[ -x "$BUILD_DIR/focustune" ]] || ./tools/build.sh
 
 case "$BUDGET" in
-  reference) MAP="--height 480 --buffer 800000 --samples-per-image 1024 --batch 5120 --epochs 16 --radius 5"
-             EVAL="" ;;
-  paper)     MAP="--height 480 --buffer 8000000 --samples-per-image 1024 --batch 5120 --epochs 16 --radius 5"
-             EVAL="" ;;
-  ci)        MAP=${FOCUSTUNE_CI_MAP_ARGS:-"--height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5 --head-width 128"}
-             EVAL=${FOCUSTUNE_CI_EVAL_ARGS:-""} ;;
-  *) echo "bench_redkitchen.sh: unknown budget '$BUDGET' (ci, reference or paper)" >&2; exit 2 ;;
+  reference) MAP="--height 480 --buffer 800000 --samples-per-image 1024 --batch 5120 --epochs 16 --radius 5" ;;
+  paper)     MAP="--height 480 --buffer 8000000 --samples-per-image 1024 --batch 5120 --epochs 16 --radius 5" ;;
+  fast)      MAP="--height 480 --radius 5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 20 --head-width 128 --max-lr 0.0025" ;;
+  ci)        MAP=${FOCUSTUNE_CI_MAP_ARGS:-"--height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5 --head-width 128"} ;;
+  *) echo "bench_redkitchen.sh: unknown budget '$BUDGET' (ci, fast, reference or paper)" >&2; exit 2 ;;
 esac
 mkdir -p "$OUT"
 
 for sampling in focus uniform; do
   for ((k = 0; k < SEEDS; k++)); do
     seed=$((2089 + k))
-    tag="$sampling-$seed"
     # shellcheck disable=SC2086
-    $FT map "$SCENE/train" "$OUT/$tag.map" --sfm "$SCENE/sfm" --sampling "$sampling" --seed "$seed" $MAP \
-      --json "$OUT/$tag.map.json"
-    # shellcheck disable=SC2086
-    $FT eval "$OUT/$tag.map" "$SCENE/test" $EVAL --out "$OUT/$tag.poses.txt" --json "$OUT/$tag.eval.json"
+    map_and_eval "$OUT" "$sampling-$seed" --sampling "$sampling" --seed "$seed" $MAP
   done
 done
 DEVICE=$($FT devices 2>/dev/null | sed -n 's/^\* \[[0-9]*\] //p' | head -1)

@@ -1,0 +1,78 @@
+#!/usr/bin/env bash
+# Issue 6's levers, measured one at a time from the `ci` budget of tools/bench_redkitchen.sh:
+# each run maps ../shared/data/7scenes_redkitchen/train with FocusTune sampling (unless the run
+# says otherwise), evaluates on all 300 test/ frames, and the table at the end puts accuracy next
+# to the mapping time (fill + training), the figure the 10-minute goal is about.
+#
+#   tools/bench_levers.sh [RUN...]      default: every run below, in this order
+#
+# Run the machine otherwise idle: the mapping times are the point. Outputs stay in
+# $BUILD_DIR/bench_levers (maps, stats, poses, metrics); a run whose metrics exist is not redone
+# (delete the folder to start over).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+# shellcheck source=tools/redkitchen_common.sh
+source tools/redkitchen_common.sh
+OUT="$BUILD_DIR/bench_levers"
+
+CI="--height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5 --head-width 128"
+# name | what the run changes in the ci budget
+RUNS=$(cat <<'LIST'
+ci|
+uniform|--sampling uniform
+epochs3|--epochs 3
+epochs10|--epochs 10
+radius1.25|--radius 1.25
+radius5|--radius 5
+width256|--head-width 256
+rows480|--height 480 --radius 5
+spi400|--samples-per-image 400
+lr0.01|--max-lr 0.01
+lr0.0025|--max-lr 0.0025
+multiscale|--backbone xfeat-multiscale
+rows480-epochs20|--height 480 --radius 5 --epochs 20
+rows480-buffer400k-epochs10|--height 480 --radius 5 --buffer 400000 --epochs 10
+rows480-epochs20-lr0.0025|--height 480 --radius 5 --epochs 20 --max-lr 0.0025
+rows480-batch5120-epochs20|--height 480 --radius 5 --batch 5120 --epochs 20
+LIST
+)
+
+# The ci budget's "--flag value" pairs with the run's replacing those of the same flag (the
+# command takes each option once).
+merge_args() {
+  local -A value
+  local -a order words
+  read -r -a words <<< "$1 $2"
+  for ((i = 0; i < ${#words[@]}; i += 2)); do
+    [[ -v "value[${words[i]}]" ]] || order+=("${words[i]}")
+    value[${words[i]}]=${words[i + 1]}
+  done
+  for f in "${order[@]}"; do printf '%s %s ' "$f" "${value[$f]}"; done
+}
+
+want=("$@")
+mkdir -p "$OUT"
+while IFS='|' read -r name extra; do
+  if ((${#want[@]})) && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
+  # shellcheck disable=SC2046
+  map_and_eval "$OUT" "$name" $(merge_args "$CI" "$extra")
+  echo "$extra" > "$OUT/$name.args"
+done <<< "$RUNS"
+
+/usr/bin/env python3 - "$OUT" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'
+import json, os, sys
+out, commit = sys.argv[1], sys.argv[2]
+names = sorted(f[:-len(".eval.json")] for f in os.listdir(out) if f.endswith(".eval.json"))
+print(f"\nredkitchen levers from the ci budget, commit {commit}")
+print("| run | changed | 5cm/5deg % | 10cm/5deg % | 2cm/2deg % | median | mapping s (fill + train) | iterations | query ms |")
+print("|---|---|---|---|---|---|---|---|---|")
+for n in names:
+    m = json.load(open(os.path.join(out, n + ".map.json")))
+    e = json.load(open(os.path.join(out, n + ".eval.json")))
+    args = open(os.path.join(out, n + ".args")).read().strip() or "-"
+    q = e["ms_backbone"] + e["ms_head"] + e["ms_ransac"]
+    print(f"| {n} | {args} | {e['pct_5cm_5deg']:.1f} | {e['pct_10cm_5deg']:.1f} | {e['pct_2cm_2deg']:.1f} | "
+          f"{e['median_rotation_deg']:.2f} deg / {e['median_translation_cm']:.1f} cm | "
+          f"{m['fill_seconds'] + m['train_seconds']:.0f} ({m['fill_seconds']:.0f} + {m['train_seconds']:.0f}) | "
+          f"{m['iterations']} | {q:.0f} |")
+PY
