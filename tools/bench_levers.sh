@@ -22,6 +22,7 @@ ci|
 uniform|--sampling uniform
 epochs3|--epochs 3
 epochs10|--epochs 10
+epochs20|--epochs 20
 radius1.25|--radius 1.25
 radius5|--radius 5
 width256|--head-width 256
