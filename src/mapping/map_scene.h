@@ -16,6 +16,7 @@
 #include "image/augment.h"
 #include "mapping/focus_mask.h"
 #include "nn/dtype.h"
+#include "train/schedule.h"
 
 namespace focustune::mapping {
 
@@ -39,7 +40,7 @@ struct MapOptions {
   uint32_t samples_per_image = 1024;
   uint32_t epochs = 16;
   uint32_t batch = 5120;
-  double max_lr = 0.005;  // peak learning rate of the one-cycle schedule (ACE: 5e-3)
+  double max_lr = train::OneCycle{}.max_lr;  // peak learning rate of the one-cycle schedule
   uint64_t seed = 2089;
   std::string backbone = "xfeat";
   std::string weights;  // the backbone's weights file (required here; the command finds defaults)

@@ -8,13 +8,14 @@
 #include "gpu/context.h"
 #include "head/head_spec.h"
 #include "mapping/training_buffer.h"
+#include "train/schedule.h"
 
 namespace focustune::mapping {
 
 struct TrainOnBufferOptions {
   uint32_t epochs = 16;
   uint32_t batch = 5120;  // capped at the buffer's size
-  double max_lr = 0.005;  // the one-cycle schedule's peak (ACE's 5e-3)
+  double max_lr = train::OneCycle{}.max_lr;  // the one-cycle schedule's peak
   uint64_t seed = 2089;
   uint64_t shuffle_stream = 0;  // separates the shuffles of several heads trained with one seed
   // Called after each iteration with (iteration, iterations, its batch loss, its valid share).

@@ -5,7 +5,7 @@
 namespace focustune::train {
 
 struct OneCycle {
-  double max_lr = 0.005;
+  double max_lr = 0.005;     // ACE's peak; the mapping options take their default from here
   double pct_start = 0.3;    // share of the steps spent warming up
   double div_factor = 25;    // initial lr = max_lr / div_factor
   double final_div = 1e4;    // final lr = initial lr / final_div
