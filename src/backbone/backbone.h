@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "gpu/stream.h"
 #include "image/preprocess.h"
@@ -50,6 +51,12 @@ class Backbone {
   nn::DType activations_ = nn::DType::F32;
   uint64_t weights_hash_ = 0;
 };
+
+// Every name create_backbone accepts: "xfeat", "xfeat-multiscale", "ace".
+const std::vector<std::string>& backbone_names();
+
+// True for the backbones built from XFeat's ONNX weights.
+bool is_xfeat(const std::string& name);
 
 // The backbone's default weights under the shared folder ("weights/xfeat/xfeat.onnx" for both
 // XFeat backbones), or empty when it has none (ACE's encoder must be given).

@@ -5,13 +5,18 @@
 
 namespace focustune::backbone {
 
-std::string shared_weights_file(const std::string& name) {
-  return name == "xfeat" || name == "xfeat-multiscale" ? "weights/xfeat/xfeat.onnx" : "";
+const std::vector<std::string>& backbone_names() {
+  static const std::vector<std::string> names = {"xfeat", "xfeat-multiscale", "ace"};
+  return names;
 }
+
+bool is_xfeat(const std::string& name) { return name == "xfeat" || name == "xfeat-multiscale"; }
+
+std::string shared_weights_file(const std::string& name) { return is_xfeat(name) ? "weights/xfeat/xfeat.onnx" : ""; }
 
 std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& o) {
   if (o.weights.empty()) fail(ErrorCode::InvalidArgument, "backbone '" + o.name + "': no weights file given");
-  if (o.name == "xfeat" || o.name == "xfeat-multiscale")
+  if (is_xfeat(o.name))
     return create_xfeat(ctx, io::load_xfeat_onnx(o.weights), o.activations, o.name == "xfeat-multiscale");
   if (o.name == "ace") return create_ace_encoder(ctx, load_ace_encoder_weights(o.weights), o.activations);
   fail(ErrorCode::InvalidArgument, "unknown backbone '" + o.name + "' (expected xfeat, xfeat-multiscale or ace)");

@@ -3,6 +3,7 @@
 
 #include <map>
 
+#include "backbone/backbone.h"
 #include "cli/common.h"
 
 using namespace focustune::cli;
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
   features->add_option("image", fo.image, "Image file (anything OpenCV decodes)")->required();
   features->add_option("-o,--out", fo.out, "Output .npy file")->required();
   features->add_option("--backbone", fo.backbone, "xfeat (default), xfeat-multiscale or ace")
-      ->check(CLI::IsMember({"xfeat", "xfeat-multiscale", "ace"}));
+      ->check(CLI::IsMember(focustune::backbone::backbone_names()));
   features->add_option("--weights", fo.weights, "Weights file (xfeat: .onnx, default <shared>/weights/xfeat/xfeat.onnx; ace: .pt)");
   features->add_option("--height", fo.height, "Resize to this many rows first (default 480)")->check(CLI::Range(8u, 8192u));
   features->add_flag("--normalize", fo.normalize, "L2-normalise each descriptor (as XFeat does for matching)");
@@ -90,7 +91,7 @@ int main(int argc, char** argv) {
   map_cmd->add_option("--seed", mc.map.seed, "Seed of every random choice (default 2089)");
   map_cmd->add_option("--backbone", mc.map.backbone,
                       "xfeat (default), xfeat-multiscale (XFeat's three scales concatenated, 192-d) or ace")
-      ->check(CLI::IsMember({"xfeat", "xfeat-multiscale", "ace"}));
+      ->check(CLI::IsMember(focustune::backbone::backbone_names()));
   map_cmd->add_option("--weights", mc.map.weights, "Backbone weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");
   map_cmd->add_option("--head-width", mc.map.head_width, "Channels of the head's hidden layers (default 512, as ACE)")
       ->check(CLI::Range(8u, 4096u));
