@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,7 @@
 #include "shared_data.h"
 #include "synthetic_scene.h"
 #include "test_files.h"
+#include "train/schedule.h"
 
 namespace focustune::test {
 namespace {
@@ -111,7 +113,7 @@ TEST(DebugSvg, TicksAndThinning) {
   for (size_t i = 1; i < t.size(); ++i) ASSERT_GT(t[i], t[i - 1]);
 
   const std::string path = temp_path("training.svg");
-  debug::write_training_curve(path, std::vector<double>(4500, 2.0), std::vector<double>(4500, 0.5));
+  debug::write_training_curve(path, std::vector<debug::TrainingRow>(4500, {0, 0, 1e-3, 2.0, 0.5}));
   const std::string svg = read_bytes(path);
   EXPECT_TRUE(is_svg_document(svg));
   EXPECT_EQ(polyline_lengths(svg), (std::vector<size_t>{2000, 2000}));
@@ -328,6 +330,33 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   const std::string svg = read_bytes(dir + "/training.svg");
   EXPECT_TRUE(is_svg_document(svg));
   EXPECT_EQ(polyline_lengths(svg), (std::vector<size_t>{st.iterations, st.iterations}));
+
+  // training.tsv: a row per iteration that agrees with the stats (first loss, the final loss as
+  // the mean of the last 10) and with the one-cycle schedule.
+  {
+    std::istringstream tsv(read_bytes(dir + "/training.tsv"));
+    std::string line;
+    ASSERT_TRUE(std::getline(tsv, line));
+    EXPECT_EQ(line, "head\titeration\tlr\tloss\tvalid");
+    std::vector<double> loss;
+    while (std::getline(tsv, line)) {
+      std::istringstream row(line);
+      uint32_t head = 9;
+      uint64_t it = 0;
+      double lr = 0, l = 0, valid = -1;
+      ASSERT_TRUE(row >> head >> it >> lr >> l >> valid) << line;
+      EXPECT_EQ(head, 0u);
+      EXPECT_EQ(it, loss.size());
+      EXPECT_NEAR(lr, train::one_cycle_lr(it, st.iterations, {o.max_lr}), 1e-5 * lr) << line;
+      EXPECT_TRUE(valid >= 0 && valid <= 1) << line;
+      loss.push_back(l);
+    }
+    ASSERT_EQ(loss.size(), st.iterations);
+    EXPECT_NEAR(loss.front(), st.first_loss, 1e-6 * st.first_loss);
+    double last10 = 0;
+    for (size_t i = loss.size() - 10; i < loss.size(); ++i) last10 += loss[i] / 10;
+    EXPECT_NEAR(last10, st.final_loss, 1e-6 * st.final_loss);
+  }
 
   // points.ply: what write_point_cloud counted. This small budget leaves the head's depths
   // poor (most points float between the cameras and the walls), so the check is what the

@@ -50,25 +50,36 @@ void write_mask_picture(const std::string& path, const MaskPicture& p) {
   write_png(path, out);
 }
 
-void write_training_curve(const std::string& path, const std::vector<double>& loss, const std::vector<double>& valid) {
-  const size_t n = std::min(loss.size(), valid.size());
+void write_training_curve(const std::string& path, const std::vector<TrainingRow>& rows) {
+  const size_t n = rows.size();
   Plot plot;
   plot.title = "Training: " + std::to_string(n) + " iterations";
   plot.x = {"iteration", 0, double(std::max<size_t>(n, 1))};
   double max_loss = 0;
-  for (size_t i = 0; i < n; ++i)
-    if (std::isfinite(loss[i])) max_loss = std::max(max_loss, loss[i]);
+  for (const TrainingRow& r : rows)
+    if (std::isfinite(r.loss)) max_loss = std::max(max_loss, r.loss);
   plot.y = {"batch loss", 0, max_loss > 0 ? max_loss * 1.05 : 1.0};
   plot.y_right = PlotAxis{"valid share", 0, 1};
   PlotSeries l{"loss", "#1f77b4", {}, {}, false}, v{"valid share", "#d62728", {}, {}, true};
   for (size_t i : thin_indices(n, 2000)) {
     l.x.push_back(double(i + 1));
-    l.y.push_back(loss[i]);
+    l.y.push_back(rows[i].loss);
     v.x.push_back(double(i + 1));
-    v.y.push_back(valid[i]);
+    v.y.push_back(rows[i].valid);
   }
   plot.series = {l, v};
   io::write_file_atomically(path, svg_document({plot}));
+}
+
+void write_training_table(const std::string& path, const std::vector<TrainingRow>& rows) {
+  std::string text = "head\titeration\tlr\tloss\tvalid\n";
+  char line[160];
+  for (const TrainingRow& r : rows) {
+    std::snprintf(line, sizeof line, "%u\t%llu\t%.6g\t%.9g\t%.6f\n", r.head, static_cast<unsigned long long>(r.iteration),
+                  r.lr, r.loss, r.valid);
+    text += line;
+  }
+  io::write_file_atomically(path, text);
 }
 
 }  // namespace focustune::debug

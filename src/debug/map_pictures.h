@@ -30,7 +30,18 @@ std::string mask_picture_path(const std::string& debug_dir, uint64_t visit, cons
 
 void write_mask_picture(const std::string& path, const MaskPicture& picture);
 
-// Per iteration of all heads in training order; thinned to at most 2000 points per curve.
-void write_training_curve(const std::string& path, const std::vector<double>& loss, const std::vector<double>& valid);
+// One training iteration of one head, as map_scene records it with --debug-dir.
+struct TrainingRow {
+  uint32_t head = 0;
+  uint64_t iteration = 0;  // of this head
+  double lr = 0, loss = 0, valid = 0;
+};
+
+// Every head's iterations in training order; thinned to at most 2000 points per curve.
+void write_training_curve(const std::string& path, const std::vector<TrainingRow>& rows);
+
+// The same rows as text, for scripts that compare runs (tools/reference/train_head.py --log writes
+// the columns after `head`): "head iteration lr loss valid", tab-separated, with a header line.
+void write_training_table(const std::string& path, const std::vector<TrainingRow>& rows);
 
 }  // namespace focustune::debug

@@ -244,18 +244,15 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   map::Map m;
   uint32_t batch = 0;
   uint64_t done = 0;
-  std::vector<double> losses, valids;  // per iteration, for the training curve
+  std::vector<debug::TrainingRow> curve;  // per iteration of every head, for the debug curve and table
   for (uint32_t c = 0; c < o.clusters; ++c) {
     // Cluster 0 draws exactly what a single-head map draws, so --clusters 1 changes nothing.
     head::HeadParams init = head::init_head(spec, o.seed + c);
     init.mean = clustering.means[c];
     topt.shuffle_stream = c;
-    topt.on_iteration = [&](uint64_t, uint64_t, double loss, double valid) {
+    topt.on_iteration = [&](uint64_t it, uint64_t total, double loss, double valid) {
       ++done;
-      if (debug) {
-        losses.push_back(loss);
-        valids.push_back(valid);
-      }
+      if (debug) curve.push_back({c, it, train::one_cycle_lr(it, total, {topt.max_lr}), loss, valid});
       if (o.progress) o.progress({MapProgress::Phase::Train, done, all_iterations, loss, valid});
     };
     TrainedHead trained = [&] {
@@ -308,7 +305,8 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
     // localizer the point cloud runs.
     buffers.clear();
     net.reset();
-    debug::write_training_curve(o.debug_dir + "/training.svg", losses, valids);
+    debug::write_training_curve(o.debug_dir + "/training.svg", curve);
+    debug::write_training_table(o.debug_dir + "/training.tsv", curve);
     debug::PointCloudOptions po;
     po.map = o.out;
     po.weights = o.weights;
