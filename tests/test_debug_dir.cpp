@@ -25,6 +25,7 @@
 #include "gpu_test.h"
 #include "image/augment.h"
 #include "io/ace_dataset.h"
+#include "io/npy.h"
 #include "localize/evaluate.h"
 #include "mapping/map_scene.h"
 #include "mapping/permutation.h"
@@ -248,6 +249,7 @@ class DebugDirTest : public GpuTest {
     o.head_width = 64;
     o.debug_dir = dir;
     o.debug_visits = 1000;  // every visit
+    o.debug_buffer = true;
     return o;
   }
 
@@ -272,6 +274,40 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   mapping::map_scene(ctx(), plain);
   EXPECT_EQ(read_bytes(plain.out), read_bytes(o.out));
 
+  // buffer0_*.npy: every instance a cell centre of its visit, each visit's cells the ones its
+  // picture below marks (the pictures come from the sampler's own output, not the buffer).
+  const io::NpyArray features = io::read_npy(dir + "/buffer0_features.npy");
+  const io::NpyArray bpixels = io::read_npy(dir + "/buffer0_pixels.npy");
+  const io::NpyArray bvisits = io::read_npy(dir + "/buffer0_visits.npy");
+  const io::NpyArray table = io::read_npy(dir + "/buffer0_visit_table.npy");
+  ASSERT_EQ(features.shape, (std::vector<int64_t>{int64_t(o.buffer), 64}));
+  ASSERT_EQ(bpixels.shape, (std::vector<int64_t>{int64_t(o.buffer), 2}));
+  ASSERT_EQ(bvisits.shape, (std::vector<int64_t>{int64_t(o.buffer)}));
+  ASSERT_EQ(table.shape, (std::vector<int64_t>{int64_t(st.visits), 16}));
+  for (float v : features.data) ASSERT_TRUE(std::isfinite(v));
+  std::vector<std::set<std::pair<int, int>>> buffer_cells(st.visits);
+  for (size_t i = 0; i < o.buffer; ++i) {
+    const float v = bvisits.data[i], x = bpixels.data[2 * i], y = bpixels.data[2 * i + 1];
+    ASSERT_TRUE(v >= 0 && v < float(st.visits) && v == std::floor(v)) << i;
+    if (i > 0) {
+      ASSERT_GE(v, bvisits.data[i - 1]) << "instances are stored in fill order";
+    }
+    ASSERT_EQ(std::fmod(x, 8.0f), 4.0f) << i;
+    ASSERT_EQ(std::fmod(y, 8.0f), 4.0f) << i;
+    buffer_cells[size_t(v)].insert({int(x) / 8, int(y) / 8});
+  }
+  for (int64_t r = 0; r < table.shape[0]; ++r) {
+    const float* row = &table.data[size_t(r) * 16];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        double dot = 0;
+        for (int k = 0; k < 3; ++k) dot += double(row[4 * a + k]) * row[4 * b + k];
+        EXPECT_NEAR(dot, a == b ? 1.0 : 0.0, 1e-5) << "visit " << r;
+      }
+    EXPECT_GT(row[12], 0);
+    EXPECT_GT(row[13], 0);
+  }
+
   // masks/: one picture per visit in the fill's order, at the warped size of that visit.
   const io::Dataset train = io::read_ace_split(o.scene);
   size_t pictures = 0, tinted_pixels = 0, pixels = 0, allowed_cells = 0, cells = 0;
@@ -287,6 +323,14 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
       ASSERT_FALSE(png.empty()) << path;
       ASSERT_EQ(png.cols, int(plan.width)) << path;
       ASSERT_EQ(png.rows, int(plan.height)) << path;
+      std::set<std::pair<int, int>> dotted;
+      for (int y = 4; y < png.rows; y += 8)
+        for (int x = 4; x < png.cols; x += 8)
+          if (png.at<cv::Vec3b>(y, x) == cv::Vec3b(0, 0, 255)) dotted.insert({x / 8, y / 8});
+      EXPECT_EQ(dotted, buffer_cells[pictures - 1]) << path;
+      const float* row = &table.data[(pictures - 1) * 16];
+      EXPECT_TRUE(row[14] > 0 && row[14] < float(plan.width)) << path << ": principal point of the warped visit";
+      EXPECT_TRUE(row[15] > 0 && row[15] < float(plan.height)) << path;
       // Tinted: not gray, and a cell is tinted as a whole (judged by its centre pixel). Dots: pure
       // red, one blob per sampled cell.
       auto tinted_at = [&](int x, int y) {

@@ -99,10 +99,14 @@ int main(int argc, char** argv) {
   map_cmd->add_option("--precision", mc.precision, "Backbone activation storage: auto (default), fp32 or fp16")
       ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
   map_cmd->add_option("--json", mc.json, "Also write the mapping stats to this JSON file");
-  map_cmd->add_option("--debug-dir", mc.map.debug_dir,
+  CLI::Option* map_debug_dir = map_cmd->add_option("--debug-dir", mc.map.debug_dir,
                       "Write pictures here: focus masks and sampled cells of the first 8 visits (masks/*.png), "
-                      "the training curve (training.svg), the learnt point cloud (points.ply)");
+                      "the training curve (training.svg, training.tsv), the learnt point cloud (points.ply)");
   map_cmd->add_option("--debug-visits", mc.map.debug_visits, "With --debug-dir: mask pictures of this many visits (default 8)");
+  map_cmd->add_flag("--debug-buffer", mc.map.debug_buffer,
+                    "With --debug-dir: also each head's training buffer as NumPy arrays (buffer0_features.npy, "
+                    "_pixels, _visits, _visit_table; 4 x (C + 3) bytes per instance)")
+      ->needs(map_debug_dir);
   map_cmd->callback([&] { code = run_guarded([&] { return cmd_map(g, mc.map, mc.precision, mc.json); }); });
 
 

@@ -23,6 +23,7 @@
 #include "io/sfm_match.h"
 #include "map/map_file.h"
 #include "mapping/buffer_budget.h"
+#include "mapping/buffer_npy.h"
 #include "mapping/clusters.h"
 #include "mapping/permutation.h"
 #include "mapping/sample_cells.h"
@@ -225,6 +226,9 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
                " was allowed after " + std::to_string(stats.visits) + " visits (" + sampling_name(o.sampling) +
                " sampling, radius " + number(o.radius) + " px): nothing to train on");
   stats.fill_seconds = seconds_since(t_fill);
+  if (debug && o.debug_buffer)
+    for (uint32_t c = 0; c < o.clusters; ++c)
+      write_buffer_npy(*buffers[c], o.debug_dir + "/buffer" + std::to_string(c));
 
   // --- Head training, one head per cluster, each on its own buffer.
   const auto t_train = Clock::now();

@@ -56,10 +56,13 @@ struct MapOptions {
   std::function<bool()> stop_requested;
   // Non-empty: pictures for a person go into this folder (--debug-dir): the focus mask and the
   // sampled cells of the first debug_visits visits (masks/*.png), the training curve
-  // (training.svg) and the learnt scene coordinates of up to 30 mapping frames (points.ply).
+  // (training.svg, training.tsv) and the learnt scene coordinates of up to 30 mapping frames (points.ply).
   // Empty: none of it is downloaded or computed.
   std::string debug_dir;
   uint32_t debug_visits = 8;
+  // With debug_dir: each head's filled training buffer as NumPy arrays, bufferN_*.npy
+  // (mapping/buffer_npy.h; about 4 x (C + 3) bytes per instance).
+  bool debug_buffer = false;
 };
 
 struct ClusterStats {

@@ -140,6 +140,29 @@ std::vector<uint32_t> TrainingBuffer::download_sampled_cells(uint32_t written) c
   return cells;
 }
 
+BufferContents TrainingBuffer::download() const {
+  if (pending_) fail(ErrorCode::InvalidArgument, "training buffer: download while a visit is pending");
+  const uint32_t C = options_.channels;
+  BufferContents out;
+  out.features.resize(size_ * C);
+  out.pixels.resize(size_ * 2);
+  out.visits.resize(size_);
+  for (const BufferChunk& ch : chunks_) {
+    if (ch.first >= size_) break;
+    const uint64_t n = std::min<uint64_t>(ch.capacity, size_ - ch.first);
+    if (options_.feature_type == nn::DType::F16) {
+      std::vector<uint16_t> half(n * C);
+      ctx_.download(ch.buffer, half.data(), half.size() * 2, ch.features_offset);
+      for (size_t i = 0; i < half.size(); ++i) out.features[ch.first * C + i] = nn::half_to_float(half[i]);
+    } else {
+      ctx_.download(ch.buffer, out.features.data() + ch.first * C, n * C * 4, ch.features_offset);
+    }
+    ctx_.download(ch.buffer, out.pixels.data() + ch.first * 2, n * 8, ch.pixels_offset);
+    ctx_.download(ch.buffer, out.visits.data() + ch.first, n * 4, ch.visits_offset);
+  }
+  return out;
+}
+
 gpu::Buffer TrainingBuffer::upload_visit_table() const {
   const size_t n = std::max<size_t>(visits_.size(), 1);
   gpu::Buffer b = ctx_.create_buffer(n * sizeof(VisitRecord), "visit table");

@@ -58,6 +58,14 @@ struct VisitInput {
   SamplingKey key;
 };
 
+// A copy of the whole buffer in host memory (`map --debug-buffer`): instance-major, features
+// widened to fp32.
+struct BufferContents {
+  std::vector<float> features;  // size() x channels()
+  std::vector<float> pixels;    // size() x 2
+  std::vector<uint32_t> visits; // size(), rows of visits()
+};
+
 struct VisitStats {
   uint32_t allowed = 0;  // allowed cells
   uint32_t written = 0;  // instances appended (0 when no cell was allowed or the buffer is full)
@@ -92,6 +100,9 @@ class TrainingBuffer {
   // The cells the last committed visit drew, its VisitStats::written indices (y * cells_x + x),
   // downloaded only when asked (`map --debug-dir` pictures them).
   std::vector<uint32_t> download_sampled_cells(uint32_t written) const;
+
+  // Reads every chunk back (size() instances). Error(InvalidArgument) while a visit is pending.
+  BufferContents download() const;
 
   // Host-side per-visit table (visits that wrote instances) and its upload as one buffer of
   // visits().size() VisitRecords.
