@@ -28,6 +28,9 @@ struct Case {
   uint32_t batch;
   DType features;
   uint32_t offset;  // elements before the first feature / pixel / visit in their buffers
+  // Parameters after three steps, error relative to the layer's largest: AdamW turns the ~1e-6
+  // rounding of a near-zero gradient into a sizeable share of a step, more of them the wider the head.
+  double step_tolerance = 1e-4;
 };
 
 std::ostream& operator<<(std::ostream& os, const Case& c) {
@@ -270,9 +273,9 @@ TEST_P(HeadTrainingTest, StepsMatchCpuComposition) {
     if (it != 0 && it != 2) continue;
     const head::HeadParams got = trainer.download_params();
     for (size_t i = 0; i < head.layers.size(); ++i) {
-      EXPECT_LE(scaled_error(got.layers[i].weight, ref.p[2 * i]), 1e-4) << head.layers[i].name << ".weight after "
+      EXPECT_LE(scaled_error(got.layers[i].weight, ref.p[2 * i]), c.step_tolerance) << head.layers[i].name << ".weight after "
                                                                        << it + 1 << " steps";
-      EXPECT_LE(scaled_error(got.layers[i].bias, ref.p[2 * i + 1]), 1e-4) << head.layers[i].name << ".bias after "
+      EXPECT_LE(scaled_error(got.layers[i].bias, ref.p[2 * i + 1]), c.step_tolerance) << head.layers[i].name << ".bias after "
                                                                          << it + 1 << " steps";
     }
   }
@@ -284,7 +287,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{16, 16, false, 29, DType::F32, 3},  // identity skip, 3 outputs, offsets
                       Case{16, 16, true, 67, DType::F16, 5},   // (4) fp16 features, identity skip
                       Case{5, 8, true, 13, DType::F16, 0},     // (4) fp16 features, skip projection
-                      Case{7, 24, false, 300, DType::F32, 0}), // bias sums over two passes
+                      Case{7, 24, false, 300, DType::F32, 0},  // bias sums over two passes
+                      Case{64, 128, true, 1024, DType::F16, 0, 3e-4}),  // a mapping run's shapes (Subgroup GEMMs)
     [](const ::testing::TestParamInfo<Case>& info) {
       std::ostringstream os;
       os << info.param;
