@@ -45,13 +45,16 @@ void main() {
   float inv_h = 1.0;
   vec3 dx_do3 = vec3(0.0);
   if (p.homogeneous != 0u) {
-    // exp arguments clamped: softplus and sigmoid are saturated far before +-80.
-    const float z = clamp(p.beta * raw[i * 4u + 3u], -80.0, 80.0);
+    // No clamp on z: softplus is linear, not saturated, for large z (clamping z at 80 capped h at
+    // 86.8, below the 1/min_scale = 100 clamp, and made trained heads diverge). Each branch takes
+    // exp of a non-positive argument, so both are finite for every z.
+    const float z = p.beta * raw[i * 4u + 3u];
     const float softplus = (z > 0.0 ? z + log(1.0 + exp(-z)) : log(1.0 + exp(z))) / p.beta;
     float h = softplus + p.inv_max_scale;
     const bool clamped = h > p.inv_min_scale;
     if (clamped) h = p.inv_min_scale;
-    const float dh = clamped ? 0.0 : 1.0 / (1.0 + exp(-z));
+    // The sigmoid's exp is clamped: it is 0 or 1 in fp32 long before |z| = 80.
+    const float dh = clamped ? 0.0 : 1.0 / (1.0 + exp(-clamp(z, -80.0, 80.0)));
     inv_h = 1.0 / h;
     dx_do3 = -o * (inv_h * inv_h) * dh;
   }

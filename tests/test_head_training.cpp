@@ -220,11 +220,11 @@ class HeadTrainingTest : public GpuTest, public ::testing::WithParamInterface<Ca
   }
 };
 
-TEST_P(HeadTrainingTest, ForwardLossAndGradientsMatchReference) {
-  const Case c = GetParam();
-  const head::HeadParams head = make_head(c, 11);
-  const HostBatch h = make_batch(c, 21);
-  DeviceBatch d = upload_batch(ctx(), h, c);
+// One record_gradients() of `head` on `h` against the double reference: scene coordinates,
+// losses, stats and every gradient.
+void expect_gradients_match_reference(gpu::Context& ctx, const Case& c, const head::HeadParams& head,
+                                      const HostBatch& h, const train::HeadTrainerOptions& options) {
+  DeviceBatch d = upload_batch(ctx, h, c);
   const uint64_t it = 40, total = 100;  // a dyntanh width well inside (1, 51)
   const RefGradients ref = ref_gradients(head, h, c.batch, it, total);
   size_t valid = 0;
@@ -232,8 +232,8 @@ TEST_P(HeadTrainingTest, ForwardLossAndGradientsMatchReference) {
   ASSERT_GT(valid, 0u);
   ASSERT_LT(valid, c.batch);  // a mix of valid and invalid predictions
 
-  train::HeadTrainer trainer(ctx(), head, options());
-  gpu::Stream s(ctx());
+  train::HeadTrainer trainer(ctx, head, options);
+  gpu::Stream s(ctx);
   trainer.record_gradients(s, d.batch, it, total);
   s.submit();
   EXPECT_EQ(s.submits(), 1u);
@@ -253,6 +253,47 @@ TEST_P(HeadTrainingTest, ForwardLossAndGradientsMatchReference) {
     EXPECT_LE(scaled_error(gw[i], ref.grads.weight[i]), 1e-4) << head.layers[i].name << ".weight";
     EXPECT_LE(scaled_error(gb[i], ref.grads.bias[i]), 1e-4) << head.layers[i].name << ".bias";
   }
+}
+
+TEST_P(HeadTrainingTest, ForwardLossAndGradientsMatchReference) {
+  const Case c = GetParam();
+  expect_gradients_match_reference(ctx(), c, make_head(c, 11), make_batch(c, 21), options());
+}
+
+// Homogeneous heads only.
+class LargeHomogeneousOutputTest : public HeadTrainingTest {};
+
+TEST_P(LargeHomogeneousOutputTest, MatchesReference) {
+  // Trained heads push the homogeneous output o3 far up (beyond 500 in a real run): h then sits
+  // in softplus's linear range (o3 between 87 and 100) or at the 1 / min_scale clamp. An fp32
+  // shortcut that saturates softplus there gives wrong coordinates and a gradient on o3 that
+  // changes nothing, and training diverges.
+  const Case c = GetParam();
+  head::HeadParams head = make_head(c, 13);
+  const HostBatch h = make_batch(c, 23);
+  // o3 is affine in fc3's last row: map the batch's o3 range onto [76, 116].
+  double lo = INFINITY, hi = -INFINITY;
+  const std::vector<double> raw = nn::ref::head_forward(head, h.features, c.batch).raw;
+  for (uint32_t i = 0; i < c.batch; ++i) {
+    const double o3 = raw[size_t(i) * 4 + 3];
+    lo = std::min(lo, o3);
+    hi = std::max(hi, o3);
+  }
+  head::Layer& fc3 = head.layers.back();
+  const double a = 40 / (hi - lo);
+  for (uint32_t k = 0; k < fc3.in; ++k) fc3.weight[size_t(3) * fc3.in + k] *= float(a);
+  fc3.bias[3] = float(a * (fc3.bias[3] - 0.5 * (lo + hi)) + 96);
+  const nn::ref::HeadActivations acts = nn::ref::head_forward(head, h.features, c.batch);
+  const double linear_from = 80 / head.spec.beta(), clamp_from = 100 - 1 / head.spec.max_scale;
+  size_t linear = 0, clamped = 0;
+  for (uint32_t i = 0; i < c.batch; ++i) {
+    const double o3 = acts.raw[size_t(i) * 4 + 3];
+    linear += o3 > linear_from && o3 < clamp_from;
+    clamped += o3 > clamp_from;
+  }
+  ASSERT_GT(linear, 0u) << "no o3 in (" << linear_from << ", " << clamp_from << ")";
+  ASSERT_GT(clamped, 0u) << "no o3 beyond " << clamp_from;
+  expect_gradients_match_reference(ctx(), c, head, h, options());
 }
 
 TEST_P(HeadTrainingTest, StepsMatchCpuComposition) {
@@ -281,6 +322,12 @@ TEST_P(HeadTrainingTest, StepsMatchCpuComposition) {
   }
 }
 
+std::string case_name(const ::testing::TestParamInfo<Case>& info) {
+  std::ostringstream os;
+  os << info.param;
+  return os.str();
+}
+
 INSTANTIATE_TEST_SUITE_P(
     SmallHeads, HeadTrainingTest,
     ::testing::Values(Case{13, 16, true, 37, DType::F32, 0},   // skip projection
@@ -289,11 +336,13 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{5, 8, true, 13, DType::F16, 0},     // (4) fp16 features, skip projection
                       Case{7, 24, false, 300, DType::F32, 0},  // bias sums over two passes
                       Case{64, 128, true, 1024, DType::F16, 0, 3e-4}),  // a mapping run's shapes (Subgroup GEMMs)
-    [](const ::testing::TestParamInfo<Case>& info) {
-      std::ostringstream os;
-      os << info.param;
-      return os.str();
-    });
+    case_name);
+
+INSTANTIATE_TEST_SUITE_P(
+    HomogeneousHeads, LargeHomogeneousOutputTest,
+    ::testing::Values(Case{13, 16, true, 37, DType::F32, 0}, Case{5, 8, true, 13, DType::F16, 0},
+                      Case{64, 128, true, 1024, DType::F16, 0}),
+    case_name);
 
 class HeadTrainingDeterminism : public GpuTest {};
 
