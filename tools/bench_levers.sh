@@ -35,6 +35,7 @@ rows480-epochs20|--height 480 --radius 5 --epochs 20
 rows480-buffer400k-epochs10|--height 480 --radius 5 --buffer 400000 --epochs 10
 rows480-epochs20-lr0.0025|--height 480 --radius 5 --epochs 20 --max-lr 0.0025
 rows480-epochs30-lr0.0025|--height 480 --radius 5 --epochs 30 --max-lr 0.0025
+rows480-epochs30|--height 480 --radius 5 --epochs 30
 rows480-batch5120-epochs20|--height 480 --radius 5 --batch 5120 --epochs 20
 LIST
 )
