@@ -5,8 +5,9 @@
 
 Written from DESIGN.md like the C++ code, not from it: per mapping visit, the image decoded and
 resized to 480 rows times a random scale in [2/3, 3/2], rotated by up to 15 degrees (reflection
-padding), XFeat's descriptors, the FocusTune mask (the frame's observed SfM points reprojected
-with the augmented camera, cells within 5 px) and 1024 cells sampled into an fp16 buffer; one
+padding), brightness and contrast jitter, XFeat's descriptors, the FocusTune mask (the frame's
+observed SfM points reprojected with the augmented camera, cells within 5 px, inside the frame)
+and 1024 cells sampled into an fp16 buffer (train_head.py's fill, timed per visit); one
 ACE head training step (batch 5120, width 512: forward, loss, backward, AdamW); one query
 (decode, 480 rows, XFeat, the 512-wide head on every cell). RANSAC is not part of it: PyTorch has
 none (ACE calls a C++ extension). Prints `name milliseconds` lines.
@@ -23,49 +24,7 @@ from PIL import Image
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from backbones import XFeat, load_gray  # noqa: E402
-
-
-def read_colmap_observations(sfm_dir):
-    """Image name -> (camera-from-world R, t, observed 3D points Nx3) from a COLMAP text model."""
-    xyz = {}
-    with open(os.path.join(sfm_dir, "points3D.txt")) as f:
-        for line in f:
-            if line.startswith("#") or not line.strip():
-                continue
-            v = line.split()
-            xyz[int(v[0])] = [float(v[1]), float(v[2]), float(v[3])]
-    out = {}
-    with open(os.path.join(sfm_dir, "images.txt")) as f:
-        lines = [l for l in f if not l.startswith("#")]
-    for head, pts in zip(lines[0::2], lines[1::2]):
-        v = head.split()
-        qw, qx, qy, qz = map(float, v[1:5])
-        R = np.array([
-            [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
-            [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
-            [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)]])
-        ids = [int(i) for i in pts.split()[2::3]]
-        P = np.array([xyz[i] for i in ids if i >= 0 and i in xyz]).reshape(-1, 3)
-        out[v[9]] = (R, np.array(list(map(float, v[5:8]))), P)
-    return out
-
-
-def augment(gray, rng):
-    """Scale and in-plane rotation of a 1x1xHxW image; returns it and the 2x3 pixel map old -> new."""
-    s = rng.uniform(2 / 3, 3 / 2)
-    a = math.radians(rng.uniform(-15, 15))
-    h, w = gray.shape[-2:]
-    nh, nw = int(round(h * s)), int(round(w * s))
-    img = F.interpolate(gray, size=(nh, nw), mode="bilinear", align_corners=False, antialias=s < 1)
-    cos, sin = math.cos(a), math.sin(a)
-    theta = torch.tensor([[[cos, -sin * nh / nw, 0.0], [sin * nw / nh, cos, 0.0]]], dtype=torch.float32)
-    grid = F.affine_grid(theta, (1, 1, nh, nw), align_corners=False)
-    img = F.grid_sample(img, grid, mode="bilinear", padding_mode="reflection", align_corners=False)
-    cx, cy = nw / 2, nh / 2
-    # new = Rot(-a) (s old - c) + c, the inverse of the sampling grid's map
-    M = np.array([[cos * s, sin * s, 0.0], [-sin * s, cos * s, 0.0]])
-    M[:, 2] = np.array([cx, cy]) - M[:, :2] @ np.array([cx / s, cy / s])
-    return img, M
+from train_head import allowed_cells, augmented_visit, read_colmap_observations  # noqa: E402
 
 
 def fill(net, split, sfm, frames, rng, buffer):
@@ -76,30 +35,15 @@ def fill(net, split, sfm, frames, rng, buffer):
         key = name.split(".")[0]
         f = float(open(os.path.join(split, "calibration", key + ".calibration.txt")).read().split()[0])
         gray = load_gray(os.path.join(split, "rgb", name), height=480)
-        scale480 = 480.0 / Image.open(os.path.join(split, "rgb", name)).size[1]
-        img, M = augment(gray, rng)
-        desc = net.features(img)  # 64 x h x w
-        C, ch, cw = desc.shape
+        f *= 480.0 / Image.open(os.path.join(split, "rgb", name)).size[1]
         R, t, P = sfm[name]
-        cam = P @ R.T + t
-        front = cam[:, 2] > 0
-        centre = np.array([gray.shape[-1] / 2.0, gray.shape[-2] / 2.0])  # focal-only calibration
-        uv = cam[front, :2] / cam[front, 2:] * f * scale480 + centre
-        uv = uv @ M[:, :2].T + M[:, 2]
-        # A 5 px radius reaches at most the 2 x 2 cells around a point (cells are 8 px apart).
-        base = np.floor((uv - 4.0) / 8.0).astype(np.int64)
-        near = np.zeros((ch, cw), dtype=bool)
-        for dx in (0, 1):
-            for dy in (0, 1):
-                cx, cy = base[:, 0] + dx, base[:, 1] + dy
-                d2 = (cx * 8 + 4 - uv[:, 0]) ** 2 + (cy * 8 + 4 - uv[:, 1]) ** 2
-                ok = (d2 <= 25.0) & (cx >= 0) & (cy >= 0) & (cx < cw) & (cy < ch)
-                near[cy[ok], cx[ok]] = True
-        cells = np.flatnonzero(near)
+        img, cam, K, back = augmented_visit(gray, np.hstack([R, t[:, None]]), f, rng)
+        desc = net.features(img)  # 64 x h x w
+        cells = allowed_cells(desc.shape[1:], K, back, cam, P, 5.0, True)
         if len(cells) == 0:
             continue
         pick = rng.choice(cells, 1024, replace=len(cells) < 1024)
-        flat = desc.reshape(C, -1)[:, torch.from_numpy(pick)].T.half()
+        flat = desc.reshape(desc.shape[0], -1)[:, torch.from_numpy(pick)].T.half()
         n = min(1024, buffer.shape[0] - filled)
         buffer[filled:filled + n] = flat[:n]
         filled += n

@@ -35,10 +35,34 @@ import torch.nn.functional as F
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from backbones import XFeat, load_gray  # noqa: E402
-from pipeline_speed import read_colmap_observations  # noqa: E402
 
 MAX_SCALE, MIN_SCALE = 4.0, 0.01
 DEPTH_MIN, DEPTH_MAX, HARD_CLAMP, DEPTH_TARGET = 0.1, 1000.0, 1000.0, 10.0
+
+
+def read_colmap_observations(sfm_dir):
+    """Image name -> (camera-from-world R, t, observed 3D points Nx3) from a COLMAP text model."""
+    xyz = {}
+    with open(os.path.join(sfm_dir, "points3D.txt")) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            v = line.split()
+            xyz[int(v[0])] = [float(v[1]), float(v[2]), float(v[3])]
+    out = {}
+    with open(os.path.join(sfm_dir, "images.txt")) as f:
+        lines = [l for l in f if not l.startswith("#")]
+    for head, pts in zip(lines[0::2], lines[1::2]):
+        v = head.split()
+        qw, qx, qy, qz = map(float, v[1:5])
+        R = np.array([
+            [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
+            [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
+            [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)]])
+        ids = [int(i) for i in pts.split()[2::3]]
+        P = np.array([xyz[i] for i in ids if i >= 0 and i in xyz]).reshape(-1, 3)
+        out[v[9]] = (R, np.array(list(map(float, v[5:8]))), P)
+    return out
 
 
 def read_frames(split):
