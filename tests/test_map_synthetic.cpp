@@ -371,17 +371,20 @@ TEST(TrainingDiverged, MeansAFinalLossOverTenTimesTheFirstOrNotFinite) {
 
 // A diverged training writes its map and stats (to look at) but fails the command, saying what to
 // change; the same run at ACE's learning rate does not.
-TEST_F(TinyMapTest, DivergedTrainingFailsTheCommandAndKeepsTheMap) {
+TEST_F(TinyMapTest, OverflowingTrainingFailsTheCommandAndSaysWhy) {
   const std::string map = scene_.root + "/diverged.map", json = scene_.root + "/diverged.json";
   const std::string args = "-q --shared " + shared_root() + " map " + scene_.train() + " " + map + " --sfm " +
                            scene_.sfm() + " --height 48 --buffer 2000 --samples-per-image 64 --epochs 10 --batch 256"
                            " --head-width 16 --json " + json;
-  CliRun r = run_cli(args + " --max-lr 1");
-  EXPECT_EQ(r.code, 1) << r.output;
-  EXPECT_NE(r.output.find("training diverged"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("lower --max-lr (now 1)"), std::string::npos) << r.output;
-  EXPECT_TRUE(fs::exists(map));
-  EXPECT_NE(read_bytes(json).find("\"diverged\": true"), std::string::npos) << read_bytes(json);
+  // At an absurd peak learning rate the weights overflow: no map can hold them, and the error says
+  // why. (Finite divergence, exit 1 with the map kept, is training_diverged()'s unit tests: since
+  // the fix of head_loss.comp no setting of this tiny scene diverges without overflowing.)
+  CliRun r = run_cli(args + " --max-lr 1000");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("training diverged: the head's weights are no longer finite"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("lower --max-lr (now 1000)"), std::string::npos) << r.output;
+  for (const auto& e : fs::directory_iterator(scene_.root))
+    EXPECT_NE(e.path().filename().string().rfind("diverged.map", 0), 0u) << e.path() << ": nothing is written";
   r = run_cli(args);
   EXPECT_EQ(r.code, 0) << r.output;
   EXPECT_NE(read_bytes(json).find("\"diverged\": false"), std::string::npos) << read_bytes(json);
