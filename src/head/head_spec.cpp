@@ -1,5 +1,6 @@
 #include "head/head_spec.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/error.h"
@@ -59,6 +60,14 @@ HeadParams init_head(const HeadSpec& spec, uint64_t seed) {
     for (float& b : l.bias) b = float((2 * rng.uniform() - 1) * bound);
   }
   return p;
+}
+
+const Layer* first_non_finite_layer(const HeadParams& head) {
+  const auto finite = [](float x) { return std::isfinite(x); };
+  for (const Layer& l : head.layers)
+    if (!std::all_of(l.weight.begin(), l.weight.end(), finite) || !std::all_of(l.bias.begin(), l.bias.end(), finite))
+      return &l;
+  return nullptr;
 }
 
 }  // namespace focustune::head

@@ -55,4 +55,8 @@ std::vector<Layer> head_layer_shapes(const HeadSpec& spec);
 // U(-1/sqrt(fan_in), 1/sqrt(fan_in)); deterministic given the seed (counter-based, per layer).
 HeadParams init_head(const HeadSpec& spec, uint64_t seed);
 
+// The first layer holding a NaN or infinite weight or bias, or nullptr when every value is finite
+// (a map cannot store such a head; a training that produced one diverged).
+const Layer* first_non_finite_layer(const HeadParams& head);
+
 }  // namespace focustune::head

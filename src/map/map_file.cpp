@@ -130,6 +130,8 @@ std::string encode_map(const Map& m) {
   section(w, kHead, hs.bytes());
   const std::vector<head::Layer> shapes = head::head_layer_shapes(spec);
   for (const auto& c : m.clusters) {
+    if (const head::Layer* bad = head::first_non_finite_layer(c))
+      fail(ErrorCode::InvalidArgument, "map: layer " + bad->name + " holds a non-finite weight");
     Writer cw;
     for (int k = 0; k < 3; ++k) cw.f64(c.mean[k]);
     cw.u32(uint32_t(c.layers.size()));
@@ -141,7 +143,6 @@ std::string encode_map(const Map& m) {
       cw.str(l.name);
       for (const std::vector<float>* v : {&l.weight, &l.bias})
         for (float x : *v) {
-          if (!std::isfinite(x)) fail(ErrorCode::InvalidArgument, "map: layer " + l.name + " holds a non-finite weight");
           const uint16_t h = nn::float_to_half(x);
           cw.raw(&h, 2);
         }

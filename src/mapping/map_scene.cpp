@@ -273,16 +273,13 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
     batch = trained.batch;
     // A head whose weights overflowed cannot be stored (the map writer refuses non-finite
     // values): say why instead of letting the writer complain about a layer.
-    for (const head::Layer& l : trained.params.layers)
-      for (const std::vector<float>* v : {&l.weight, &l.bias})
-        for (float x : *v)
-          if (!std::isfinite(x))
-            fail(ErrorCode::InvalidArgument,
-                 "map: training diverged" + (o.clusters > 1 ? " (cluster " + std::to_string(c) + ")" : std::string()) +
-                     ": the head's weights are no longer finite (layer " + l.name + "; batch loss " +
-                     number(trained.first_loss) + " -> " + number(trained.final_loss) + "), so " + o.out +
-                     " was not written; lower --max-lr (now " + number(o.max_lr) + ") or raise --batch (now " +
-                     std::to_string(trained.batch) + ")");
+    if (const head::Layer* l = head::first_non_finite_layer(trained.params))
+      fail(ErrorCode::InvalidArgument,
+           "map: training diverged" + (o.clusters > 1 ? " (cluster " + std::to_string(c) + ")" : std::string()) +
+               ": the head's weights are no longer finite (layer " + l->name + "; batch loss " +
+               number(trained.first_loss) + " -> " + number(trained.final_loss) + "), so " + o.out +
+               " was not written; lower --max-lr (now " + number(o.max_lr) + ") or raise --batch (now " +
+               std::to_string(trained.batch) + ")");
     const bool diverged = training_diverged(trained.first_loss, trained.final_loss);
     stats.diverged = stats.diverged || diverged;
     stats.clusters.push_back({clustering.sizes[c], buffers[c]->size(), trained.iterations, trained.final_loss,
