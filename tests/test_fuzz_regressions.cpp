@@ -12,16 +12,17 @@
 #include <vector>
 
 #include "common/error.h"
+#include "fuzz/checksum_fixup.h"
 #include "fuzz/fuzz_colmap.h"
 #include "fuzz/fuzz_input.h"
 #include "fuzz/fuzz_torch_input.h"
-#include "fuzz/map_fixup.h"
 #include "io/colmap_model.h"
 #include "io/nvm_model.h"
 #include "io/onnx_model.h"
 #include "io/pose_file.h"
 #include "io/torch_state_dict.h"
 #include "map/map_file.h"
+#include "mapping/checkpoint.h"
 #include "test_files.h"
 
 namespace focustune {
@@ -55,6 +56,9 @@ const Case kCases[] = {
     // it into itself; the shared_ptr cycle was never freed. Refused as before, and now freed:
     // tools/sanitize.sh replays this with LeakSanitizer on.
     {"fuzz_torch", "dict-contains-itself", "opcode 0xff is not supported in a state_dict"},
+    // Found by fuzz_checkpoint (2026-12-15): three settings all named "" decoded into one, so the
+    // checkpoint did not encode back to its bytes; repeated or unsorted names are refused now.
+    {"fuzz_checkpoint", "settings-repeated", "setting '' is repeated or out of order"},
 };
 
 fs::path regressions_dir() { return fs::path(FOCUSTUNE_SOURCE_DIR) / "tests/fuzz/regressions"; }
@@ -64,7 +68,11 @@ fs::path regressions_dir() { return fs::path(FOCUSTUNE_SOURCE_DIR) / "tests/fuzz
 std::string run_reader(const std::string& target, const std::string& bytes, const std::string& name) {
   const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
   if (target == "fuzz_map") {
-    map::decode_map(fuzz::with_map_checksum(data, bytes.size()), name);
+    map::decode_map(fuzz::with_checksum(data, bytes.size()), name);
+    return name;
+  }
+  if (target == "fuzz_checkpoint") {
+    mapping::decode_checkpoint(fuzz::with_checksum(data, bytes.size()), name);
     return name;
   }
   if (target == "fuzz_onnx") {

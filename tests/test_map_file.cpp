@@ -5,7 +5,7 @@
 
 #include "expect_error.h"
 #include "cli_runner.h"
-#include "fuzz/map_fixup.h"
+#include "fuzz/checksum_fixup.h"
 #include "common/error.h"
 #include "common/numeric.h"
 #include "map/map_file.h"
@@ -101,7 +101,7 @@ TEST(MapFile, MalformedMetadataNumbersAreNamed) {
   for (const std::string v : {"-1 ", "4x0", "0x1"}) {
     std::string bad = good;
     bad.replace(at + 4, 3, v);
-    bad = fuzz::with_map_checksum(reinterpret_cast<const uint8_t*>(bad.data()), bad.size());
+    bad = fuzz::with_checksum(reinterpret_cast<const uint8_t*>(bad.data()), bad.size());
     const std::string e = error_of([&] { map::decode_map(bad, "x.map"); });
     EXPECT_NE(e.find("x.map: map metadata 'image_height' is '" + v + "'"), std::string::npos) << e;
   }

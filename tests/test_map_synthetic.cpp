@@ -30,6 +30,7 @@
 #include "shared_data.h"
 #include "synthetic_scene.h"
 #include "test_files.h"
+#include "tiny_map.h"
 
 namespace focustune::test {
 
@@ -302,39 +303,6 @@ class MapSyntheticTest : public GpuTest {
 
 // Measured: 9-11 px median on held-out views (frame medians 6-19 px).
 TEST_F(MapSyntheticTest, FocusHeadReprojectsHeldOutViews) { map_and_check(mapping::SamplingMode::Focus, 16.0); }
-
-// A seconds-long mapping budget on tests/synthetic_scene.h's tiny_scene_options() scene.
-static mapping::MapOptions tiny_map_options(const SyntheticScene& scene, const std::string& weights, gpu::Context& ctx) {
-  mapping::MapOptions o;
-  o.scene = scene.train();
-  o.sfm = scene.sfm();
-  o.out = scene.root + "/tiny.map";
-  o.weights = weights;
-  o.activations = ctx.info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
-  o.height = 48;
-  o.buffer = 2000;
-  o.samples_per_image = 64;
-  o.epochs = 2;
-  o.batch = 256;
-  o.head_width = 16;
-  return o;
-}
-
-class TinyMapTest : public GpuTest {
- protected:
-  void SetUp() override {
-    GpuTest::SetUp();
-    weights_ = shared_path("weights/xfeat/xfeat.onnx");
-    if (weights_.empty()) GTEST_SKIP() << "SHARED DATA MISSING: weights/xfeat/xfeat.onnx under " << shared_root();
-    scene_ = write_synthetic_scene(temp_path("tiny_map"), tiny_scene_options());
-  }
-  void TearDown() override {
-    if (!scene_.root.empty()) fs::remove_all(scene_.root);
-    GpuTest::TearDown();
-  }
-  std::string weights_;
-  SyntheticScene scene_;
-};
 
 // --max-lr reaches the optimiser: with a peak learning rate of 1e-12 the head a map stores is
 // ACE's initialisation with the run's seed, to the last fp16 bit (AdamW moves no weight by more

@@ -20,7 +20,7 @@ WORK=${FUZZ_WORK:-$BUILD/work}
 SHARED=${FOCUSTUNE_SHARED:-$ROOT/../shared}
 CLANG=${CLANG:-$(command -v clang || command -v clang-14 || echo clang)}
 CLANGXX=${CLANGXX:-$(echo "$CLANG" | sed 's/clang\(-[0-9]*\)\{0,1\}$/clang++\1/')}
-ALL_TARGETS=(fuzz_map fuzz_colmap_text fuzz_colmap_binary fuzz_nvm fuzz_onnx fuzz_torch fuzz_pose)
+ALL_TARGETS=(fuzz_map fuzz_checkpoint fuzz_colmap_text fuzz_colmap_binary fuzz_nvm fuzz_onnx fuzz_torch fuzz_pose)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL_TARGETS[@]}")
 

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "common/error.h"
+#include "io/binary_writer.h"
 #include "nn/ops/conv2d.h"
 #include "nn/ops/copy_window.h"
 #include "nn/ops/elementwise.h"
@@ -10,24 +11,16 @@
 
 namespace focustune::backbone {
 
-namespace {
-uint64_t fnv1a(uint64_t h, const void* data, size_t bytes) {
-  const auto* p = static_cast<const uint8_t*>(data);
-  for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
-  return h;
-}
-}  // namespace
-
 ConvStack::ConvStack(gpu::Context& ctx, const std::vector<io::ConvLayer>& layers, nn::DType activations)
     : ctx_(ctx), dtype_(activations) {
   if (dtype_ == nn::DType::F16 && !ctx.info().storage_16bit)
     fail(ErrorCode::Unsupported, "fp16 activations need 16-bit storage, which " + ctx.info().name + " lacks");
-  hash_ = 0xcbf29ce484222325ull;
+  hash_ = io::fnv1a64(nullptr, 0);
   for (const io::ConvLayer& l : layers) {
-    hash_ = fnv1a(hash_, l.name.data(), l.name.size());
-    hash_ = fnv1a(hash_, l.weight.shape.data(), l.weight.shape.size() * sizeof(int64_t));
-    hash_ = fnv1a(hash_, l.weight.data.data(), l.weight.data.size() * sizeof(float));
-    hash_ = fnv1a(hash_, l.bias.data.data(), l.bias.data.size() * sizeof(float));
+    hash_ = io::fnv1a64(l.name.data(), l.name.size(), hash_);
+    hash_ = io::fnv1a64(l.weight.shape.data(), l.weight.shape.size() * sizeof(int64_t), hash_);
+    hash_ = io::fnv1a64(l.weight.data.data(), l.weight.data.size() * sizeof(float), hash_);
+    hash_ = io::fnv1a64(l.bias.data.data(), l.bias.data.size() * sizeof(float), hash_);
     Layer gl;
     gl.spec.name = l.name;
     gl.spec.weight.shape = l.weight.shape;

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cinttypes>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -50,6 +51,7 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.number("fill_seconds", st.fill_seconds);
   j.number("train_seconds", st.train_seconds);
   j.integer("map_bytes", st.map_bytes);
+  j.integer("resumed_iterations", st.resumed_iterations);
   j.integer("clusters", o.clusters);
   std::vector<uint64_t> images, instances;
   std::vector<double> losses;
@@ -98,7 +100,7 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
     }
   };
   // SIGINT/SIGTERM: the job stops at the next visit or iteration (seconds at most), the map is
-  // never written, and a second signal kills as usual.
+  // never written (the training's progress is, with --checkpoint), and a second signal kills as usual.
   static volatile std::sig_atomic_t stop = 0;
   stop = 0;
   auto on_signal = [](int sig) {
@@ -114,6 +116,9 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
       std::signal(SIGTERM, SIG_DFL);
     }
   } restore;
+  if (!o.checkpoint.empty() && std::filesystem::exists(o.checkpoint) && !g.quiet)
+    std::fprintf(stderr, "focustune: going on from %s: the buffer is filled again, then the training continues\n",
+                 o.checkpoint.c_str());
   const mapping::MapStats st = [&] {
     try {
       return mapping::map_scene(ctx, o);
@@ -136,6 +141,9 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
                 " trained %" PRIu64 " iterations in %.1f s (loss %.3f -> %.3f) -> %s (%" PRIu64 " bytes)\n",
                 st.images, st.visits, st.instances, 100.0 * st.allowed_cell_fraction, st.fill_seconds, st.iterations,
                 st.train_seconds, st.first_loss, st.final_loss, o.out.c_str(), st.map_bytes);
+    if (st.resumed_iterations > 0)
+      std::printf("(%" PRIu64 " of the iterations and their seconds were done by earlier runs, kept in %s)\n",
+                  st.resumed_iterations, o.checkpoint.c_str());
     if (!o.debug_dir.empty())
       std::printf("debug pictures in %s: masks/ (%" PRIu64 " visits), training.svg, points.ply (%" PRIu64 " points)\n",
                   o.debug_dir.c_str(), std::min<uint64_t>(st.visits, o.debug_visits), st.debug_points);

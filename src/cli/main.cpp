@@ -99,6 +99,15 @@ int main(int argc, char** argv) {
   map_cmd->add_option("--precision", mc.precision, "Backbone activation storage: auto (default), fp32 or fp16")
       ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
   map_cmd->add_option("--json", mc.json, "Also write the mapping stats to this JSON file");
+  CLI::Option* map_checkpoint = map_cmd->add_option(
+      "--checkpoint", mc.map.checkpoint,
+      "Keep the training's progress in this file (every --checkpoint-every seconds and on Ctrl-C/SIGTERM); "
+      "when it exists, go on from it: the same command resumes an interrupted run and writes the same map. "
+      "Removed once the map is written");
+  map_cmd->add_option("--checkpoint-every", mc.map.checkpoint_seconds,
+                      "With --checkpoint: seconds of training between checkpoints (default 300; 0: every iteration)")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(map_checkpoint);
   CLI::Option* map_debug_dir = map_cmd->add_option("--debug-dir", mc.map.debug_dir,
                       "Write pictures here: focus masks and sampled cells of the first 8 visits (masks/*.png), "
                       "the training curve (training.svg, training.tsv), the learnt point cloud (points.ply)");

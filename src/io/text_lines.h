@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace focustune::io {
 
@@ -67,6 +68,8 @@ class Fields {
 class BinaryReader {
  public:
   explicit BinaryReader(const std::string& path);
+  // Bytes already in memory (read_whole_file's); errors still name `path`.
+  BinaryReader(std::string path, std::string data) : path_(std::move(path)), data_(std::move(data)) {}
 
   template <typename T>
   T read(const char* what) {

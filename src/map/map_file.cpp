@@ -8,6 +8,7 @@
 
 #include "common/error.h"
 #include "io/atomic_file.h"
+#include "io/binary_writer.h"
 #include "nn/dtype.h"
 
 namespace focustune::map {
@@ -16,22 +17,6 @@ namespace {
 
 constexpr char kMagic[8] = {'F', 'T', 'M', 'A', 'P', 0, 0, 0};
 constexpr uint32_t kMeta = 0x4154454d, kHead = 0x44414548, kCluster = 0x54534c43;  // "META" "HEAD" "CLST"
-
-class Writer {
- public:
-  void u32(uint32_t v) { raw(&v, 4); }
-  void u64(uint64_t v) { raw(&v, 8); }
-  void f64(double v) { raw(&v, 8); }
-  void str(const std::string& s) {
-    u32(uint32_t(s.size()));
-    out_ += s;
-  }
-  void raw(const void* p, size_t n) { out_.append(static_cast<const char*>(p), n); }
-  std::string& bytes() { return out_; }
-
- private:
-  std::string out_;
-};
 
 class Reader {
  public:
@@ -76,7 +61,7 @@ class Reader {
   std::string name_;
 };
 
-void section(Writer& w, uint32_t tag, const std::string& payload) {
+void section(io::ByteWriter& w, uint32_t tag, const std::string& payload) {
   w.u32(tag);
   w.u64(payload.size());
   w.raw(payload.data(), payload.size());
@@ -90,19 +75,13 @@ bool same_spec(const head::HeadSpec& a, const head::HeadSpec& b) {
 
 }  // namespace
 
-uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 0x100000001b3ull;
-  return h;
-}
-
 std::string encode_map(const Map& m) {
   if (m.clusters.empty()) fail(ErrorCode::InvalidArgument, "map: no heads to write");
   const head::HeadSpec& spec = m.clusters[0].spec;
   for (const auto& c : m.clusters)
     if (!same_spec(c.spec, spec)) fail(ErrorCode::InvalidArgument, "map: the clusters' heads differ in configuration");
 
-  Writer meta;
+  io::ByteWriter meta;
   std::map<std::string, std::string> kv = m.metadata;
   kv["backbone"] = m.backbone;
   kv["backbone_hash"] = std::to_string(m.backbone_hash);
@@ -113,7 +92,7 @@ std::string encode_map(const Map& m) {
     meta.str(k);
     meta.str(v);
   }
-  Writer hs;
+  io::ByteWriter hs;
   hs.u32(spec.in_channels);
   hs.u32(spec.width);
   hs.u32(spec.blocks);
@@ -122,7 +101,7 @@ std::string encode_map(const Map& m) {
   hs.f64(spec.min_scale);
   hs.f64(spec.beta());
 
-  Writer w;
+  io::ByteWriter w;
   w.raw(kMagic, 8);
   w.u32(kMapVersion);
   w.u32(uint32_t(2 + m.clusters.size()));
@@ -132,7 +111,7 @@ std::string encode_map(const Map& m) {
   for (const auto& c : m.clusters) {
     if (const head::Layer* bad = head::first_non_finite_layer(c))
       fail(ErrorCode::InvalidArgument, "map: layer " + bad->name + " holds a non-finite weight");
-    Writer cw;
+    io::ByteWriter cw;
     for (int k = 0; k < 3; ++k) cw.f64(c.mean[k]);
     cw.u32(uint32_t(c.layers.size()));
     for (size_t i = 0; i < c.layers.size(); ++i) {
@@ -149,8 +128,7 @@ std::string encode_map(const Map& m) {
     }
     section(w, kCluster, cw.bytes());
   }
-  const uint64_t sum = fnv1a64(w.bytes().data(), w.bytes().size());
-  w.u64(sum);
+  w.checksum();
   return std::move(w.bytes());
 }
 
@@ -168,7 +146,7 @@ Map decode_map(const std::string& b, const std::string& name) {
     fail(ErrorCode::Format, name + ": map version " + std::to_string(version) + " is newer than this focustune (" +
                                 std::to_string(kMapVersion) + "); upgrade focustune");
   if (version == 0) r.bad("map version 0 is invalid");
-  if (fnv1a64(b.data(), body) != stored)
+  if (io::fnv1a64(b.data(), body) != stored)
     fail(ErrorCode::Format, name + ": checksum mismatch: the file is damaged or truncated");
   const uint32_t sections = r.u32();
   Map m;

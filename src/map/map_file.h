@@ -39,6 +39,4 @@ std::string encode_map(const Map& map);
 Map read_map(const std::string& path);
 Map decode_map(const std::string& bytes, const std::string& name);
 
-uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h = 0xcbf29ce484222325ull);
-
 }  // namespace focustune::map

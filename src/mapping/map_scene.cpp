@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -24,6 +25,7 @@
 #include "map/map_file.h"
 #include "mapping/buffer_budget.h"
 #include "mapping/buffer_npy.h"
+#include "mapping/checkpoint.h"
 #include "mapping/clusters.h"
 #include "mapping/permutation.h"
 #include "mapping/sample_cells.h"
@@ -59,6 +61,43 @@ void check_options(const MapOptions& o) {
     fail(ErrorCode::InvalidArgument, "map: --max-lr must be a positive number");
   if (o.max_passes == 0) fail(ErrorCode::InvalidArgument, "map: max_passes must be positive");
   if (o.clusters == 0) fail(ErrorCode::InvalidArgument, "map: --clusters must be at least 1");
+  if (!(o.checkpoint_seconds >= 0) || !std::isfinite(o.checkpoint_seconds))
+    fail(ErrorCode::InvalidArgument, "map: --checkpoint-every must be a number of seconds >= 0");
+}
+
+std::string exact(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+// What a checkpoint must agree on to be resumed: every option that changes the map (paths
+// are left out: a moved scene is still the same scene, and the buffer hash checks the data).
+std::map<std::string, std::string> checkpoint_settings(const MapOptions& o, const backbone::Backbone& net,
+                                                       uint64_t capacity, nn::DType buffer_type, uint32_t frames) {
+  std::map<std::string, std::string> k;
+  k["backbone"] = net.name();
+  k["backbone_hash"] = std::to_string(net.weights_hash());
+  k["activations"] = nn::dtype_suffix(o.activations);
+  k["buffer_features"] = nn::dtype_suffix(buffer_type);
+  k["images"] = std::to_string(frames);
+  k["height"] = std::to_string(o.height);
+  k["sampling"] = sampling_name(o.sampling);
+  k["seeds"] = seeds_name(o.seeds);
+  k["radius"] = exact(o.radius);
+  k["buffer"] = std::to_string(capacity);
+  k["clusters"] = std::to_string(o.clusters);
+  k["samples_per_image"] = std::to_string(o.samples_per_image);
+  k["max_passes"] = std::to_string(o.max_passes);
+  k["epochs"] = std::to_string(o.epochs);
+  k["batch"] = std::to_string(o.batch);
+  k["max_lr"] = exact(o.max_lr);
+  k["seed"] = std::to_string(o.seed);
+  k["head_width"] = std::to_string(o.head_width);
+  const image::AugmentationRanges& a = o.augmentation;
+  k["augmentation"] = exact(a.scale_min) + " " + exact(a.scale_max) + " " + exact(a.angle_max_deg) + " " +
+                      exact(a.brightness) + " " + exact(a.contrast);
+  return k;
 }
 
 // One visit's picture (debug/map_pictures.h): its warped image, validity and mask downloaded
@@ -143,6 +182,21 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   budget.allow_fewer = o.fit_buffer;
   bopt.capacity = plan_training_buffers(ctx, budget).instances;
   stats.buffer_capacity = bopt.capacity;
+
+  // A checkpoint to go on from is checked before the fill, so wrong settings fail in seconds.
+  const bool checkpointing = !o.checkpoint.empty();
+  std::map<std::string, std::string> settings;
+  std::optional<MapCheckpoint> resume;
+  if (checkpointing) {
+    settings = checkpoint_settings(o, *net, bopt.capacity, bopt.feature_type, frames);
+    if (std::filesystem::exists(o.checkpoint)) {
+      resume = read_checkpoint(o.checkpoint);
+      check_same_settings(o.checkpoint, resume->settings, settings);
+      if (resume->buffer_hashes.size() != o.clusters)
+        fail(ErrorCode::Format, o.checkpoint + ": holds " + std::to_string(resume->buffer_hashes.size()) +
+                                    " buffer hashes for " + std::to_string(o.clusters) + " clusters");
+    }
+  }
   std::vector<std::unique_ptr<TrainingBuffer>> buffers;
   for (uint32_t c = 0; c < o.clusters; ++c) buffers.push_back(std::make_unique<TrainingBuffer>(ctx, bopt));
   auto all_full = [&] {
@@ -229,6 +283,17 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   if (debug && o.debug_buffer)
     for (uint32_t c = 0; c < o.clusters; ++c)
       write_buffer_npy(*buffers[c], o.debug_dir + "/buffer" + std::to_string(c));
+  std::vector<uint64_t> buffer_hashes;
+  if (checkpointing)
+    for (uint32_t c = 0; c < o.clusters; ++c) {
+      buffer_hashes.push_back(buffers[c]->content_hash());
+      if (resume && resume->buffer_hashes[c] != buffer_hashes[c])
+        fail(ErrorCode::InvalidArgument,
+             "map: the training buffer" + (o.clusters > 1 ? " of cluster " + std::to_string(c) : std::string()) +
+                 " filled differently from the run that wrote " + o.checkpoint +
+                 " (another device, driver or input files?), so its training cannot go on here; delete the "
+                 "checkpoint to start over");
+    }
 
   // --- Head training, one head per cluster, each on its own buffer.
   const auto t_train = Clock::now();
@@ -249,11 +314,38 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   uint32_t batch = 0;
   uint64_t done = 0;
   std::vector<debug::TrainingRow> curve;  // per iteration of every head, for the debug curve and table
+  // Checkpoints: the heads trained so far plus the one in training.
+  std::vector<TrainingProgress> finished;
+  const double seconds_before = resume ? resume->train_seconds : 0;
+  auto last_checkpoint = Clock::now();
+  if (checkpointing) {
+    topt.checkpoint_due = [&] { return seconds_since(last_checkpoint) >= o.checkpoint_seconds; };
+    topt.checkpoint = [&](const TrainingProgress& current) {
+      MapCheckpoint ck;
+      ck.settings = settings;
+      ck.buffer_hashes = buffer_hashes;
+      ck.train_seconds = seconds_before + seconds_since(t_train);
+      ck.heads = finished;
+      ck.heads.push_back(current);
+      write_checkpoint(o.checkpoint, ck);
+      last_checkpoint = Clock::now();
+    };
+  }
   for (uint32_t c = 0; c < o.clusters; ++c) {
     // Cluster 0 draws exactly what a single-head map draws, so --clusters 1 changes nothing.
     head::HeadParams init = head::init_head(spec, o.seed + c);
     init.mean = clustering.means[c];
     topt.shuffle_stream = c;
+    topt.resume = resume && c < resume->heads.size() ? &resume->heads[c] : nullptr;
+    if (topt.resume) {
+      const TrainingHistory& h = topt.resume->history;
+      done += h.iterations();
+      stats.resumed_iterations += h.iterations();
+      if (debug)
+        for (uint64_t it = 0; it < h.iterations(); ++it)
+          curve.push_back({c, it, train::one_cycle_lr(it, training_iterations(buffers[c]->size(), topt), {topt.max_lr}),
+                           h.loss[it], h.valid[it]});
+    }
     topt.on_iteration = [&](uint64_t it, uint64_t total, double loss, double valid) {
       ++done;
       if (debug) curve.push_back({c, it, train::one_cycle_lr(it, total, {topt.max_lr}), loss, valid});
@@ -264,9 +356,13 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
         return train_on_buffer(ctx, *buffers[c], init, topt);
       } catch (const Error& e) {
         if (e.code() != ErrorCode::Interrupted) throw;
-        fail(ErrorCode::Interrupted, std::string("map: ") + e.what() + "; " + o.out + " was not written");
+        fail(ErrorCode::Interrupted, std::string("map: ") + e.what() + "; " + o.out + " was not written" +
+                                         (checkpointing ? "; the progress is kept in " + o.checkpoint +
+                                                              ", and the same command goes on from there"
+                                                        : std::string()));
       }
     }();
+    if (checkpointing) finished.push_back(std::move(trained.progress));
     if (c == 0) stats.first_loss = trained.first_loss;
     stats.final_loss += trained.final_loss / o.clusters;
     stats.valid_fraction += trained.valid_fraction / o.clusters;
@@ -312,7 +408,11 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   m.metadata["final_loss"] = number(stats.final_loss);
   map::write_map(o.out, m);
   stats.map_bytes = std::filesystem::file_size(o.out);
-  stats.train_seconds = seconds_since(t_train);
+  stats.train_seconds = seconds_before + seconds_since(t_train);
+  if (checkpointing) {
+    std::error_code ignored;  // one left behind would only make the same command skip its training
+    std::filesystem::remove(o.checkpoint, ignored);
+  }
   if (debug) {
     // The training buffers and the mapping backbone are done with: their memory goes to the
     // localizer the point cloud runs.

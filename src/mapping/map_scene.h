@@ -60,6 +60,14 @@ struct MapOptions {
   // Empty: none of it is downloaded or computed.
   std::string debug_dir;
   uint32_t debug_visits = 8;
+  // Non-empty: the training's progress is kept in this file (mapping/checkpoint.h) every
+  // checkpoint_seconds of training (0: after every iteration) and when stop_requested stops it.
+  // When the file exists at the start, mapping goes on from it: the same settings are required
+  // (Error(InvalidArgument) naming the first that differs), the buffer is filled again and must
+  // hash as it did, and the map written is the one an uninterrupted run writes. The file is
+  // removed once the map is written.
+  std::string checkpoint;
+  double checkpoint_seconds = 300;
   // With debug_dir: each head's filled training buffer as NumPy arrays, bufferN_*.npy
   // (mapping/buffer_npy.h; about 4 x (C + 3) bytes per instance).
   bool debug_buffer = false;
@@ -91,6 +99,8 @@ struct MapStats {
   uint64_t instances = 0;  // in the training buffers when training started
   uint64_t buffer_capacity = 0;  // instances per cluster allocated: `buffer`, or fewer with fit_buffer
   uint64_t debug_points = 0;  // in points.ply (with debug_dir)
+  uint64_t resumed_iterations = 0;  // done by earlier runs, from MapOptions::checkpoint
+  // train_seconds includes the training seconds of those runs; fill_seconds is this run's fill.
   bool diverged = false;      // any head's training diverged (the map is written anyway)
   std::vector<ClusterStats> clusters;
 };

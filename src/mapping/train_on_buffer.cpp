@@ -36,6 +36,20 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
   topt.max_batch = batch;
   topt.lr.max_lr = o.max_lr;
   train::HeadTrainer trainer(ctx, init, topt);
+  TrainingHistory history;
+  if (o.resume) {
+    history = o.resume->history;
+    if (history.iterations() > total || history.valid.size() != history.loss.size())
+      fail(ErrorCode::InvalidArgument, "training: the progress to resume holds " +
+                                           std::to_string(history.iterations()) + " iterations of " +
+                                           std::to_string(total));
+    trainer.restore_state(o.resume->state);
+  }
+  history.loss.reserve(total);
+  history.valid.reserve(total);
+  const auto save = [&] {
+    if (o.checkpoint) o.checkpoint({history, trainer.download_state()});
+  };
   const nn::DType bt = buffer.feature_type();
   const gpu::Buffer table = buffer.upload_visit_table();
   const uint32_t visit_count = static_cast<uint32_t>(buffer.visits().size());
@@ -56,14 +70,15 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
   const uint64_t chunk_capacity = buffer.chunk_capacity();
   const size_t chunks = buffer.chunks();
   std::vector<uint32_t> perm, pairs(size_t(batch) * 2), per_chunk(chunks + 1);
-  std::vector<double> recent;
   gpu::Stream s(ctx);
-  for (uint64_t it = 0; it < total; ++it) {
-    if (o.stop_requested && o.stop_requested())
+  for (uint64_t it = history.iterations(); it < total; ++it) {
+    if (o.stop_requested && o.stop_requested()) {
+      save();
       fail(ErrorCode::Interrupted, "training interrupted at iteration " + std::to_string(it) + " of " +
                                        std::to_string(total));
+    }
     const uint64_t epoch = it / per_epoch, k = it % per_epoch;
-    if (k == 0) perm = permutation(size, o.seed, kShuffleStream + o.shuffle_stream, epoch);
+    if (k == 0 || perm.empty()) perm = permutation(size, o.seed, kShuffleStream + o.shuffle_stream, epoch);
     // (index in its chunk, slot) pairs, grouped by chunk so each chunk is one gather.
     std::fill(per_chunk.begin(), per_chunk.end(), 0u);
     for (uint32_t j = 0; j < batch; ++j) per_chunk[perm[k * batch + j] / chunk_capacity + 1]++;
@@ -99,14 +114,18 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
     trainer.step(s, hb, it, total);
     s.submit();
     const train::HeadStepStats st = trainer.download_stats();
-    if (it == 0) out.first_loss = st.mean_loss;
-    recent.push_back(st.mean_loss);
-    if (recent.size() > 10) recent.erase(recent.begin());
-    out.valid_fraction = st.valid_fraction;
+    history.loss.push_back(st.mean_loss);
+    history.valid.push_back(st.valid_fraction);
     if (o.on_iteration) o.on_iteration(it, total, st.mean_loss, st.valid_fraction);
+    if (o.checkpoint_due && o.checkpoint_due()) save();
   }
-  for (double l : recent) out.final_loss += l / double(recent.size());
+  out.first_loss = history.loss.empty() ? 0 : history.loss.front();
+  out.valid_fraction = history.valid.empty() ? 0 : history.valid.back();
+  const size_t recent = std::min<size_t>(10, history.loss.size());
+  for (size_t i = history.loss.size() - recent; i < history.loss.size(); ++i)
+    out.final_loss += history.loss[i] / double(recent);
   out.params = trainer.download_params();
+  if (o.checkpoint) out.progress = {std::move(history), trainer.download_state()};
   out.params.mean = init.mean;
   return out;
 }

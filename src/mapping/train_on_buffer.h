@@ -9,8 +9,12 @@
 #include "head/head_spec.h"
 #include "mapping/training_buffer.h"
 #include "train/schedule.h"
+#include "train/training_state.h"
 
 namespace focustune::mapping {
+
+using train::TrainingHistory;
+using train::TrainingProgress;
 
 struct TrainOnBufferOptions {
   uint32_t epochs = 16;
@@ -22,6 +26,14 @@ struct TrainOnBufferOptions {
   std::function<void(uint64_t, uint64_t, double, double)> on_iteration;
   // Polled before each iteration; true stops training with Error(Interrupted).
   std::function<bool()> stop_requested;
+  // Non-null: go on from this progress (its history.iterations() first iterations are done; its
+  // state replaces the initial head) instead of starting over. Error(InvalidArgument) when it
+  // holds more iterations than this training runs.
+  const TrainingProgress* resume = nullptr;
+  // Polled after each iteration; when it says so, `checkpoint` gets the progress. `checkpoint`
+  // also gets it when stop_requested stops the training, before Error(Interrupted).
+  std::function<bool()> checkpoint_due;
+  std::function<void(const TrainingProgress&)> checkpoint;
 };
 
 struct TrainedHead {
@@ -31,6 +43,9 @@ struct TrainedHead {
   double first_loss = 0;    // the first iteration's batch loss
   double final_loss = 0;    // mean batch loss over the last (up to 10) iterations
   double valid_fraction = 0;  // share of valid predictions in the last batch
+  // With options.checkpoint set: the finished training's history and final state, which a map
+  // checkpoint keeps for the heads already trained.
+  TrainingProgress progress;
 };
 
 // Iterations it will run: epochs * floor(size / batch), at least 1.

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "common/error.h"
+#include "io/binary_writer.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
 
@@ -161,6 +163,25 @@ BufferContents TrainingBuffer::download() const {
     ctx_.download(ch.buffer, out.visits.data() + ch.first, n * 4, ch.visits_offset);
   }
   return out;
+}
+
+uint64_t TrainingBuffer::content_hash() const {
+  if (pending_) fail(ErrorCode::InvalidArgument, "training buffer: hash while a visit is pending");
+  uint64_t h = io::fnv1a64(&size_, sizeof size_);
+  std::vector<char> bytes;
+  for (const BufferChunk& ch : chunks_) {
+    if (ch.first >= size_) break;
+    const uint64_t n = std::min<uint64_t>(ch.capacity, size_ - ch.first);
+    const VkDeviceSize features = n * options_.channels * nn::dtype_bytes(options_.feature_type);
+    for (const auto& [offset, length] : {std::pair<VkDeviceSize, VkDeviceSize>{ch.features_offset, features},
+                                         {ch.pixels_offset, n * 8},
+                                         {ch.visits_offset, n * 4}}) {
+      bytes.resize(length);
+      ctx_.download(ch.buffer, bytes.data(), length, offset);
+      h = io::fnv1a64(bytes.data(), length, h);
+    }
+  }
+  return io::fnv1a64(visits_.data(), visits_.size() * sizeof(VisitRecord), h);
 }
 
 gpu::Buffer TrainingBuffer::upload_visit_table() const {

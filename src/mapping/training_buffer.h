@@ -104,6 +104,11 @@ class TrainingBuffer {
   // Reads every chunk back (size() instances). Error(InvalidArgument) while a visit is pending.
   BufferContents download() const;
 
+  // FNV-1a over every instance as stored (features in their storage type, pixels, visits) and
+  // the visit table: equal hashes mean the same buffer (a resumed `map --checkpoint` checks
+  // its refill with it). Reads back one chunk at a time. Error(InvalidArgument) while pending.
+  uint64_t content_hash() const;
+
   // Host-side per-visit table (visits that wrote instances) and its upload as one buffer of
   // visits().size() VisitRecords.
   const std::vector<VisitRecord>& visits() const { return visits_; }

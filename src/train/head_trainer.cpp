@@ -389,6 +389,21 @@ std::vector<float> HeadTrainer::download_instance_losses(uint32_t batch) const {
   return v;
 }
 
+HeadTrainerState HeadTrainer::download_state() const {
+  return {download_flat(params_), download_flat(m_), download_flat(v_)};
+}
+
+void HeadTrainer::restore_state(const HeadTrainerState& state) {
+  for (const std::vector<float>* v : {&state.params, &state.m, &state.v})
+    if (v->size() != total_)
+      fail(ErrorCode::InvalidArgument, kOp + ": a saved state of " + std::to_string(v->size()) +
+                                           " values for a head of " + std::to_string(total_) + " parameters");
+  const VkDeviceSize bytes = total_ * sizeof(float);
+  ctx_.upload(params_, state.params.data(), bytes);
+  ctx_.upload(m_, state.m.data(), bytes);
+  ctx_.upload(v_, state.v.data(), bytes);
+}
+
 HeadStepStats HeadTrainer::download_stats() const {
   float v[2] = {0, 0};
   if (last_batch_) ctx_.download(stats_, v, sizeof(v));

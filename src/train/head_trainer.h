@@ -21,6 +21,7 @@
 #include "nn/reference/adamw.h"
 #include "nn/reference/reprojection_loss.h"
 #include "train/schedule.h"
+#include "train/training_state.h"
 
 namespace focustune::train {
 
@@ -87,6 +88,11 @@ class HeadTrainer {
   std::vector<float> download_scene_coordinates(uint32_t batch) const;  // batch x 3 of the last forward
   std::vector<float> download_instance_losses(uint32_t batch) const;    // per instance, unscaled
   HeadStepStats download_stats() const;                                 // of the last recorded batch
+
+  // After a submit: the state to checkpoint; restore_state() puts one back (Error(InvalidArgument)
+  // when its sizes are not this head's parameter count).
+  HeadTrainerState download_state() const;
+  void restore_state(const HeadTrainerState& state);
 
   const head::HeadParams& initial() const { return init_; }
   uint64_t parameter_count() const { return total_; }

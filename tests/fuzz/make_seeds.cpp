@@ -23,6 +23,7 @@
 #include "io/pose_file.h"
 #include "io/text_lines.h"
 #include "map/map_file.h"
+#include "mapping/checkpoint.h"
 #include "torch_pt_writer.h"
 
 namespace fs = std::filesystem;
@@ -60,6 +61,28 @@ void map_seeds() {
     m.clusters[1].mean = Eigen::Vector3d(1, 2, 3);
     put("fuzz_map", "blocks" + std::to_string(blocks) + ".map", map::encode_map(m));
   }
+}
+
+// ---- training checkpoint ----
+
+void checkpoint_seeds() {
+  mapping::MapCheckpoint c;
+  c.settings = {{"batch", "256"}, {"epochs", "2"}, {"sampling", "focus"}};
+  c.buffer_hashes = {0x0123456789abcdefull, 7};
+  c.train_seconds = 12.5;
+  for (int h = 0; h < 2; ++h) {
+    train::TrainingProgress p;
+    p.history.loss = {19.0, 11.5, 4.25};
+    p.history.valid = {0.0, 0.25, 0.5};
+    p.state.params = {0.5f, -1.0f, 2.0f, 0.25f};
+    p.state.m = {0.01f, 0.02f, 0.0f, -0.01f};
+    p.state.v = {1e-6f, 2e-6f, 0.0f, 1e-7f};
+    c.heads.push_back(p);
+  }
+  put("fuzz_checkpoint", "two-heads.ckpt", mapping::encode_checkpoint(c));
+  c.heads.resize(1);
+  c.heads[0].history = {};
+  put("fuzz_checkpoint", "one-head-no-iterations.ckpt", mapping::encode_checkpoint(c));
 }
 
 // ---- COLMAP: a consistent subset of the shared model, as text and as binary ----
@@ -306,6 +329,7 @@ int main(int argc, char** argv) {
   const fs::path shared = argc > 2 ? argv[2] : "";
   try {
     map_seeds();
+    checkpoint_seeds();
     pose_seeds(shared);
     torch_seeds(shared);
     const fs::path sfm = shared / "data/7scenes_redkitchen/sfm";
