@@ -33,9 +33,11 @@ case "$BUDGET" in
 esac
 mkdir -p "$OUT"
 
-for sampling in focus uniform; do
-  for ((k = 0; k < SEEDS; k++)); do
-    seed=$((2089 + k))
+# Seed by seed, both samplings each: a benchmark stopped partway (the reference budget takes
+# hours per map on a CPU driver) has compared the two samplings at the seeds it finished.
+for ((k = 0; k < SEEDS; k++)); do
+  seed=$((2089 + k))
+  for sampling in focus uniform; do
     # shellcheck disable=SC2086
     map_and_eval "$OUT" "$sampling-$seed" --sampling "$sampling" --seed "$seed" $MAP
   done
