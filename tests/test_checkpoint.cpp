@@ -9,8 +9,9 @@
 #include <limits>
 
 #include "expect_error.h"
-#include "io/binary_writer.h"
+#include "fuzz/checksum_fixup.h"
 #include "mapping/checkpoint.h"
+#include "mapping/resume.h"
 #include "test_files.h"
 
 namespace focustune::test {
@@ -37,10 +38,8 @@ mapping::MapCheckpoint sample_checkpoint() {
 }
 
 // The checksum as write_checkpoint computes it, after a test edits bytes on purpose.
-std::string with_checksum(std::string b) {
-  const uint64_t sum = io::fnv1a64(b.data(), b.size() - 8);
-  std::memcpy(&b[b.size() - 8], &sum, 8);
-  return b;
+std::string with_checksum(const std::string& b) {
+  return fuzz::with_checksum(reinterpret_cast<const uint8_t*>(b.data()), b.size());
 }
 
 TEST(Checkpoint, ReadsBackWhatWasWritten) {
@@ -120,6 +119,35 @@ TEST(Checkpoint, OtherSettingsAreNamed) {
                      ErrorCode::InvalidArgument)
                 .find("epochs = (not set), this run has 16"),
             std::string::npos);
+}
+
+// The heads of a checkpoint must fit the training the resuming run would do.
+TEST(Checkpoint, HeadsThatDoNotFitThisTrainingAreRefused) {
+  const mapping::MapCheckpoint c = sample_checkpoint();  // 3 weights each; 3 and 2 iterations done
+  mapping::check_resumed_heads("run.ckpt", c, 3, {3, 10});
+  mapping::check_resumed_heads("run.ckpt", c, 3, {3, 2});  // the last head finished too
+  EXPECT_NE(error_of([&] { mapping::check_resumed_heads("run.ckpt", c, 4, {3, 10}); })
+                .find("run.ckpt: head 0 holds 3 weights, this run's head has 4; delete it to start over"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { mapping::check_resumed_heads("run.ckpt", c, 3, {3, 1}); })
+                .find("head 1 has run 2 iterations, this run's training has 1"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { mapping::check_resumed_heads("run.ckpt", c, 3, {5, 10}); })
+                .find("head 0 stopped after 3 of 5 iterations, yet a later head has started"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { mapping::check_resumed_heads("run.ckpt", c, 3, {3}); })
+                .find("holds 2 heads for 1 clusters"),
+            std::string::npos);
+}
+
+// --fit-buffer's capacity comes back from the settings, or 0 when they do not say it plainly.
+TEST(Checkpoint, FittedBufferCapacityIsReadFromTheSettings) {
+  mapping::MapCheckpoint c;
+  EXPECT_EQ(mapping::checkpoint_buffer_capacity(c), 0u);
+  c.settings["buffer"] = "760000";
+  EXPECT_EQ(mapping::checkpoint_buffer_capacity(c), 760000u);
+  c.settings["buffer"] = "760000x";
+  EXPECT_EQ(mapping::checkpoint_buffer_capacity(c), 0u);
 }
 
 }  // namespace

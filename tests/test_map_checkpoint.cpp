@@ -89,6 +89,16 @@ TEST_F(MapCheckpointTest, ClusteredMapResumesInItsSecondHead) {
   const mapping::MapStats st = mapping::map_scene(ctx(), o);
   EXPECT_EQ(st.resumed_iterations, 17u);
   EXPECT_TRUE(read_bytes(o.out) == expected) << "the resumed clustered map differs from the uninterrupted one";
+
+  // Stopped exactly between the heads: the second has not begun.
+  fs::remove(o.out);
+  run_until(o, 14);
+  const mapping::MapCheckpoint between = mapping::read_checkpoint(o.checkpoint);
+  ASSERT_EQ(between.heads.size(), 2u);
+  EXPECT_EQ(between.heads[0].history.iterations(), 14u);
+  EXPECT_EQ(between.heads[1].history.iterations(), 0u);
+  EXPECT_EQ(mapping::map_scene(ctx(), o).resumed_iterations, 14u);
+  EXPECT_TRUE(read_bytes(o.out) == expected) << "resumed between the heads, the clustered map differs";
 }
 
 TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
@@ -113,6 +123,16 @@ TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
   EXPECT_NE(e.find("filled differently from the run that wrote " + o.checkpoint), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(o.out));
 
+  // A head of another size (a checkpoint of another build's head layout, say).
+  ck.buffer_hashes[0] ^= 1;
+  ck.heads[0].state.params.pop_back();
+  ck.heads[0].state.m.pop_back();
+  ck.heads[0].state.v.pop_back();
+  mapping::write_checkpoint(o.checkpoint, ck);
+  e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::Format);
+  EXPECT_NE(e.find(o.checkpoint + ": head 0 holds"), std::string::npos) << e;
+  EXPECT_NE(e.find("delete it to start over"), std::string::npos) << e;
+
   write_bytes(o.checkpoint, read_bytes(o.checkpoint).substr(0, 100));
   e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::Format);
   EXPECT_NE(e.find(o.checkpoint + ": checksum mismatch"), std::string::npos) << e;
@@ -128,7 +148,7 @@ TEST_F(MapCheckpointTest, CommandKeepsProgressOnSigintAndTheSameCommandFinishes)
                           " " + map + " --sfm " + scene_.sfm() +
                           " --height 48 --buffer 2000 --samples-per-image 64 --epochs 100 --batch 256 --head-width 16"
                           " --checkpoint " + ckpt + " --json " + json;
-  const CliRun first = run_shell("( " + cmd + " --checkpoint-every 0 & pid=$!; for i in $(seq 600); do [ -f " + ckpt +
+  const CliRun first = run_shell("( " + cmd + " --checkpoint-every 0 & pid=$!; for i in $(seq 2400); do [ -f " + ckpt +
                                  " ] && break; sleep 0.05; done; kill -INT $pid; wait $pid; echo \"rc=$?\" )");
   EXPECT_NE(first.output.find("rc=130"), std::string::npos) << first.output;
   EXPECT_NE(first.output.find("the progress is kept in " + ckpt + ", and the same command goes on from there"),

@@ -34,7 +34,8 @@ esac
 mkdir -p "$OUT"
 
 # Seed by seed, both samplings each: a benchmark stopped partway (the reference budget takes
-# hours per map on a CPU driver) has compared the two samplings at the seeds it finished.
+# hours per map on a CPU driver) has maps of both samplings for the seeds it finished, and run
+# again it picks up where it stopped (tools/redkitchen_common.sh); the table needs every seed.
 for ((k = 0; k < SEEDS; k++)); do
   seed=$((2089 + k))
   for sampling in focus uniform; do

@@ -5,7 +5,6 @@
 #include <csignal>
 #include <cinttypes>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -116,9 +115,11 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
       std::signal(SIGTERM, SIG_DFL);
     }
   } restore;
-  if (!o.checkpoint.empty() && std::filesystem::exists(o.checkpoint) && !g.quiet)
-    std::fprintf(stderr, "focustune: going on from %s: the buffer is filled again, then the training continues\n",
-                 o.checkpoint.c_str());
+  o.on_resume = [&o, quiet = g.quiet](uint64_t done) {
+    if (!quiet)
+      std::fprintf(stderr, "focustune: going on from %s (%" PRIu64 " iterations done): the buffer is filled again, "
+                           "then the training continues\n", o.checkpoint.c_str(), done);
+  };
   const mapping::MapStats st = [&] {
     try {
       return mapping::map_scene(ctx, o);

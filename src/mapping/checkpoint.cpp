@@ -1,5 +1,6 @@
 #include "mapping/checkpoint.h"
 
+#include <cmath>
 #include <cstring>
 
 #include "common/error.h"
@@ -23,6 +24,14 @@ std::vector<T> read_array(io::BinaryReader& r, const char* what) {
   std::vector<T> v(n);
   if (n) r.read_bytes(v.data(), n * sizeof(T), what);
   return v;
+}
+
+std::string read_string(io::BinaryReader& r, const char* what) {
+  const uint32_t n = r.read<uint32_t>(what);
+  if (n > r.remaining()) r.fail(std::string(what) + " runs past the end");
+  std::string s(n, '\0');
+  r.read_bytes(s.data(), n, what);
+  return s;
 }
 
 }  // namespace
@@ -78,14 +87,8 @@ MapCheckpoint decode_checkpoint(std::string data, const std::string& path) {
   MapCheckpoint c;
   const uint32_t n = r.read<uint32_t>("the settings count");
   for (uint32_t i = 0; i < n; ++i) {
-    const uint32_t klen = r.read<uint32_t>("a setting's name");
-    if (klen > r.remaining()) r.fail("a setting's name runs past the end");
-    std::string k(klen, '\0');
-    r.read_bytes(k.data(), klen, "a setting's name");
-    const uint32_t vlen = r.read<uint32_t>("a setting's value");
-    if (vlen > r.remaining()) r.fail("a setting's value runs past the end");
-    std::string v(vlen, '\0');
-    r.read_bytes(v.data(), vlen, "a setting's value");
+    std::string k = read_string(r, "a setting's name");
+    std::string v = read_string(r, "a setting's value");
     // The writer writes them sorted (a std::map): anything else is a damaged or forged file.
     if (!c.settings.empty() && !(c.settings.rbegin()->first < k))
       r.fail("setting '" + k + "' is repeated or out of order");
@@ -95,6 +98,7 @@ MapCheckpoint decode_checkpoint(std::string data, const std::string& path) {
   if (clusters > r.remaining() / 8) r.fail("more buffer hashes than the file holds");
   for (uint32_t i = 0; i < clusters; ++i) c.buffer_hashes.push_back(r.read<uint64_t>("a buffer hash"));
   c.train_seconds = r.read<double>("the training seconds");
+  if (!(c.train_seconds >= 0) || !std::isfinite(c.train_seconds)) r.fail("the training seconds are not a duration");
   const uint32_t heads = r.read<uint32_t>("the head count");
   if (heads > clusters) r.fail(std::to_string(heads) + " heads for " + std::to_string(clusters) + " clusters");
   for (uint32_t i = 0; i < heads; ++i) {

@@ -28,6 +28,7 @@
 #include "mapping/checkpoint.h"
 #include "mapping/clusters.h"
 #include "mapping/permutation.h"
+#include "mapping/resume.h"
 #include "mapping/sample_cells.h"
 #include "mapping/train_on_buffer.h"
 #include "mapping/training_buffer.h"
@@ -63,41 +64,6 @@ void check_options(const MapOptions& o) {
   if (o.clusters == 0) fail(ErrorCode::InvalidArgument, "map: --clusters must be at least 1");
   if (!(o.checkpoint_seconds >= 0) || !std::isfinite(o.checkpoint_seconds))
     fail(ErrorCode::InvalidArgument, "map: --checkpoint-every must be a number of seconds >= 0");
-}
-
-std::string exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
-// What a checkpoint must agree on to be resumed: every option that changes the map (paths
-// are left out: a moved scene is still the same scene, and the buffer hash checks the data).
-std::map<std::string, std::string> checkpoint_settings(const MapOptions& o, const backbone::Backbone& net,
-                                                       uint64_t capacity, nn::DType buffer_type, uint32_t frames) {
-  std::map<std::string, std::string> k;
-  k["backbone"] = net.name();
-  k["backbone_hash"] = std::to_string(net.weights_hash());
-  k["activations"] = nn::dtype_suffix(o.activations);
-  k["buffer_features"] = nn::dtype_suffix(buffer_type);
-  k["images"] = std::to_string(frames);
-  k["height"] = std::to_string(o.height);
-  k["sampling"] = sampling_name(o.sampling);
-  k["seeds"] = seeds_name(o.seeds);
-  k["radius"] = exact(o.radius);
-  k["buffer"] = std::to_string(capacity);
-  k["clusters"] = std::to_string(o.clusters);
-  k["samples_per_image"] = std::to_string(o.samples_per_image);
-  k["max_passes"] = std::to_string(o.max_passes);
-  k["epochs"] = std::to_string(o.epochs);
-  k["batch"] = std::to_string(o.batch);
-  k["max_lr"] = exact(o.max_lr);
-  k["seed"] = std::to_string(o.seed);
-  k["head_width"] = std::to_string(o.head_width);
-  const image::AugmentationRanges& a = o.augmentation;
-  k["augmentation"] = exact(a.scale_min) + " " + exact(a.scale_max) + " " + exact(a.angle_max_deg) + " " +
-                      exact(a.brightness) + " " + exact(a.contrast);
-  return k;
 }
 
 // One visit's picture (debug/map_pictures.h): its warped image, validity and mask downloaded
@@ -180,21 +146,43 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   budget.batch = o.batch;
   budget.head_width = o.head_width;
   budget.allow_fewer = o.fit_buffer;
-  bopt.capacity = plan_training_buffers(ctx, budget).instances;
-  stats.buffer_capacity = bopt.capacity;
 
   // A checkpoint to go on from is checked before the fill, so wrong settings fail in seconds.
   const bool checkpointing = !o.checkpoint.empty();
-  std::map<std::string, std::string> settings;
   std::optional<MapCheckpoint> resume;
+  if (checkpointing && std::filesystem::exists(o.checkpoint)) resume = read_checkpoint(o.checkpoint);
+  // --fit-buffer fits the buffer to the memory free now; a resume keeps the capacity it trained on.
+  if (resume && o.fit_buffer) {
+    const uint64_t saved = checkpoint_buffer_capacity(*resume);
+    if (saved > 0 && saved <= o.buffer) {
+      budget.instances = saved;
+      budget.allow_fewer = false;
+    }
+  }
+  bopt.capacity = plan_training_buffers(ctx, budget).instances;
+  stats.buffer_capacity = bopt.capacity;
+  std::map<std::string, std::string> settings;
   if (checkpointing) {
-    settings = checkpoint_settings(o, *net, bopt.capacity, bopt.feature_type, frames);
-    if (std::filesystem::exists(o.checkpoint)) {
-      resume = read_checkpoint(o.checkpoint);
-      check_same_settings(o.checkpoint, resume->settings, settings);
-      if (resume->buffer_hashes.size() != o.clusters)
-        fail(ErrorCode::Format, o.checkpoint + ": holds " + std::to_string(resume->buffer_hashes.size()) +
-                                    " buffer hashes for " + std::to_string(o.clusters) + " clusters");
+    RunFacts facts;
+    facts.backbone = net->name();
+    facts.backbone_hash = net->weights_hash();
+    facts.device = ctx.info().name;
+    facts.driver = ctx.info().driver_info;
+    facts.buffer_capacity = bopt.capacity;
+    facts.buffer_type = bopt.feature_type;
+    facts.frames = frames;
+    facts.cluster_means = clustering.means;
+    settings = checkpoint_settings(o, facts);
+  }
+  if (resume) {
+    check_same_settings(o.checkpoint, resume->settings, settings);
+    if (resume->buffer_hashes.size() != o.clusters)
+      fail(ErrorCode::Format, o.checkpoint + ": holds " + std::to_string(resume->buffer_hashes.size()) +
+                                  " buffer hashes for " + std::to_string(o.clusters) + " clusters");
+    if (o.on_resume) {
+      uint64_t done = 0;
+      for (const TrainingProgress& h : resume->heads) done += h.history.iterations();
+      o.on_resume(done);
     }
   }
   std::vector<std::unique_ptr<TrainingBuffer>> buffers;
@@ -306,9 +294,16 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   topt.max_lr = o.max_lr;
   topt.seed = o.seed;
   topt.stop_requested = o.stop_requested;
+  std::vector<uint64_t> iterations;
+  for (const auto& b : buffers) iterations.push_back(training_iterations(b->size(), topt));
   uint64_t all_iterations = 0;
-  for (const auto& b : buffers) all_iterations += training_iterations(b->size(), topt);
+  for (uint64_t n : iterations) all_iterations += n;
   stats.iterations = all_iterations;
+  if (resume) {
+    uint64_t parameters = 0;
+    for (const head::Layer& l : head::head_layer_shapes(spec)) parameters += uint64_t(l.in) * l.out + l.out;
+    check_resumed_heads(o.checkpoint, *resume, parameters, iterations);
+  }
 
   map::Map m;
   uint32_t batch = 0;
@@ -336,19 +331,19 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
     head::HeadParams init = head::init_head(spec, o.seed + c);
     init.mean = clustering.means[c];
     topt.shuffle_stream = c;
+    const auto record = [&](uint64_t it, double loss, double valid) {
+      if (debug) curve.push_back({c, it, train::one_cycle_lr(it, iterations[c], {topt.max_lr}), loss, valid});
+    };
     topt.resume = resume && c < resume->heads.size() ? &resume->heads[c] : nullptr;
     if (topt.resume) {
       const TrainingHistory& h = topt.resume->history;
       done += h.iterations();
       stats.resumed_iterations += h.iterations();
-      if (debug)
-        for (uint64_t it = 0; it < h.iterations(); ++it)
-          curve.push_back({c, it, train::one_cycle_lr(it, training_iterations(buffers[c]->size(), topt), {topt.max_lr}),
-                           h.loss[it], h.valid[it]});
+      for (uint64_t it = 0; it < h.iterations(); ++it) record(it, h.loss[it], h.valid[it]);
     }
-    topt.on_iteration = [&](uint64_t it, uint64_t total, double loss, double valid) {
+    topt.on_iteration = [&](uint64_t it, uint64_t, double loss, double valid) {
       ++done;
-      if (debug) curve.push_back({c, it, train::one_cycle_lr(it, total, {topt.max_lr}), loss, valid});
+      record(it, loss, valid);
       if (o.progress) o.progress({MapProgress::Phase::Train, done, all_iterations, loss, valid});
     };
     TrainedHead trained = [&] {
@@ -369,13 +364,17 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
     batch = trained.batch;
     // A head whose weights overflowed cannot be stored (the map writer refuses non-finite
     // values): say why instead of letting the writer complain about a layer.
-    if (const head::Layer* l = head::first_non_finite_layer(trained.params))
+    if (const head::Layer* l = head::first_non_finite_layer(trained.params)) {
+      // Its checkpoint holds the same overflowed weights; the advice below means a new run.
+      std::error_code ignored;
+      if (checkpointing) std::filesystem::remove(o.checkpoint, ignored);
       fail(ErrorCode::InvalidArgument,
            "map: training diverged" + (o.clusters > 1 ? " (cluster " + std::to_string(c) + ")" : std::string()) +
                ": the head's weights are no longer finite (layer " + l->name + "; batch loss " +
                number(trained.first_loss) + " -> " + number(trained.final_loss) + "), so " + o.out +
                " was not written; lower --max-lr (now " + number(o.max_lr) + ") or raise --batch (now " +
                std::to_string(trained.batch) + ")");
+    }
     const bool diverged = training_diverged(trained.first_loss, trained.final_loss);
     stats.diverged = stats.diverged || diverged;
     stats.clusters.push_back({clustering.sizes[c], buffers[c]->size(), trained.iterations, trained.final_loss,

@@ -68,6 +68,9 @@ struct MapOptions {
   // removed once the map is written.
   std::string checkpoint;
   double checkpoint_seconds = 300;
+  // Called once a checkpoint's settings have been accepted, with the iterations it had done,
+  // before the buffer is filled again.
+  std::function<void(uint64_t)> on_resume;
   // With debug_dir: each head's filled training buffer as NumPy arrays, bufferN_*.npy
   // (mapping/buffer_npy.h; about 4 x (C + 3) bytes per instance).
   bool debug_buffer = false;

@@ -168,6 +168,8 @@ BufferContents TrainingBuffer::download() const {
 uint64_t TrainingBuffer::content_hash() const {
   if (pending_) fail(ErrorCode::InvalidArgument, "training buffer: hash while a visit is pending");
   uint64_t h = io::fnv1a64(&size_, sizeof size_);
+  // In slices: a chunk's features can be ~1 GB at the paper's 8M instances.
+  constexpr VkDeviceSize kSlice = VkDeviceSize(16) << 20;
   std::vector<char> bytes;
   for (const BufferChunk& ch : chunks_) {
     if (ch.first >= size_) break;
@@ -175,11 +177,13 @@ uint64_t TrainingBuffer::content_hash() const {
     const VkDeviceSize features = n * options_.channels * nn::dtype_bytes(options_.feature_type);
     for (const auto& [offset, length] : {std::pair<VkDeviceSize, VkDeviceSize>{ch.features_offset, features},
                                          {ch.pixels_offset, n * 8},
-                                         {ch.visits_offset, n * 4}}) {
-      bytes.resize(length);
-      ctx_.download(ch.buffer, bytes.data(), length, offset);
-      h = io::fnv1a64(bytes.data(), length, h);
-    }
+                                         {ch.visits_offset, n * 4}})
+      for (VkDeviceSize at = 0; at < length; at += kSlice) {
+        const VkDeviceSize part = std::min(kSlice, length - at);
+        bytes.resize(part);
+        ctx_.download(ch.buffer, bytes.data(), part, offset + at);
+        h = io::fnv1a64(bytes.data(), part, h);
+      }
   }
   return io::fnv1a64(visits_.data(), visits_.size() * sizeof(VisitRecord), h);
 }
