@@ -56,12 +56,17 @@ target_compile_options(focustune PRIVATE ${FOCUSTUNE_WARNINGS})
 target_compile_definitions(focustune PRIVATE
   FOCUSTUNE_DEFAULT_SHARED="${CMAKE_CURRENT_SOURCE_DIR}/../shared")
 
-execute_process(COMMAND git describe --always --dirty --tags
-  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
-  OUTPUT_VARIABLE FOCUSTUNE_GIT_REVISION OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT FOCUSTUNE_GIT_REVISION)
-  set(FOCUSTUNE_GIT_REVISION "unknown")
-endif()
+# The revision `--version` and ft_version() report, refreshed at every build (cmake/GitRevision.cmake).
+set(FOCUSTUNE_REVISION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.cpp)
+set(FOCUSTUNE_REVISION_ARGS -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${FOCUSTUNE_REVISION_CPP}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/GitRevision.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${FOCUSTUNE_REVISION_ARGS})
+add_custom_target(focustune_revision COMMAND ${CMAKE_COMMAND} ${FOCUSTUNE_REVISION_ARGS}
+  BYPRODUCTS ${FOCUSTUNE_REVISION_CPP} COMMENT "" VERBATIM)
+target_sources(focustune PRIVATE ${FOCUSTUNE_REVISION_CPP})
+add_dependencies(focustune focustune_revision)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/common/version.cpp
+  PROPERTIES COMPILE_DEFINITIONS FOCUSTUNE_VERSION="${PROJECT_VERSION}")
 
 # The embedding library: the C API (include/focustune/focustune.h) in a shared object that
 # exports nothing else; the core and its dependencies stay inside it.
@@ -74,8 +79,6 @@ target_include_directories(focustune_c
 target_link_libraries(focustune_c PRIVATE focustune)
 target_link_options(focustune_c PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
 target_compile_options(focustune_c PRIVATE ${FOCUSTUNE_WARNINGS})
-target_compile_definitions(focustune_c PRIVATE
-  FOCUSTUNE_VERSION="${PROJECT_VERSION}" FOCUSTUNE_GIT_REVISION="${FOCUSTUNE_GIT_REVISION}")
 
 # The embedding example, built here against the library target; tests also build it as an
 # outside project against the installed package.
@@ -89,8 +92,6 @@ set_target_properties(focustune_cli PROPERTIES OUTPUT_NAME focustune)
 target_include_directories(focustune_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(focustune_cli PRIVATE focustune)
 target_compile_options(focustune_cli PRIVATE ${FOCUSTUNE_WARNINGS})
-target_compile_definitions(focustune_cli PRIVATE
-  FOCUSTUNE_VERSION="${PROJECT_VERSION}" FOCUSTUNE_GIT_REVISION="${FOCUSTUNE_GIT_REVISION}")
 if(TARGET CLI11::CLI11)
   target_link_libraries(focustune_cli PRIVATE CLI11::CLI11)
 endif()

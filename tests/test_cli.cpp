@@ -51,7 +51,13 @@ TEST(Cli, ProfilePrintsPerKernelTimes) {
 TEST(Cli, VersionAndUsageErrors) {
   const CliRun v = run_cli("--version");
   EXPECT_EQ(v.code, 0);
-  EXPECT_NE(v.output.find("focustune "), std::string::npos) << v.output;
+  EXPECT_NE(v.output.find("focustune 0."), std::string::npos) << v.output;
+  // The revision is the source tree's commit at the last build, not at the last configure.
+  const CliRun head = run_shell("git -C " + std::string(FOCUSTUNE_SOURCE_DIR) + " rev-parse --short HEAD");
+  if (head.code == 0 && head.output.size() > 1) {
+    EXPECT_NE(v.output.find(head.output.substr(0, head.output.size() - 1)), std::string::npos)
+        << v.output << " does not name the commit " << head.output;
+  }
   EXPECT_EQ(run_cli("").code, 2);
   EXPECT_EQ(run_cli("devices --no-such-flag").code, 2);
 }

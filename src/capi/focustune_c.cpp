@@ -11,6 +11,7 @@
 
 #include "backbone/backbone.h"
 #include "common/error.h"
+#include "common/version.h"
 #include "common/shared_data.h"
 #include "gpu/context.h"
 #include "image/image.h"
@@ -83,7 +84,7 @@ ft_status guarded(Body&& body) {
 
 extern "C" {
 
-const char* ft_version(void) { return FOCUSTUNE_VERSION " (" FOCUSTUNE_GIT_REVISION ")"; }
+const char* ft_version(void) { return focustune::version_string(); }
 
 const char* ft_last_error(void) { return last_error.c_str(); }
 

@@ -5,12 +5,13 @@
 
 #include "backbone/backbone.h"
 #include "cli/common.h"
+#include "common/version.h"
 
 using namespace focustune::cli;
 
 int main(int argc, char** argv) {
   CLI::App app{"focustune: visual relocalization (FocusTune on ACE) on any Vulkan GPU"};
-  app.set_version_flag("--version", std::string("focustune ") + FOCUSTUNE_VERSION + " (" + FOCUSTUNE_GIT_REVISION + ")");
+  app.set_version_flag("--version", std::string("focustune ") + focustune::version_string());
   app.require_subcommand(1);
   app.fallthrough();  // global options may also follow the subcommand: `focustune selfcheck -q`
   app.footer(
