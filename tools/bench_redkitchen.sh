@@ -3,7 +3,8 @@
 # FocusTune sampling and with uniform (ACE) sampling at a named budget, evaluates both on test/,
 # and prints one table (accuracy, mapping and query times, map size, device).
 #
-#   tools/bench_redkitchen.sh [BUDGET] [SEEDS]      BUDGET: ci (default), fast, reference or paper
+#   tools/bench_redkitchen.sh [BUDGET] [SEEDS] [table]   BUDGET: ci (default), fast, reference or paper
+#   (`table`: print the table of the runs already done, run nothing)
 #
 # Budgets (per map; the head step dominates, so their cost is iterations x head width^2):
 #   reference  ACE's settings as the issue's reference run: 480 rows, buffer 800,000, 1024 per
@@ -20,6 +21,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUDGET=${1:-ci}
 SEEDS=${2:-1}
+TABLE_ONLY=$([[ "${3:-}" == table ]] && echo 1 || true)
 # shellcheck source=tools/redkitchen_common.sh
 source tools/redkitchen_common.sh
 OUT="$BUILD_DIR/bench_redkitchen/$BUDGET"
@@ -36,7 +38,7 @@ mkdir -p "$OUT"
 # Seed by seed, both samplings each: a benchmark stopped partway (the reference budget takes
 # hours per map on a CPU driver) has maps of both samplings for the seeds it finished, and run
 # again it picks up where it stopped (tools/redkitchen_common.sh); the table needs every seed.
-for ((k = 0; k < SEEDS; k++)); do
+for ((k = 0; k < SEEDS && !TABLE_ONLY; k++)); do
   seed=$((2089 + k))
   for sampling in focus uniform; do
     # shellcheck disable=SC2086
@@ -45,7 +47,9 @@ for ((k = 0; k < SEEDS; k++)); do
 done
 DEVICE=$($FT devices 2>/dev/null | sed -n 's/^\* \[[0-9]*\] //p' | head -1)
 
-/usr/bin/env python3 - "$OUT" "$BUDGET" "$SEEDS" "$DEVICE" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'
+# The binary's own revision (its build's `git describe`), which may not be this checkout's.
+REVISION=$($FT --version | sed -n 's/.*(\(.*\))$/\1/p')
+/usr/bin/env python3 - "$OUT" "$BUDGET" "$SEEDS" "$DEVICE" "${REVISION:-unknown}" <<'PY'
 import json, statistics, sys, os
 out, budget, seeds, device, commit = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], sys.argv[5]
 cols = [("5cm/5deg %", "pct_5cm_5deg", "e"), ("10cm/5deg %", "pct_10cm_5deg", "e"), ("2cm/2deg %", "pct_2cm_2deg", "e"),
@@ -56,17 +60,22 @@ cols = [("5cm/5deg %", "pct_5cm_5deg", "e"), ("10cm/5deg %", "pct_10cm_5deg", "e
 def fmt(vals):
     if len(vals) == 1: return f"{vals[0]:.4g}"
     return f"{statistics.mean(vals):.4g} ± {statistics.pstdev(vals):.2g}"
-print(f"\nredkitchen benchmark, budget '{budget}', {seeds} seed(s), device: {device}, commit {commit}")
-print("| sampling | " + " | ".join(c[0] for c in cols) + " |")
-print("|---" * (len(cols) + 1) + "|")
+print(f"\nredkitchen benchmark, budget '{budget}', {seeds} seed(s), device: {device}, focustune {commit}")
+print("| sampling | seeds | " + " | ".join(c[0] for c in cols) + " |")
+print("|---" * (len(cols) + 2) + "|")
 for sampling in ("focus", "uniform"):
-    rows = []
+    rows, done = [], []
     for k in range(seeds):
         tag = f"{sampling}-{2089 + k}"
+        if not os.path.exists(os.path.join(out, tag + ".eval.json")): continue  # not run yet (table)
         m = json.load(open(os.path.join(out, tag + ".map.json")))
         e = json.load(open(os.path.join(out, tag + ".eval.json")))
         rows.append((m, e))
-    cells = []
+        done.append(str(2089 + k))
+    if not rows:
+        print(f"| {sampling} | none done |" + " |" * len(cols))
+        continue
+    cells = [",".join(done)]
     for _, key, src in cols:
         vals = [float((m if src == "m" else e)[key] or 0) for m, e in rows]
         cells.append(fmt(vals))
