@@ -192,6 +192,7 @@ TEST(HeadReference, InitialisationIsPyTorchsDefaultAndDeterministic) {
   EXPECT_EQ(a.layers.back().name, "fc3");
   EXPECT_EQ(a.layers.size(), 10u);
   EXPECT_EQ(a.parameter_count(), size_t(2 * (64 * 512 + 512) + 7 * (512 * 512 + 512) + 4 * 512 + 4));
+  EXPECT_EQ(head::parameter_count(spec), a.parameter_count());
   EXPECT_EQ(a.layers[3].weight, b.layers[3].weight);
   EXPECT_NE(a.layers[3].weight, c.layers[3].weight);
   for (const head::Layer& l : a.layers) {

@@ -46,6 +46,12 @@ std::vector<Layer> head_layer_shapes(const HeadSpec& s) {
   return layers;
 }
 
+uint64_t parameter_count(const HeadSpec& spec) {
+  uint64_t n = 0;
+  for (const Layer& l : head_layer_shapes(spec)) n += uint64_t(l.in) * l.out + l.out;
+  return n;
+}
+
 HeadParams init_head(const HeadSpec& spec, uint64_t seed) {
   HeadParams p;
   p.spec = spec;

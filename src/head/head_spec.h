@@ -51,6 +51,9 @@ struct HeadParams {
 // Names and shapes in forward order: head_skip (if projecting), res3_conv1-3, <b>c0-2, fc1-3.
 std::vector<Layer> head_layer_shapes(const HeadSpec& spec);
 
+// Weights and biases of all those layers: what a head of this spec holds, before any is allocated.
+uint64_t parameter_count(const HeadSpec& spec);
+
 // PyTorch's default initialisation of a conv layer, as ACE uses it: weights and biases
 // U(-1/sqrt(fan_in), 1/sqrt(fan_in)); deterministic given the seed (counter-based, per layer).
 HeadParams init_head(const HeadSpec& spec, uint64_t seed);

@@ -299,11 +299,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   uint64_t all_iterations = 0;
   for (uint64_t n : iterations) all_iterations += n;
   stats.iterations = all_iterations;
-  if (resume) {
-    uint64_t parameters = 0;
-    for (const head::Layer& l : head::head_layer_shapes(spec)) parameters += uint64_t(l.in) * l.out + l.out;
-    check_resumed_heads(o.checkpoint, *resume, parameters, iterations);
-  }
+  if (resume) check_resumed_heads(o.checkpoint, *resume, head::parameter_count(spec), iterations);
 
   map::Map m;
   uint32_t batch = 0;
