@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli_runner.h"
+#include "common/version.h"
 #include "expect_error.h"
 #include "mapping/checkpoint.h"
 #include "tiny_map.h"
@@ -115,8 +116,20 @@ TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
       << e;
   EXPECT_TRUE(fs::exists(o.checkpoint)) << "a refused checkpoint must stay";
 
-  // Same settings, but the saved buffer hash is not what the fill gives here.
+  // Written by another build of focustune.
   mapping::MapCheckpoint ck = mapping::read_checkpoint(o.checkpoint);
+  EXPECT_EQ(ck.settings.at("focustune"), version_string());
+  const mapping::MapCheckpoint as_written = ck;
+  ck.settings["focustune"] = "0.1.0 (0000000)";
+  mapping::write_checkpoint(o.checkpoint, ck);
+  e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::InvalidArgument);
+  EXPECT_NE(e.find("was written by a run with focustune = 0.1.0 (0000000), this run has " +
+                   std::string(version_string()) + ": resume with the build that wrote it"),
+            std::string::npos)
+      << e;
+  ck = as_written;
+
+  // Same settings, but the saved buffer hash is not what the fill gives here.
   ck.buffer_hashes[0] ^= 1;
   mapping::write_checkpoint(o.checkpoint, ck);
   e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::InvalidArgument);

@@ -123,10 +123,10 @@ MapCheckpoint decode_checkpoint(std::string data, const std::string& path) {
 void check_same_settings(const std::string& path, const std::map<std::string, std::string>& saved,
                          const std::map<std::string, std::string>& now) {
   const auto differs = [&](const std::string& key, const std::string& was, const std::string& is) {
+    const std::string same = key == "focustune" ? "resume with the build that wrote it" : "run with the same settings to resume";
     fail(ErrorCode::InvalidArgument, "map: " + path + " was written by a run with " + key + " = " + was +
-                                         ", this run has " + is +
-                                         ": run with the same settings to resume, or delete the checkpoint to "
-                                         "start over");
+                                         ", this run has " + is + ": " + same +
+                                         ", or delete the checkpoint to start over");
   };
   for (const auto& [k, v] : now) {
     auto it = saved.find(k);

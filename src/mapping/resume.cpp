@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "common/error.h"
+#include "common/version.h"
 
 namespace focustune::mapping {
 
@@ -19,6 +20,9 @@ std::string exact(double v) {
 
 std::map<std::string, std::string> checkpoint_settings(const MapOptions& o, const RunFacts& f) {
   std::map<std::string, std::string> k;
+  // Another build may train differently from the same state; the revision is the nearest check
+  // (two builds of one dirty tree share it).
+  k["focustune"] = version_string();
   k["backbone"] = f.backbone;
   k["backbone_hash"] = std::to_string(f.backbone_hash);
   k["device"] = f.device;
