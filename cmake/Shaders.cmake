@@ -15,6 +15,8 @@ function(focustune_embed_shaders target shader_dir)
   set(names "")
   foreach(src ${shader_sources})
     get_filename_component(base ${src} NAME_WE)
+    # The variant lines are read here, at configure time: an edited shader re-runs the configure.
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
     file(STRINGS ${src} variant_lines REGEX "^//! variant ")
     if(NOT variant_lines)
       set(variant_lines "//! variant ${base}:")

@@ -3,8 +3,10 @@
 // for CPU Vulkan drivers such as lavapipe, where a subgroup is one SIMD register of lanes and every
 // storage or shared-memory access becomes a loop over the lanes with a bounds check per lane
 // (two orders of magnitude dearer than an FMA), while moving a value between lanes is one
-// register shuffle. So nothing goes through shared memory, and every loaded value feeds as many
-// FMAs as the register tile allows:
+// register shuffle. So nothing goes through shared memory, A and B are read as uniform texel
+// buffers (a texel fetch gathers the lanes' quads without that loop: 1.6-2.3x the kernel's speed
+// on lavapipe against storage-buffer loads, bench gemmv_*), and every loaded value feeds as
+// many FMAs as the register tile allows:
 //   - each lane owns TM rows of the subgroup's tile of C and loads its own A values as vec4s;
 //   - the TN columns of the tile are the same for all lanes: the lanes load B cooperatively, each
 //     a different vec4, and hand the values to each other with subgroupBroadcast from constant
@@ -13,25 +15,20 @@
 //     still costs far less than a buffer access).
 // One subgroup per tile, SUBGROUPS subgroups per work group, no barriers. The host picks this
 // kernel only when A and B can be read as aligned quads (base, row stride and contiguous length
-// multiples of 4; for NN and NT also K), and passes the device's subgroup size as SG.
+// multiples of 4; for NN and NT also K), and passes the device's subgroup size as SG. The texel
+// views say whether a quad is fp32 or fp16 (RGBA32F or RGBA16F); the fetch widens to fp32 either
+// way, so one variant serves every storage type.
 //
 // Rows of the tile: NN/NT: lane l owns rows m0 + i * SG + l (its A rows are k-contiguous, one
 // vec4 holds four k); TN: A is [K,M], a vec4 holds four consecutive rows at one k, so lane l owns
 // rows m0 + ((i / 4) * SG + l) * 4 + i % 4.
-//! variant gemm_sg_f32_f32:
-//! variant gemm_sg_f16_f32: A_FP16
-//! variant gemm_sg_f32_f16: B_FP16
-//! variant gemm_sg_f16_f16: A_FP16 B_FP16
-//! variant gemm_sg_f32_f32_c4: C_VEC4
-//! variant gemm_sg_f16_f32_c4: A_FP16 C_VEC4
-//! variant gemm_sg_f32_f16_c4: B_FP16 C_VEC4
-//! variant gemm_sg_f16_f16_c4: A_FP16 B_FP16 C_VEC4
+//! variant gemm_sg:
+//! variant gemm_sg_c4: C_VEC4
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_ballot : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
-#include "storage.glsl"
 
 layout(constant_id = 3) const uint SG = 8;         // the device's subgroup size
 layout(constant_id = 4) const uint TM = 4;         // rows per lane (a multiple of 4 for TN)
@@ -48,18 +45,10 @@ const bool B_NK = FORM == 1u;  // B stored [N,K]
 const uint ROWS = SG * TM;     // rows of C per tile
 const uint BR = B_NK ? TN / SG : TN / (4u * SG);  // B quads each lane loads per k (NT: per k quad)
 
-#ifdef A_FP16
-#define A4_T f16vec4
-#else
-#define A4_T vec4
-#endif
-#ifdef B_FP16
-#define B4_T f16vec4
-#else
-#define B4_T vec4
-#endif
-layout(std430, binding = 0) readonly buffer A { A4_T a4[]; };
-layout(std430, binding = 1) readonly buffer B { B4_T b4[]; };
+layout(binding = 0) uniform samplerBuffer a4;  // quads of A, viewed from its first bound element
+layout(binding = 1) uniform samplerBuffer b4;
+#define A4(i) texelFetch(a4, int(i))
+#define B4(i) texelFetch(b4, int(i))
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 #ifdef C_VEC4
 // Chosen by the host when C's base, row stride and N are multiples of 4: the epilogue then
@@ -117,7 +106,7 @@ void main() {
     float bv[4][TN];  // [k within the quad][column], the same in every lane
     if (!A_KM) {
       [[unroll]] for (uint i = 0; i < TM; ++i) {
-        const vec4 v = vec4(a4[(a_base[i] + k0) / 4u]);
+        const vec4 v = A4((a_base[i] + k0) / 4u);
         [[unroll]] for (uint q = 0; q < 4; ++q) av[i][q] = v[q];
       }
     } else {
@@ -125,7 +114,7 @@ void main() {
         const bool kin = k0 + q < p.k;
         const uint k = min(k0 + q, p.k - 1u);
         [[unroll]] for (uint i = 0; i < TM / 4u; ++i) {
-          const vec4 v = kin ? vec4(a4[(a_base[i] + k * p.lda) / 4u]) : vec4(0.0);
+          const vec4 v = kin ? A4((a_base[i] + k * p.lda) / 4u) : vec4(0.0);
           [[unroll]] for (uint t = 0; t < 4; ++t) av[i * 4u + t][q] = v[t];
         }
       }
@@ -133,7 +122,7 @@ void main() {
     if (SHARE == 0u && B_NK) {
       [[unroll]] for (uint j = 0; j < TN; ++j) {
         const uint n = min(n0 + j, p.n - 1u);
-        const vec4 v = vec4(b4[(p.b_first + n * p.ldb + k0) / 4u]);
+        const vec4 v = B4((p.b_first + n * p.ldb + k0) / 4u);
         [[unroll]] for (uint q = 0; q < 4; ++q) bv[q][j] = v[q];
       }
     } else if (SHARE == 0u) {
@@ -141,13 +130,13 @@ void main() {
         const uint k = min(k0 + q, p.k - 1u);
         [[unroll]] for (uint j = 0; j < TN; j += 4u) {
           const uint n = min(n0 + j, p.n - 4u);
-          const vec4 v = vec4(b4[(p.b_first + k * p.ldb + n) / 4u]);
+          const vec4 v = B4((p.b_first + k * p.ldb + n) / 4u);
           [[unroll]] for (uint t = 0; t < 4; ++t) bv[q][j + t] = v[t];
         }
       }
     } else if (B_NK) {
       [[unroll]] for (uint r = 0; r < BR; ++r) {
-        const vec4 v = vec4(b4[(b_base[r] + k0) / 4u]);
+        const vec4 v = B4((b_base[r] + k0) / 4u);
 #define NT_LANE(S) \
   if ((S) < SG)     \
     [[unroll]] for (uint q = 0; q < 4; ++q) bv[q][r * SG + (S)] = subgroupBroadcast(v[q], (S));
@@ -157,7 +146,7 @@ void main() {
       [[unroll]] for (uint q = 0; q < 4; ++q) {
         const uint k = min(k0 + q, p.k - 1u);  // NN has K % 4 == 0; TN's tail has A zeroed
         [[unroll]] for (uint r = 0; r < BR; ++r) {
-          const vec4 v = vec4(b4[(b_base[r] + k * p.ldb) / 4u]);
+          const vec4 v = B4((b_base[r] + k * p.ldb) / 4u);
 #define KN_LANE(S) \
   if ((S) < SG)     \
     [[unroll]] for (uint t = 0; t < 4; ++t) bv[q][(r * SG + (S)) * 4u + t] = subgroupBroadcast(v[t], (S));

@@ -75,6 +75,8 @@ std::vector<Case> cases() {
   out.push_back({{GemmForm::TN, 4, 36, 1, F32, F32, false, false, true}});
   out.push_back({{GemmForm::TN, 68, 72, 130, F16, F32, true, false, true, 4, 4}});
   out.push_back({{GemmForm::NT, 40, 33, 12, F32, F16, false, true, false, 0, 4}});  // scalar C
+  // fp16 quads at 24 bytes: the texel views start 8 bytes before A and B (16-byte alignment).
+  out.push_back({{GemmForm::NN, 20, 36, 24, F16, F16, true, false, true, 0, 12}});
   // The tilings the bench compares (bench/bench_gemm_variants.cpp), on head-like shapes.
   for (GemmForm f : {GemmForm::NN, GemmForm::NT, GemmForm::TN}) {
     out.push_back({{f, 96, 72, 64, F32, F32, true, true, false, 0, 0}, 8, 0, 4});

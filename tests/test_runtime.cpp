@@ -75,7 +75,61 @@ TEST(SpirvReflection, ReadsBindingsPushConstantsAndSpecIds) {
   EXPECT_EQ(iface.spec_ids, (std::vector<uint32_t>{0, 1, 2}));
 }
 
+TEST(SpirvReflection, TellsTexelBuffersFromStorageBuffers) {
+  const auto& s = gpu::find_shader("gemm_sg");
+  const auto iface = gpu::reflect_spirv(s.code, s.words, "gemm_sg");
+  EXPECT_EQ(iface.texel_buffer_bindings, (std::vector<uint32_t>{0, 1}));
+  EXPECT_EQ(iface.storage_buffer_bindings, (std::vector<uint32_t>{2, 3}));
+  EXPECT_TRUE(iface.other_bindings.empty());
+  EXPECT_EQ(iface.push_constant_bytes, 60u);
+}
+
 class RuntimeTest : public GpuTest {};
+
+// A kernel's texel-buffer bindings take gpu::in_texels arguments and nothing else, at offsets and
+// sizes a texel view allows; what the gemm kernel reads through them is tested in
+// test_gemm_variants.cpp.
+TEST_F(RuntimeTest, TexelBufferArgumentsAreChecked) {
+  const gpu::DeviceInfo& info = ctx().info();
+  if (!info.uniform_texel_quads) GTEST_SKIP() << info.name << " has no RGBA32F uniform texel buffers";
+  const uint32_t sg = info.subgroup_size ? info.subgroup_size : 8;
+  const gpu::PipelineDesc desc{"gemm_sg", {sg, 1, 1}, {sg, 4, 4 * sg, 0, 1, 0}, 0, 4, 60};
+  const gpu::Pipeline& p = ctx().pipeline(desc);
+  ASSERT_EQ(p.binding_types.size(), 4u);
+  EXPECT_EQ(p.binding_types[0], VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER);
+  EXPECT_EQ(p.binding_types[2], VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+
+  gpu::Buffer a = ctx().create_buffer(4096, "a"), c = ctx().create_buffer(4096, "c");
+  const uint32_t push[15] = {};
+  const VkFormat f32x4 = VK_FORMAT_R32G32B32A32_SFLOAT;
+  gpu::Stream s(ctx());
+  const auto error_of = [&](std::initializer_list<gpu::Arg> args, ErrorCode code) {
+    try {
+      s.dispatch(p, args, push, sizeof(push), {1, 1, 1});
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), code) << e.what();
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "dispatch accepted";
+    return std::string();
+  };
+  std::string e = error_of({gpu::in(a), gpu::in_texels({&a}, f32x4), gpu::in(a), gpu::out(c)}, ErrorCode::Internal);
+  EXPECT_NE(e.find("binding 0 is a texel buffer"), std::string::npos) << e;
+  e = error_of({gpu::in_texels({&a}, f32x4), gpu::in_texels({&a}, f32x4), gpu::in_texels({&a}, f32x4), gpu::out(c)},
+               ErrorCode::Internal);
+  EXPECT_NE(e.find("binding 2 is a storage buffer"), std::string::npos) << e;
+  e = error_of({gpu::in_texels({&a, 16, 100}, f32x4), gpu::in_texels({&a}, f32x4), gpu::in(a), gpu::out(c)},
+               ErrorCode::InvalidArgument);
+  EXPECT_NE(e.find("whole texels of 16 bytes"), std::string::npos) << e;
+  if (info.min_texel_buffer_offset_alignment > 4) {
+    e = error_of({gpu::in_texels({&a, 4, 64}, f32x4), gpu::in_texels({&a}, f32x4), gpu::in(a), gpu::out(c)},
+                 ErrorCode::InvalidArgument);
+    EXPECT_NE(e.find("minTexelBufferOffsetAlignment"), std::string::npos) << e;
+  }
+  e = error_of({gpu::in_texels({&a}, VK_FORMAT_R8G8B8A8_UNORM), gpu::in_texels({&a}, f32x4), gpu::in(a), gpu::out(c)},
+               ErrorCode::Internal);
+  EXPECT_NE(e.find("RGBA32F or RGBA16F"), std::string::npos) << e;
+}
 
 TEST_F(RuntimeTest, ValidationMessagesAreCaught) {
   // A zero-sized buffer violates VUID-VkBufferCreateInfo-size-00912: the layer must report it,

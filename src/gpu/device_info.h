@@ -29,6 +29,10 @@ struct DeviceInfo {
   uint32_t max_push_constants_size = 0;
   uint32_t max_bound_descriptor_sets = 0;
   uint64_t min_storage_buffer_offset_alignment = 0;
+  uint32_t max_texel_buffer_elements = 0;
+  uint64_t min_texel_buffer_offset_alignment = 0;
+  // Uniform texel buffers of RGBA32F and RGBA16F quads (required by the spec; checked anyway).
+  bool uniform_texel_quads = false;
   uint64_t non_coherent_atom_size = 0;
   uint64_t device_local_bytes = 0;  // largest device-local heap
 

@@ -56,12 +56,16 @@ void PipelineCache::validate(const PipelineDesc& desc, const ShaderInterface& if
   if (desc.push_constant_bytes > 128 || desc.push_constant_bytes > info_.max_push_constants_size)
     fail(ErrorCode::Unsupported, "kernel '" + n + "': push constants larger than 128 bytes");
 
-  std::vector<uint32_t> expected(desc.bindings);
+  std::vector<uint32_t> expected(desc.bindings), declared = iface.storage_buffer_bindings;
   for (uint32_t i = 0; i < desc.bindings; ++i) expected[i] = i;
-  if (iface.storage_buffer_bindings != expected || !iface.other_descriptor_sets.empty())
+  declared.insert(declared.end(), iface.texel_buffer_bindings.begin(), iface.texel_buffer_bindings.end());
+  std::sort(declared.begin(), declared.end());
+  if (declared != expected || !iface.other_descriptor_sets.empty() || !iface.other_bindings.empty())
     fail(ErrorCode::Internal, "kernel '" + n + "': host expects " + std::to_string(desc.bindings) +
-                                  " storage buffers at bindings 0..n-1 of set 0, the shader declares " +
-                                  std::to_string(iface.storage_buffer_bindings.size()));
+                                  " buffers at bindings 0..n-1 of set 0, the shader declares " +
+                                  std::to_string(iface.storage_buffer_bindings.size()) + " storage and " +
+                                  std::to_string(iface.texel_buffer_bindings.size()) + " texel buffers" +
+                                  (iface.other_bindings.empty() ? "" : " and other descriptors"));
   if (iface.push_constant_bytes != desc.push_constant_bytes)
     fail(ErrorCode::Internal, "kernel '" + n + "': host push constants are " +
                                   std::to_string(desc.push_constant_bytes) + " bytes, the shader's block is " +
@@ -99,8 +103,10 @@ const Pipeline& PipelineCache::get(const PipelineDesc& desc) {
   std::copy(desc.local_size, desc.local_size + 3, p->local_size);
 
   std::vector<VkDescriptorSetLayoutBinding> bindings(desc.bindings);
+  p->binding_types.assign(desc.bindings, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
+  for (uint32_t i : iface.texel_buffer_bindings) p->binding_types[i] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
   for (uint32_t i = 0; i < desc.bindings; ++i)
-    bindings[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    bindings[i] = {i, p->binding_types[i], 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
   VkDescriptorSetLayoutCreateInfo dl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   dl.bindingCount = desc.bindings;
   dl.pBindings = bindings.data();

@@ -22,7 +22,7 @@ struct PipelineDesc {
   uint32_t local_size[3] = {1, 1, 1};     // specialization ids 0, 1, 2
   std::vector<uint32_t> constants;        // specialization ids 3, 4, ...
   uint32_t shared_bytes = 0;              // workgroup memory used with these constants
-  uint32_t bindings = 0;                  // storage buffers at set 0, bindings 0 .. bindings-1
+  uint32_t bindings = 0;                  // buffers at set 0, bindings 0 .. bindings-1
   uint32_t push_constant_bytes = 0;       // must equal the shader's push-constant block size
 };
 
@@ -32,6 +32,9 @@ struct Pipeline {
   VkPipelineLayout layout = VK_NULL_HANDLE;
   VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
   uint32_t bindings = 0;
+  // Per binding, as the shader declares it: a storage buffer, or a uniform texel buffer (a
+  // samplerBuffer, read with texelFetch; its argument names the texel format, gpu::in_texels).
+  std::vector<VkDescriptorType> binding_types;
   uint32_t push_constant_bytes = 0;
   uint32_t local_size[3] = {1, 1, 1};
   ShaderInterface interface;  // as reflected from the SPIR-V

@@ -10,10 +10,12 @@ namespace focustune::gpu {
 namespace {
 // Opcodes and enumerants from the SPIR-V specification (unified 1.x).
 enum : uint32_t {
-  OpTypeInt = 21, OpTypeFloat = 22, OpTypeVector = 23, OpTypeStruct = 30, OpTypePointer = 32,
+  OpTypeInt = 21, OpTypeFloat = 22, OpTypeVector = 23, OpTypeImage = 25, OpTypeSampledImage = 27,
+  OpTypeStruct = 30, OpTypePointer = 32,
   OpVariable = 59, OpDecorate = 71, OpMemberDecorate = 72,
   DecorationSpecId = 1, DecorationBinding = 33, DecorationDescriptorSet = 34, DecorationOffset = 35,
-  StorageUniform = 2, StoragePushConstant = 9, StorageStorageBuffer = 12,
+  StorageUniformConstant = 0, StorageUniform = 2, StoragePushConstant = 9, StorageStorageBuffer = 12,
+  DimBuffer = 5,
 };
 
 struct Type {
@@ -23,6 +25,8 @@ struct Type {
   uint32_t count = 0;         // vector size
   std::vector<uint32_t> members;
   uint32_t pointee = 0, storage = 0;
+  uint32_t dim = 0, sampled = 0;  // OpTypeImage
+  uint32_t image = 0;             // OpTypeSampledImage
 };
 }  // namespace
 
@@ -55,6 +59,21 @@ ShaderInterface reflect_spirv(const uint32_t* code, size_t words, const std::str
         t.op = op;
         t.storage = w[2];
         t.pointee = w[3];
+        types[w[1]] = t;
+        break;
+      }
+      case OpTypeImage: {
+        Type t;
+        t.op = op;
+        t.dim = w[3];
+        t.sampled = w[7];
+        types[w[1]] = t;
+        break;
+      }
+      case OpTypeSampledImage: {
+        Type t;
+        t.op = op;
+        t.image = w[2];
         types[w[1]] = t;
         break;
       }
@@ -92,6 +111,14 @@ ShaderInterface reflect_spirv(const uint32_t* code, size_t words, const std::str
         out.other_descriptor_sets.push_back(set[id]);
       else
         out.storage_buffer_bindings.push_back(binding[id]);
+    } else if (ptr.storage == StorageUniformConstant) {
+      if (!binding.count(id)) continue;
+      const Type& t = types[ptr.pointee];
+      const bool texel_buffer = t.op == OpTypeSampledImage && types[t.image].dim == DimBuffer;
+      if (set.count(id) && set[id] != 0)
+        out.other_descriptor_sets.push_back(set[id]);
+      else
+        (texel_buffer ? out.texel_buffer_bindings : out.other_bindings).push_back(binding[id]);
     } else if (ptr.storage == StoragePushConstant) {
       const Type& block = types[ptr.pointee];
       for (uint32_t m = 0; m < block.members.size(); ++m) {
@@ -103,6 +130,7 @@ ShaderInterface reflect_spirv(const uint32_t* code, size_t words, const std::str
     }
   }
   std::sort(out.storage_buffer_bindings.begin(), out.storage_buffer_bindings.end());
+  std::sort(out.texel_buffer_bindings.begin(), out.texel_buffer_bindings.end());
   std::sort(out.spec_ids.begin(), out.spec_ids.end());
   return out;
 }

@@ -11,6 +11,8 @@ namespace focustune::gpu {
 
 struct ShaderInterface {
   std::vector<uint32_t> storage_buffer_bindings;  // set 0, sorted
+  std::vector<uint32_t> texel_buffer_bindings;    // uniform samplerBuffer at set 0, sorted
+  std::vector<uint32_t> other_bindings;           // images, samplers, storage texel buffers (unsupported)
   std::vector<uint32_t> other_descriptor_sets;    // bindings in sets other than 0 (unsupported)
   uint32_t push_constant_bytes = 0;
   bool push_constants_are_32bit_scalars = true;

@@ -50,6 +50,7 @@ Stream::~Stream() {
     vkEndCommandBuffer(cb_);
   }
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(ctx_.device(), p, nullptr);
+  for (VkBufferView v : views_) vkDestroyBufferView(ctx_.device(), v, nullptr);
   if (queries_) vkDestroyQueryPool(ctx_.device(), queries_, nullptr);
   if (marks_) vkDestroyQueryPool(ctx_.device(), marks_, nullptr);
   vkFreeCommandBuffers(ctx_.device(), ctx_.command_pool(), 1, &cb_);
@@ -75,7 +76,24 @@ Stream::Resolved Stream::resolve(const Arg& a, bool descriptor) const {
   if (size == 0 || size > b->size() - offset)
     fail(ErrorCode::InvalidArgument, "range of " + std::to_string(size) + " bytes at " + std::to_string(offset) +
                                          " overruns buffer '" + b->name() + "' (" + std::to_string(b->size()) + " bytes)");
-  if (descriptor) {
+  const DeviceInfo& info = ctx_.info();
+  if (descriptor && a.texel_format != VK_FORMAT_UNDEFINED) {
+    const VkDeviceSize texel = a.texel_format == VK_FORMAT_R32G32B32A32_SFLOAT   ? 16
+                               : a.texel_format == VK_FORMAT_R16G16B16A16_SFLOAT ? 8
+                                                                                 : 0;
+    if (texel == 0) fail(ErrorCode::Internal, "texel buffers are read as RGBA32F or RGBA16F quads only");
+    if (!info.uniform_texel_quads)
+      fail(ErrorCode::Unsupported, info.name + " cannot read RGBA32F and RGBA16F uniform texel buffers");
+    if (offset % info.min_texel_buffer_offset_alignment != 0 || size % texel != 0)
+      fail(ErrorCode::InvalidArgument, "texel view of " + std::to_string(size) + " bytes at " + std::to_string(offset) +
+                                           " of buffer '" + b->name() + "' is not aligned to minTexelBufferOffsetAlignment (" +
+                                           std::to_string(info.min_texel_buffer_offset_alignment) +
+                                           ") or whole texels of " + std::to_string(texel) + " bytes");
+    if (size / texel > info.max_texel_buffer_elements)
+      fail(ErrorCode::InvalidArgument, "texel view of " + std::to_string(size / texel) + " texels of buffer '" +
+                                           b->name() + "' exceeds the device's maxTexelBufferElements (" +
+                                           std::to_string(info.max_texel_buffer_elements) + ")");
+  } else if (descriptor) {
     if (size > ctx_.info().max_storage_buffer_range)
       fail(ErrorCode::InvalidArgument, "binding " + std::to_string(size) + " bytes of buffer '" + b->name() +
                                            "' exceeds the device's maxStorageBufferRange (" +
@@ -86,6 +104,18 @@ Stream::Resolved Stream::resolve(const Arg& a, bool descriptor) const {
                                            "' is not a multiple of minStorageBufferOffsetAlignment");
   }
   return {b->handle(), b->id(), offset, size, a.access};
+}
+
+VkBufferView Stream::texel_view(const Resolved& r, VkFormat format) {
+  VkBufferViewCreateInfo vi{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+  vi.buffer = r.buffer;
+  vi.format = format;
+  vi.offset = r.offset;
+  vi.range = r.size;
+  VkBufferView view = VK_NULL_HANDLE;
+  FT_VK(vkCreateBufferView(ctx_.device(), &vi, nullptr, &view));
+  views_.push_back(view);  // destroyed once the submit that reads it has finished
+  return view;
 }
 
 void Stream::order(const std::vector<Resolved>& accesses) {
@@ -118,17 +148,26 @@ void Stream::dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args,
 
   std::vector<Resolved> accesses;
   accesses.reserve(args.size());
-  for (const Arg& a : args) accesses.push_back(resolve(a, true));
+  for (const Arg& a : args) {
+    const size_t i = accesses.size();
+    const bool texel_binding = pipeline.binding_types[i] == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    if (texel_binding != (a.texel_format != VK_FORMAT_UNDEFINED))
+      fail(ErrorCode::Internal, "kernel '" + pipeline.name + "' binding " + std::to_string(i) + " is a " +
+                                    (texel_binding ? "texel buffer: pass gpu::in_texels" : "storage buffer") +
+                                    (texel_binding ? "" : ", the argument names a texel format"));
+    accesses.push_back(resolve(a, true));
+  }
 
   if (recording_ && dispatches_ >= ctx_.options().max_dispatches_per_submit) submit();
   begin_if_needed();
 
   if (sets_in_pool_ == 0 || sets_in_pool_ >= kSetsPerPool || pools_.empty()) {
-    VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kDescriptorsPerPool};
+    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kDescriptorsPerPool},
+                                           {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kDescriptorsPerPool}};
     VkDescriptorPoolCreateInfo pi{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pi.maxSets = kSetsPerPool;
-    pi.poolSizeCount = 1;
-    pi.pPoolSizes = &size;
+    pi.poolSizeCount = 2;
+    pi.pPoolSizes = sizes;
     VkDescriptorPool pool = VK_NULL_HANDLE;
     FT_VK(vkCreateDescriptorPool(ctx_.device(), &pi, nullptr, &pool));
     pools_.push_back(pool);
@@ -144,15 +183,23 @@ void Stream::dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args,
   sets_in_pool_++;
 
   std::vector<VkDescriptorBufferInfo> infos(accesses.size());
+  std::vector<VkBufferView> views(accesses.size(), VK_NULL_HANDLE);
   std::vector<VkWriteDescriptorSet> writes(accesses.size());
-  for (size_t i = 0; i < accesses.size(); ++i) {
-    infos[i] = {accesses[i].buffer, accesses[i].offset, accesses[i].size};
+  size_t i = 0;
+  for (const Arg& a : args) {
     writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     writes[i].dstSet = set;
     writes[i].dstBinding = static_cast<uint32_t>(i);
     writes[i].descriptorCount = 1;
-    writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    writes[i].pBufferInfo = &infos[i];
+    writes[i].descriptorType = pipeline.binding_types[i];
+    if (a.texel_format != VK_FORMAT_UNDEFINED) {
+      views[i] = texel_view(accesses[i], a.texel_format);
+      writes[i].pTexelBufferView = &views[i];
+    } else {
+      infos[i] = {accesses[i].buffer, accesses[i].offset, accesses[i].size};
+      writes[i].pBufferInfo = &infos[i];
+    }
+    ++i;
   }
   vkUpdateDescriptorSets(ctx_.device(), static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
 
@@ -217,6 +264,8 @@ void Stream::submit() {
   FT_VK(vkResetCommandBuffer(cb_, 0));
   for (VkDescriptorPool p : pools_) vkDestroyDescriptorPool(ctx_.device(), p, nullptr);
   pools_.clear();
+  for (VkBufferView v : views_) vkDestroyBufferView(ctx_.device(), v, nullptr);
+  views_.clear();
   sets_in_pool_ = 0;
   dispatches_ = 0;
 }

@@ -28,6 +28,9 @@ struct BufferRange {
 struct Arg {
   BufferRange range;
   Access access;
+  // For a binding the shader declares as a uniform texel buffer: the texels' format,
+  // VK_FORMAT_R32G32B32A32_SFLOAT or VK_FORMAT_R16G16B16A16_SFLOAT (fp32 or fp16 quads).
+  VkFormat texel_format = VK_FORMAT_UNDEFINED;
 };
 inline Arg in(const Buffer& b) { return {{&b, 0, VK_WHOLE_SIZE}, Access::Read}; }
 inline Arg out(const Buffer& b) { return {{&b, 0, VK_WHOLE_SIZE}, Access::Write}; }
@@ -35,6 +38,10 @@ inline Arg inout(const Buffer& b) { return {{&b, 0, VK_WHOLE_SIZE}, Access::Read
 inline Arg in(BufferRange r) { return {r, Access::Read}; }
 inline Arg out(BufferRange r) { return {r, Access::Write}; }
 inline Arg inout(BufferRange r) { return {r, Access::ReadWrite}; }
+// Read as quads through a uniform texel buffer: on CPU drivers a texel fetch costs a fraction of
+// a storage-buffer load (bench: gemmv_*). The range's offset must be a multiple of
+// minTexelBufferOffsetAlignment and its size of the texel size.
+inline Arg in_texels(BufferRange r, VkFormat format) { return {r, Access::Read, format}; }
 
 // Work-group counts for `groups` groups in total, folded into 2D when they exceed
 // maxComputeWorkGroupCount[0] (which can be 65535). Shaders recover the flat index with
@@ -83,6 +90,7 @@ class Stream {
     Access access;
   };
   Resolved resolve(const Arg& a, bool descriptor) const;
+  VkBufferView texel_view(const Resolved& r, VkFormat format);
   void begin_if_needed();
   void order(const std::vector<Resolved>& accesses);
   void flush_timestamps();
@@ -94,6 +102,7 @@ class Stream {
   uint32_t barriers_ = 0;
   uint32_t submits_ = 0;
   std::vector<VkDescriptorPool> pools_;
+  std::vector<VkBufferView> views_;  // of the texel buffers bound since the last submit
   uint32_t sets_in_pool_ = 0;
   VkQueryPool queries_ = VK_NULL_HANDLE;
   std::vector<std::string> query_labels_;

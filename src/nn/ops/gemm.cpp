@@ -46,6 +46,28 @@ ElementBinding bind(const gpu::Context& ctx, const gpu::BufferRange& r, const Vi
   return eb;
 }
 
+// The Subgroup kernel reads A and B through texel views of quads (gpu::in_texels), which start at
+// a multiple of minTexelBufferOffsetAlignment and of a quad; `first` counts the elements before the
+// view's start. Needs quad_aligned() operands, so the view ends on a whole quad.
+VkDeviceSize texel_alignment(const gpu::Context& ctx, DType t) {
+  return std::max<VkDeviceSize>(ctx.info().min_texel_buffer_offset_alignment, 4 * dtype_bytes(t));  // powers of 2
+}
+
+ElementBinding texel_binding(const gpu::Context& ctx, const gpu::BufferRange& r, const View& v, DType t,
+                             const char* what) {
+  const size_t es = dtype_bytes(t);
+  const gpu::BufferRange checked = checked_range(r, v.elements() * es, kOp, what);
+  const VkDeviceSize align = texel_alignment(ctx, t), base = checked.offset / align * align;
+  const ElementBinding eb{{r.buffer, base, checked.offset - base + checked.size},
+                          static_cast<uint32_t>((checked.offset - base) / es)};
+  checked_count(v.elements() + eb.first, kOp, what);
+  return eb;
+}
+
+VkFormat quad_format(DType t) {
+  return t == DType::F16 ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT;
+}
+
 void check_tiling(const gpu::Context& ctx, const GemmTiling& t) {
   const auto& info = ctx.info();
   if (t.block_k == 0 || t.block_k % 4 != 0 || t.tile_m == 0 || t.tile_n == 0 || t.tile_m % 4 != 0 ||
@@ -81,6 +103,20 @@ bool quad_aligned(const GemmArgs& a) {
          (a_km ? a.m : a.k) % 4 == 0 && (b_nk ? a.k : a.n) % 4 == 0;
 }
 
+// Whether A's and B's texel views fit the device's maxTexelBufferElements (65536 quads at the
+// least, lavapipe 2^27), counting the alignment bound before the view.
+bool texel_views_fit(const gpu::Context& ctx, const GemmArgs& a) {
+  const bool a_km = a.form == GemmForm::TN, b_nk = a.form == GemmForm::NT;
+  const uint32_t lda = a.lda ? a.lda : (a_km ? a.m : a.k), ldb = a.ldb ? a.ldb : (b_nk ? a.k : a.n);
+  const auto quads = [&](uint32_t rows, uint32_t cols, uint32_t ld, DType t) {
+    return ((uint64_t(rows) - 1) * ld + cols + texel_alignment(ctx, t) / dtype_bytes(t) + 3) / 4;
+  };
+  const uint64_t qa = a_km ? quads(a.k, a.m, lda, a.a_dtype) : quads(a.m, a.k, lda, a.a_dtype);
+  const uint64_t qb = b_nk ? quads(a.n, a.k, ldb, a.b_dtype) : quads(a.k, a.n, ldb, a.b_dtype);
+  const uint64_t limit = ctx.info().max_texel_buffer_elements;
+  return ctx.info().uniform_texel_quads && qa <= limit && qb <= limit;
+}
+
 }  // namespace
 
 bool gemm_subgroup_applies(const gpu::Context& ctx, const GemmArgs& a) {
@@ -90,7 +126,7 @@ bool gemm_subgroup_applies(const gpu::Context& ctx, const GemmArgs& a) {
   // The shader sizes its register tiles by the subgroup size, so that size must be fixed.
   const bool fixed_size = !info.subgroup_size_control || info.min_subgroup_size == info.max_subgroup_size;
   return (info.subgroup_operations & need) == need && sg >= 4 && sg <= 64 && (sg & (sg - 1)) == 0 && fixed_size &&
-         quad_aligned(a);
+         quad_aligned(a) && texel_views_fit(ctx, a);
 }
 
 GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
@@ -135,12 +171,25 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
   const View vb = b_nk ? make_view(a.n, a.k, a.ldb, "B") : make_view(a.k, a.n, a.ldb, "B");
   const View vc = make_view(a.m, a.n, a.ldc, "C");
 
-  const ElementBinding ba = bind(ctx, a.a, va, a.a_dtype, "A", true);
-  const ElementBinding bb = bind(ctx, a.b, vb, a.b_dtype, "B", true);
+  const GemmTiling t = tiling ? *tiling : gemm_default_tiling(ctx, a);
+  const bool subgroup = t.kernel == GemmKernel::Subgroup;
+  if (subgroup) {
+    if (!gemm_subgroup_applies(ctx, a))
+      fail(ErrorCode::Unsupported, "gemm: the subgroup kernel needs ballot subgroup operations at a fixed size, "
+                                   "A and B aligned to quads along their contiguous dimension, and texel views "
+                                   "of them within maxTexelBufferElements");
+    check_subgroup_tiling(ctx, a, t);
+  } else {
+    check_tiling(ctx, t);
+  }
+
+  const ElementBinding ba = subgroup ? texel_binding(ctx, a.a, va, a.a_dtype, "A") : bind(ctx, a.a, va, a.a_dtype, "A", true);
+  const ElementBinding bb = subgroup ? texel_binding(ctx, a.b, vb, a.b_dtype, "B") : bind(ctx, a.b, vb, a.b_dtype, "B", true);
   const ElementBinding bc = bind(ctx, a.c, vc, DType::F32, "C");
   const bool has_bias = a.bias.buffer != nullptr;
   // Without a bias, A is bound in its place (never read): every binding must be valid.
-  const ElementBinding bbias = has_bias ? bind(ctx, a.bias, View{1, a.n, a.n}, DType::F32, "bias") : ba;
+  const ElementBinding bbias =
+      has_bias ? bind(ctx, a.bias, View{1, a.n, a.n}, DType::F32, "bias") : bind(ctx, a.a, va, a.a_dtype, "A", true);
   // Overlap is judged on the bytes the views span, not on the alignment padding bound before them.
   const auto span = [](const gpu::BufferRange& r, const View& v, DType t) {
     return gpu::BufferRange{r.buffer, r.offset, v.elements() * dtype_bytes(t)};
@@ -149,17 +198,6 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
   if (overlap(sc, span(a.a, va, a.a_dtype)) || overlap(sc, span(a.b, vb, a.b_dtype)) ||
       (has_bias && overlap(sc, span(a.bias, View{1, a.n, a.n}, DType::F32))))
     bad("the output C overlaps an input range");
-
-  const GemmTiling t = tiling ? *tiling : gemm_default_tiling(ctx, a);
-  const bool subgroup = t.kernel == GemmKernel::Subgroup;
-  if (subgroup) {
-    if (!gemm_subgroup_applies(ctx, a))
-      fail(ErrorCode::Unsupported, "gemm: the subgroup kernel needs ballot subgroup operations at a fixed size and "
-                                   "A and B aligned to quads along their contiguous dimension");
-    check_subgroup_tiling(ctx, a, t);
-  } else {
-    check_tiling(ctx, t);
-  }
 
   struct Push {
     uint32_t m, n, k;
@@ -200,8 +238,7 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
                                        ctx.info().name);
     // C a quad at a time where its base, stride and row length allow (the view then spans whole quads).
     const bool c4 = bc.first % 4 == 0 && vc.ld % 4 == 0 && vc.cols % 4 == 0;
-    const gpu::PipelineDesc desc{std::string("gemm_sg_") + dtype_suffix(a.a_dtype) + "_" + dtype_suffix(a.b_dtype) +
-                                     (c4 ? "_c4" : ""),
+    const gpu::PipelineDesc desc{c4 ? "gemm_sg_c4" : "gemm_sg",
                                  {sg * t.subgroups, 1, 1},
                                  {sg, t.tile_m, t.tile_n, static_cast<uint32_t>(a.form), t.subgroups,
                                   t.share_b ? 1u : 0u},
@@ -209,7 +246,10 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
                                  4,
                                  sizeof(Push)};
     const gpu::Pipeline& p = ctx.pipeline(desc);
-    s.dispatch(p, {gpu::in(ba.range), gpu::in(bb.range), gpu::in(bbias.range), c_arg}, push,
+    s.dispatch(p,
+               {gpu::in_texels(ba.range, quad_format(a.a_dtype)), gpu::in_texels(bb.range, quad_format(a.b_dtype)),
+                gpu::in(bbias.range), c_arg},
+               push,
                gpu::fold_groups(ceil_div(uint64_t(tiles_m) * tiles_n, t.subgroups), ctx));
     return;
   }

@@ -36,10 +36,11 @@ struct GemmArgs {
 // Which shader computes the product.
 //   SharedTiles (shaders/gemm.comp): work groups stage tiles of A and B in shared memory; the
 //     kernel for GPUs, and for any shape or alignment.
-//   Subgroup (shaders/gemm_subgroup.comp): no shared memory, each subgroup loads its operands as
-//     vec4s and shares B between its lanes by subgroup broadcasts; for CPU drivers (lavapipe),
-//     where every memory access is a loop over the SIMD lanes. Needs the ballot subgroup
-//     operations and quad-aligned A and B (gemm_subgroup_applies()).
+//   Subgroup (shaders/gemm_subgroup.comp): no shared memory, each subgroup fetches its operands
+//     as quads from texel views of A and B (fp32 or fp16) and keeps its tile in registers; for
+//     CPU drivers (lavapipe), where every storage-buffer access is a loop over the SIMD lanes.
+//     Needs the ballot subgroup operations, quad-aligned A and B, and views of them within
+//     maxTexelBufferElements (gemm_subgroup_applies()).
 enum class GemmKernel { SharedTiles, Subgroup };
 
 // How one dispatch is tiled (the shader's specialization constants).
