@@ -14,6 +14,7 @@
 #include "common/error.h"
 #include "common/shared_data.h"
 #include "common/stopwatch.h"
+#include "common/version.h"
 #include "gpu_test.h"
 #include "head/ace_head_file.h"
 #include "io/ace_dataset.h"
@@ -145,6 +146,7 @@ TEST_F(Evaluate, AceReferenceHeadOnRedkitchen) {
   EXPECT_GE(good, 8);
   EXPECT_LT(median_diff, 2.0);
   const std::string json = localize::metrics_json(r);
+  EXPECT_NE(json.find("\"focustune\": \"" + std::string(version_string()) + "\""), std::string::npos) << json;
   for (const char* key : {"\"frames\": 10", "median_rotation_deg", "median_translation_cm", "pct_10cm_5deg",
                           "pct_5cm_5deg", "pct_2cm_2deg", "pct_1cm_1deg", "ms_backbone", "ms_head", "ms_ransac"})
     EXPECT_NE(json.find(key), std::string::npos) << key;

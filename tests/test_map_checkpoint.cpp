@@ -178,6 +178,8 @@ TEST_F(MapCheckpointTest, CommandKeepsProgressOnSigintAndTheSameCommandFinishes)
   EXPECT_NE(second.output.find("going on from " + ckpt), std::string::npos) << second.output;
   EXPECT_NE(read_bytes(json).find("\"resumed_iterations\": " + std::to_string(kept)), std::string::npos)
       << read_bytes(json);
+  EXPECT_NE(read_bytes(json).find("\"focustune\": \"" + std::string(version_string()) + "\""), std::string::npos)
+      << "the stats name the build";
   EXPECT_TRUE(fs::exists(map));
   EXPECT_FALSE(fs::exists(ckpt));
 }

@@ -60,7 +60,19 @@ cols = [("5cm/5deg %", "pct_5cm_5deg", "e"), ("10cm/5deg %", "pct_10cm_5deg", "e
 def fmt(vals):
     if len(vals) == 1: return f"{vals[0]:.4g}"
     return f"{statistics.mean(vals):.4g} ± {statistics.pstdev(vals):.2g}"
+# Each map's stats name the build that made it (older stats do not); a run may span builds
+# whose training is the same, e.g. a benchmark resumed with a faster binary.
+builds = {}
+for sampling in ("focus", "uniform"):
+    for k in range(seeds):
+        tag = f"{sampling}-{2089 + k}"
+        path = os.path.join(out, tag + ".map.json")
+        if os.path.exists(path) and os.path.exists(os.path.join(out, tag + ".eval.json")):
+            v = json.load(open(path)).get("focustune", "(build not recorded)")
+            builds.setdefault(v.split("(")[-1].rstrip(")") if "(" in v else v, []).append(tag)
+made = "; ".join(f"{b}: {', '.join(t)}" for b, t in builds.items()) if len(builds) > 1 else None
 print(f"\nredkitchen benchmark, budget '{budget}', {seeds} seed(s), device: {device}, focustune {commit}")
+if made: print(f"maps made by: {made}")
 print("| sampling | seeds | " + " | ".join(c[0] for c in cols) + " |")
 print("|---" * (len(cols) + 2) + "|")
 for sampling in ("focus", "uniform"):

@@ -11,6 +11,7 @@
 #include "cli/common.h"
 #include "cli/progress.h"
 #include "common/json_writer.h"
+#include "common/version.h"
 #include "io/atomic_file.h"
 #include "mapping/map_scene.h"
 
@@ -23,6 +24,7 @@ namespace {
 
 std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st) {
   JsonObject j;
+  j.text("focustune", version_string());  // the build that made the map
   j.text("scene", o.scene);
   j.text("map", o.out);
   j.text("sampling", mapping::sampling_name(o.sampling));

@@ -7,6 +7,7 @@
 
 #include "common/error.h"
 #include "common/json_writer.h"
+#include "common/version.h"
 #include "common/stopwatch.h"
 #include "debug/debug_dir.h"
 #include "debug/eval_pictures.h"
@@ -105,6 +106,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
 std::string metrics_json(const EvaluationResult& r) {
   const eval::Accuracy& a = r.accuracy;
   JsonObject j;
+  j.text("focustune", version_string());
   j.integer("frames", a.frames);
   j.number("median_rotation_deg", a.median_rotation_deg, 6);
   j.number("median_translation_cm", a.median_translation_cm, 6);
