@@ -4,15 +4,18 @@
 // layer). Every invocation owns PX output pixels (WG apart, so neighbouring lanes read and write
 // neighbouring pixels) and CO output channels, all in registers. The weights an invocation reads
 // depend only on its work group, never on the lane, so all lanes read the same weight at once:
-// a broadcast on GPUs, one cached line on lavapipe (which turns every storage access into a loop
-// over its SIMD lanes: there a load shared by all lanes costs a fraction of a divergent one).
+// a broadcast on GPUs. Activations and weights are read through uniform texel buffers: lavapipe
+// turns every storage-buffer access into a loop over its SIMD lanes, while a texel fetch gathers
+// the lanes' values in one go (bench xfeat_, with the cores shared: 24 -> 24 at 120x160
+// 40 -> 19 ms, 64 -> 64 at 60x80 72 -> 32 ms, 1 -> 4 at 480x640 16.5 -> 9.5 ms).
 //
 // CO and PX stay at or below 32: loops with more iterations are not unrolled by every compiler
 // (Mesa's NIR stops at 32), and a register array indexed in a loop that is not unrolled lives in
 // memory, which costs several times the arithmetic.
 //
-// Activations NCHW (fp32 or fp16 storage), weights [Cout][Cin][KH][KW] and bias fp32. Kernel
-// size and stride are specialization constants so that the tap loops have constant trip counts.
+// Activations NCHW (fp32 or fp16 texels, as the host's view says), weights [Cout][Cin][KH][KW]
+// (fp32 texels) and bias fp32. Kernel size and stride are specialization constants so that the
+// tap loops have constant trip counts.
 //! variant conv2d_direct_f32:
 //! variant conv2d_direct_f16: IN_FP16 OUT_FP16
 #extension GL_GOOGLE_include_directive : require
@@ -28,8 +31,8 @@ layout(constant_id = 8) const uint SX = 1;
 
 const uint KK = KH * KW;
 
-layout(std430, binding = 0) readonly buffer X { IN_T x[]; };
-layout(std430, binding = 1) readonly buffer Wt { float wt[]; };
+layout(binding = 0) uniform samplerBuffer x;
+layout(binding = 1) uniform samplerBuffer wt;
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 3) writeonly buffer Y { OUT_T y[]; };
 layout(push_constant) uniform Push {
@@ -79,12 +82,12 @@ void main() {
         for (uint j = 0; j < PX; ++j) {
           const int iy = iy0[j] + int(ky), ix = ix0[j] + int(kx);
           const bool ok = uint(iy) < p.h && uint(ix) < p.w;
-          v[j] = float(x[ok ? xc + uint(iy) * p.w + uint(ix) : 0]);
+          v[j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
           if (!ok) v[j] = 0.0;
         }
         const uint k = ci * KK + ky * KW + kx;
         for (uint c = 0; c < CO; ++c) {
-          const float wv = wt[wrow[c] + k];
+          const float wv = texelFetch(wt, int(wrow[c] + k)).x;
           for (uint j = 0; j < PX; ++j) acc[c][j] = fma(wv, v[j], acc[c][j]);
         }
       }

@@ -91,7 +91,7 @@ class RuntimeTest : public GpuTest {};
 // test_gemm_variants.cpp.
 TEST_F(RuntimeTest, TexelBufferArgumentsAreChecked) {
   const gpu::DeviceInfo& info = ctx().info();
-  if (!info.uniform_texel_quads) GTEST_SKIP() << info.name << " has no RGBA32F uniform texel buffers";
+  if (!info.uniform_texel_floats) GTEST_SKIP() << info.name << " has no RGBA32F uniform texel buffers";
   const uint32_t sg = info.subgroup_size ? info.subgroup_size : 8;
   const gpu::PipelineDesc desc{"gemm_sg", {sg, 1, 1}, {sg, 4, 4 * sg, 0, 1, 0}, 0, 4, 60};
   const gpu::Pipeline& p = ctx().pipeline(desc);
@@ -128,7 +128,7 @@ TEST_F(RuntimeTest, TexelBufferArgumentsAreChecked) {
   }
   e = error_of({gpu::in_texels({&a}, VK_FORMAT_R8G8B8A8_UNORM), gpu::in_texels({&a}, f32x4), gpu::in(a), gpu::out(c)},
                ErrorCode::Internal);
-  EXPECT_NE(e.find("RGBA32F or RGBA16F"), std::string::npos) << e;
+  EXPECT_NE(e.find("R32F, R16F, RGBA32F or RGBA16F"), std::string::npos) << e;
 }
 
 TEST_F(RuntimeTest, ValidationMessagesAreCaught) {

@@ -90,11 +90,12 @@ static DeviceInfo read_device(VkPhysicalDevice dev, uint32_t index) {
   info.min_storage_buffer_offset_alignment = lim.minStorageBufferOffsetAlignment;
   info.max_texel_buffer_elements = lim.maxTexelBufferElements;
   info.min_texel_buffer_offset_alignment = lim.minTexelBufferOffsetAlignment;
-  info.uniform_texel_quads = true;
-  for (VkFormat f : {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R16G16B16A16_SFLOAT}) {
+  info.uniform_texel_floats = true;
+  for (VkFormat f : {VK_FORMAT_R32_SFLOAT, VK_FORMAT_R16_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT,
+                     VK_FORMAT_R16G16B16A16_SFLOAT}) {
     VkFormatProperties fp{};
     vkGetPhysicalDeviceFormatProperties(dev, f, &fp);
-    if (!(fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT)) info.uniform_texel_quads = false;
+    if (!(fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT)) info.uniform_texel_floats = false;
   }
   info.non_coherent_atom_size = lim.nonCoherentAtomSize;
   info.timestamp_period_ns = lim.timestampPeriod;

@@ -31,8 +31,8 @@ struct DeviceInfo {
   uint64_t min_storage_buffer_offset_alignment = 0;
   uint32_t max_texel_buffer_elements = 0;
   uint64_t min_texel_buffer_offset_alignment = 0;
-  // Uniform texel buffers of RGBA32F and RGBA16F quads (required by the spec; checked anyway).
-  bool uniform_texel_quads = false;
+  // Uniform texel buffers of R32F, R16F, RGBA32F and RGBA16F (required by the spec; checked anyway).
+  bool uniform_texel_floats = false;
   uint64_t non_coherent_atom_size = 0;
   uint64_t device_local_bytes = 0;  // largest device-local heap
 

@@ -66,6 +66,16 @@ void Stream::begin_if_needed() {
   dispatches_ = 0;
 }
 
+VkDeviceSize texel_bytes(VkFormat format) {
+  switch (format) {
+    case VK_FORMAT_R16_SFLOAT: return 2;
+    case VK_FORMAT_R32_SFLOAT: return 4;
+    case VK_FORMAT_R16G16B16A16_SFLOAT: return 8;
+    case VK_FORMAT_R32G32B32A32_SFLOAT: return 16;
+    default: return 0;
+  }
+}
+
 Stream::Resolved Stream::resolve(const Arg& a, bool descriptor) const {
   const Buffer* b = a.range.buffer;
   if (!b || !b->valid()) fail(ErrorCode::InvalidArgument, "a kernel argument is an empty buffer");
@@ -78,12 +88,10 @@ Stream::Resolved Stream::resolve(const Arg& a, bool descriptor) const {
                                          " overruns buffer '" + b->name() + "' (" + std::to_string(b->size()) + " bytes)");
   const DeviceInfo& info = ctx_.info();
   if (descriptor && a.texel_format != VK_FORMAT_UNDEFINED) {
-    const VkDeviceSize texel = a.texel_format == VK_FORMAT_R32G32B32A32_SFLOAT   ? 16
-                               : a.texel_format == VK_FORMAT_R16G16B16A16_SFLOAT ? 8
-                                                                                 : 0;
-    if (texel == 0) fail(ErrorCode::Internal, "texel buffers are read as RGBA32F or RGBA16F quads only");
-    if (!info.uniform_texel_quads)
-      fail(ErrorCode::Unsupported, info.name + " cannot read RGBA32F and RGBA16F uniform texel buffers");
+    const VkDeviceSize texel = texel_bytes(a.texel_format);
+    if (texel == 0) fail(ErrorCode::Internal, "texel buffers are read as R32F, R16F, RGBA32F or RGBA16F only");
+    if (!info.uniform_texel_floats)
+      fail(ErrorCode::Unsupported, info.name + " cannot read R32F, R16F, RGBA32F and RGBA16F uniform texel buffers");
     if (offset % info.min_texel_buffer_offset_alignment != 0 || size % texel != 0)
       fail(ErrorCode::InvalidArgument, "texel view of " + std::to_string(size) + " bytes at " + std::to_string(offset) +
                                            " of buffer '" + b->name() + "' is not aligned to minTexelBufferOffsetAlignment (" +

@@ -28,8 +28,8 @@ struct BufferRange {
 struct Arg {
   BufferRange range;
   Access access;
-  // For a binding the shader declares as a uniform texel buffer: the texels' format,
-  // VK_FORMAT_R32G32B32A32_SFLOAT or VK_FORMAT_R16G16B16A16_SFLOAT (fp32 or fp16 quads).
+  // For a binding the shader declares as a uniform texel buffer: the texels' format, fp32 or fp16
+  // values or quads (VK_FORMAT_R32_SFLOAT, R16_SFLOAT, R32G32B32A32_SFLOAT, R16G16B16A16_SFLOAT).
   VkFormat texel_format = VK_FORMAT_UNDEFINED;
 };
 inline Arg in(const Buffer& b) { return {{&b, 0, VK_WHOLE_SIZE}, Access::Read}; }
@@ -42,6 +42,8 @@ inline Arg inout(BufferRange r) { return {r, Access::ReadWrite}; }
 // a storage-buffer load (bench: gemmv_*). The range's offset must be a multiple of
 // minTexelBufferOffsetAlignment and its size of the texel size.
 inline Arg in_texels(BufferRange r, VkFormat format) { return {r, Access::Read, format}; }
+// Bytes per texel of the formats above, 0 for any other.
+VkDeviceSize texel_bytes(VkFormat format);
 
 // Work-group counts for `groups` groups in total, folded into 2D when they exceed
 // maxComputeWorkGroupCount[0] (which can be 65535). Shaders recover the flat index with

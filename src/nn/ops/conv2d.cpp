@@ -94,8 +94,11 @@ void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, c
       4,
       sizeof(Push)};
   const gpu::Pipeline& p = ctx.pipeline(desc);
-  s.dispatch(p, {gpu::in(input), gpu::in(weights), gpu::in(bias), gpu::out(output)}, push,
-             gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
+  const VkFormat x_format = a.dtype == DType::F16 ? VK_FORMAT_R16_SFLOAT : VK_FORMAT_R32_SFLOAT;
+  s.dispatch(p,
+             {gpu::in_texels(input, x_format), gpu::in_texels(weights, VK_FORMAT_R32_SFLOAT), gpu::in(bias),
+              gpu::out(output)},
+             push, gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
 }
 
 }  // namespace
@@ -104,6 +107,18 @@ uint32_t Conv2dArgs::out_height() const { return out_size(height, kernel_h, stri
 uint32_t Conv2dArgs::out_width() const { return out_size(width, kernel_w, stride_w, pad_w); }
 uint64_t Conv2dArgs::flops() const {
   return 2ull * batch * out_channels * in_channels * kernel_h * kernel_w * out_height() * out_width();
+}
+
+// The direct kernel reads the input and the weights through texel views (one value per texel):
+// their offsets must suit minTexelBufferOffsetAlignment and their lengths maxTexelBufferElements
+// (65536 at the least, lavapipe 2^27); elsewhere the GEMM kernel takes the layer.
+static bool direct_texels_fit(const gpu::Context& ctx, const Conv2dArgs& a) {
+  const gpu::DeviceInfo& info = ctx.info();
+  const uint64_t in = uint64_t(a.batch) * a.in_channels * a.height * a.width;
+  const uint64_t w = uint64_t(a.out_channels) * a.in_channels * a.kernel_h * a.kernel_w;
+  const VkDeviceSize align = std::max<VkDeviceSize>(info.min_texel_buffer_offset_alignment, 1);
+  return info.uniform_texel_floats && in <= info.max_texel_buffer_elements && w <= info.max_texel_buffer_elements &&
+         a.input.offset % align == 0 && a.weights.offset % align == 0;
 }
 
 Conv2dTiling conv2d_default_tiling(const gpu::Context& ctx, const Conv2dArgs& a) {
@@ -120,7 +135,7 @@ Conv2dTiling conv2d_default_tiling(const gpu::Context& ctx, const Conv2dArgs& a)
   // wider layers, 1x1 layers and small images reuse the GEMM's shared tiles better.
   const bool few_channels = a.out_channels <= 32;
   const bool wide_image = a.out_channels <= 64 && a.kernel_h * a.kernel_w > 1 && pixels >= 4096;
-  if (few_channels || wide_image) {
+  if ((few_channels || wide_image) && direct_texels_fit(ctx, a)) {
     t.kernel = Conv2dKernel::Direct;
     const uint32_t blocks = (a.out_channels + 31) / 32;
     t.direct_channels = (a.out_channels + blocks - 1) / blocks;
@@ -174,7 +189,11 @@ void conv2d(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling* tiling) {
 
   const Conv2dTiling t = tiling ? *tiling : conv2d_default_tiling(ctx, a);
   check_tiling(ctx, t);
-
+  if (t.kernel == Conv2dKernel::Direct && !direct_texels_fit(ctx, a))
+    fail(ErrorCode::Unsupported, "conv2d: the direct kernel needs the input and weights as texel views: offsets "
+                                 "at multiples of minTexelBufferOffsetAlignment (" +
+                                     std::to_string(ctx.info().min_texel_buffer_offset_alignment) +
+                                     ") and at most maxTexelBufferElements values");
   if (t.kernel == Conv2dKernel::Direct)
     record_direct(s, a, t, input, weights, bias, output, has_bias);
   else

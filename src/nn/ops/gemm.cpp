@@ -114,7 +114,7 @@ bool texel_views_fit(const gpu::Context& ctx, const GemmArgs& a) {
   const uint64_t qa = a_km ? quads(a.k, a.m, lda, a.a_dtype) : quads(a.m, a.k, lda, a.a_dtype);
   const uint64_t qb = b_nk ? quads(a.n, a.k, ldb, a.b_dtype) : quads(a.k, a.n, ldb, a.b_dtype);
   const uint64_t limit = ctx.info().max_texel_buffer_elements;
-  return ctx.info().uniform_texel_quads && qa <= limit && qb <= limit;
+  return ctx.info().uniform_texel_floats && qa <= limit && qb <= limit;
 }
 
 }  // namespace
