@@ -25,8 +25,8 @@ struct Type {
   uint32_t count = 0;         // vector size
   std::vector<uint32_t> members;
   uint32_t pointee = 0, storage = 0;
-  uint32_t dim = 0, sampled = 0;  // OpTypeImage
-  uint32_t image = 0;             // OpTypeSampledImage
+  uint32_t dim = 0;    // OpTypeImage
+  uint32_t image = 0;  // OpTypeSampledImage
 };
 }  // namespace
 
@@ -45,36 +45,20 @@ ShaderInterface reflect_spirv(const uint32_t* code, size_t words, const std::str
     const uint32_t* w = code + i;
     switch (op) {
       case OpTypeInt:
-      case OpTypeFloat: types[w[1]] = Type{op, w[2], 0, 0, {}, 0, 0}; break;
-      case OpTypeVector: types[w[1]] = Type{op, 0, w[2], w[3], {}, 0, 0}; break;
-      case OpTypeStruct: {
-        Type t;
-        t.op = op;
-        t.members.assign(w + 2, w + len);
-        types[w[1]] = t;
-        break;
-      }
-      case OpTypePointer: {
-        Type t;
-        t.op = op;
-        t.storage = w[2];
-        t.pointee = w[3];
-        types[w[1]] = t;
-        break;
-      }
-      case OpTypeImage: {
-        Type t;
-        t.op = op;
-        t.dim = w[3];
-        t.sampled = w[7];
-        types[w[1]] = t;
-        break;
-      }
+      case OpTypeFloat:
+      case OpTypeVector:
+      case OpTypeStruct:
+      case OpTypePointer:
+      case OpTypeImage:
       case OpTypeSampledImage: {
-        Type t;
+        Type& t = types[w[1]];
         t.op = op;
-        t.image = w[2];
-        types[w[1]] = t;
+        if (op == OpTypeInt || op == OpTypeFloat) t.width = w[2];
+        if (op == OpTypeVector) t.component = w[2], t.count = w[3];
+        if (op == OpTypeStruct) t.members.assign(w + 2, w + len);
+        if (op == OpTypePointer) t.storage = w[2], t.pointee = w[3];
+        if (op == OpTypeImage) t.dim = w[3];  // a storage texel buffer is an image not wrapped in a sampler
+        if (op == OpTypeSampledImage) t.image = w[2];
         break;
       }
       case OpVariable: variables.emplace_back(w[1], w[2]); break;
