@@ -15,7 +15,12 @@
 #include "head/head_spec.h"
 #include "mapping/buffer_budget.h"
 #include "mapping/training_buffer.h"
+#include "common/numeric.h"
+#include "nn/ops/conv2d.h"
+#include "nn/ops/gemm.h"
 #include "nn/ops/launch.h"
+#include "nn/reference/conv2d.h"
+#include "nn/tensor_io.h"
 #include "shared_data.h"
 #include "synthetic_scene.h"
 #include "test_files.h"
@@ -151,6 +156,48 @@ TEST(DisabledFeatures, AbsentStorage16RefusesFp16Buffers) {
   const Error unknown = error_from([&] { gpu::Context bad(o); });
   EXPECT_EQ(unknown.code(), ErrorCode::InvalidArgument);
   EXPECT_NE(std::string(unknown.what()).find("unknown feature 'warp-drive'"), std::string::npos) << unknown.what();
+}
+
+// Without texel buffers the kernels that read them step aside: the GEMM takes its shared tiles,
+// a narrow convolution the GEMM convolution, and the result still matches the CPU reference.
+TEST(DisabledFeatures, WithoutTexelBuffersTheStorageBufferKernelsRun) {
+  gpu::ContextOptions o = validated();
+  o.disable_features = "texels";
+  gpu::Context ctx(o);
+  EXPECT_FALSE(ctx.info().uniform_texel_floats);
+  nn::GemmArgs g;
+  g.m = g.n = g.k = 256;
+  EXPECT_FALSE(nn::gemm_subgroup_applies(ctx, g));
+  EXPECT_EQ(nn::gemm_default_tiling(ctx, g).kernel, nn::GemmKernel::SharedTiles);
+
+  const nn::ref::Conv2dShape shape{1, 8, 24, 20, 16, 3, 3, 1, 1, 1, 1};
+  const auto x = random_vector(8 * 24 * 20, 3), w = random_vector(16 * 8 * 9, 4, -0.1f, 0.1f), b = random_vector(16, 5);
+  const auto want = nn::ref::conv2d(shape, x, w, b, true);
+  gpu::Buffer gx = nn::upload_floats(ctx, x, nn::DType::F32, "x"), gw = nn::upload_floats(ctx, w, nn::DType::F32, "w");
+  gpu::Buffer gb = nn::upload_floats(ctx, b, nn::DType::F32, "b");
+  gpu::Buffer gy = ctx.create_buffer(want.size() * 4, "y");
+  nn::Conv2dArgs a;
+  a.in_channels = 8;
+  a.height = 24;
+  a.width = 20;
+  a.out_channels = 16;
+  a.relu = true;
+  a.input = {&gx};
+  a.weights = {&gw};
+  a.bias = {&gb};
+  a.output = {&gy};
+  EXPECT_EQ(nn::conv2d_default_tiling(ctx, a).kernel, nn::Conv2dKernel::Gemm) << "16 channels go direct with texels";
+  gpu::Stream s(ctx);
+  nn::conv2d(s, a);
+  s.submit();
+  EXPECT_LE(max_relative_error(nn::download_floats(ctx, gy, want.size(), nn::DType::F32), want), 1e-5);
+
+  nn::Conv2dTiling direct;
+  direct.kernel = nn::Conv2dKernel::Direct;
+  const Error e = error_from([&] { nn::conv2d(s, a, &direct); });
+  EXPECT_EQ(e.code(), ErrorCode::Unsupported);
+  EXPECT_NE(std::string(e.what()).find("texel views"), std::string::npos) << e.what();
+  EXPECT_EQ(ctx.validation_message_count(), 0u);
 }
 
 TEST(DeviceLost, AnInjectedLossIsADeviceLostErrorAndTheContextStillCloses) {

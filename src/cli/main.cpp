@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
       "Environment: FOCUSTUNE_DEVICE (device index or name), FOCUSTUNE_VALIDATION=1|sync,\n"
       "FOCUSTUNE_PROFILE=1, FOCUSTUNE_SHARED (data and weights folder, like --shared),\n"
       "FOCUSTUNE_MEMORY_LIMIT (like --memory-limit); for testing fallbacks and failure paths:\n"
-      "FOCUSTUNE_DISABLE_FEATURES=storage16,float16,subgroups (treat as absent),\n"
+      "FOCUSTUNE_DISABLE_FEATURES=storage16,float16,subgroups,texels (treat as absent),\n"
       "FOCUSTUNE_INJECT_DEVICE_LOST=N (the N-th GPU submit fails as a lost device).");
 
   GlobalOptions g;

@@ -107,9 +107,10 @@ void disable_features(DeviceInfo& info, const std::string& list) {
     if (name == "storage16") info.storage_16bit = false;
     else if (name == "float16") info.float16_arithmetic = false;
     else if (name == "subgroups") info.subgroup_operations = 0;
+    else if (name == "texels") info.uniform_texel_floats = false;
     else if (!name.empty())
       fail(ErrorCode::InvalidArgument, "FOCUSTUNE_DISABLE_FEATURES: unknown feature '" + name +
-                                           "' (known: storage16, float16, subgroups)");
+                                           "' (known: storage16, float16, subgroups, texels)");
     start = end + 1;
   }
 }

@@ -40,7 +40,8 @@ struct ContextOptions {
   // any machine. Also $FOCUSTUNE_MEMORY_LIMIT ("512M", "2G").
   uint64_t memory_limit = 0;
   // Device features to treat as absent although the driver has them, comma-separated:
-  // "storage16" (16-bit storage buffers), "float16" (fp16 arithmetic), "subgroups". Runs the
+  // "storage16" (16-bit storage buffers), "float16" (fp16 arithmetic), "subgroups", "texels"
+  // (uniform texel buffers of R32F, R16F, RGBA32F and RGBA16F). Runs the
   // fallback paths of weaker devices anywhere; also $FOCUSTUNE_DISABLE_FEATURES.
   std::string disable_features;
   // Fault injection for tests of the device-loss path: the N-th submit (1-based) reports
