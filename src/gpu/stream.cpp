@@ -102,12 +102,12 @@ Stream::Resolved Stream::resolve(const Arg& a, bool descriptor) const {
                                            b->name() + "' exceeds the device's maxTexelBufferElements (" +
                                            std::to_string(info.max_texel_buffer_elements) + ")");
   } else if (descriptor) {
-    if (size > ctx_.info().max_storage_buffer_range)
+    if (size > info.max_storage_buffer_range)
       fail(ErrorCode::InvalidArgument, "binding " + std::to_string(size) + " bytes of buffer '" + b->name() +
                                            "' exceeds the device's maxStorageBufferRange (" +
-                                           std::to_string(ctx_.info().max_storage_buffer_range) +
+                                           std::to_string(info.max_storage_buffer_range) +
                                            "); bind it in chunks");
-    if (offset % ctx_.info().min_storage_buffer_offset_alignment != 0)
+    if (offset % info.min_storage_buffer_offset_alignment != 0)
       fail(ErrorCode::InvalidArgument, "binding offset " + std::to_string(offset) + " of buffer '" + b->name() +
                                            "' is not a multiple of minStorageBufferOffsetAlignment");
   }

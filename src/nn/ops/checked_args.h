@@ -40,12 +40,14 @@ struct ElementBinding {
   gpu::BufferRange range;
   uint32_t first = 0;
 };
+// `alignment` 0 means minStorageBufferOffsetAlignment; a texel view passes its own.
 inline ElementBinding element_binding(const gpu::Context& ctx, gpu::BufferRange r, size_t element_bytes,
-                                      const std::string& op, const char* what) {
+                                      const std::string& op, const char* what, VkDeviceSize alignment = 0) {
   if (r.offset % element_bytes != 0)
     fail(ErrorCode::InvalidArgument,
          op + ": " + what + " offset " + std::to_string(r.offset) + " is not a multiple of the element size");
-  const VkDeviceSize align = std::max<VkDeviceSize>(ctx.info().min_storage_buffer_offset_alignment, 1);
+  const VkDeviceSize align =
+      std::max<VkDeviceSize>(alignment ? alignment : ctx.info().min_storage_buffer_offset_alignment, 1);
   const VkDeviceSize base = r.offset / align * align;
   return {{r.buffer, base, r.size + (r.offset - base)}, static_cast<uint32_t>((r.offset - base) / element_bytes)};
 }

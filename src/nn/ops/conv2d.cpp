@@ -94,10 +94,9 @@ void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, c
       4,
       sizeof(Push)};
   const gpu::Pipeline& p = ctx.pipeline(desc);
-  const VkFormat x_format = a.dtype == DType::F16 ? VK_FORMAT_R16_SFLOAT : VK_FORMAT_R32_SFLOAT;
   s.dispatch(p,
-             {gpu::in_texels(input, x_format), gpu::in_texels(weights, VK_FORMAT_R32_SFLOAT), gpu::in(bias),
-              gpu::out(output)},
+             {gpu::in_texels(input, texel_format(a.dtype, false)),
+              gpu::in_texels(weights, texel_format(DType::F32, false)), gpu::in(bias), gpu::out(output)},
              push, gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "common/error.h"
 #include "nn/ops/checked_args.h"
@@ -33,11 +34,12 @@ bool overlap(const gpu::BufferRange& x, const gpu::BufferRange& y) {
 }
 
 // Checks the range for the view and binds it; the shader indexes first + row * ld + col in 32 bits.
+// `alignment` as element_binding's (0: a storage buffer's).
 ElementBinding bind(const gpu::Context& ctx, const gpu::BufferRange& r, const View& v, DType t, const char* what,
-                    bool whole_quads = false) {
+                    bool whole_quads = false, VkDeviceSize alignment = 0) {
   const size_t es = dtype_bytes(t);
   const gpu::BufferRange checked = checked_range(r, v.elements() * es, kOp, what);
-  ElementBinding eb = element_binding(ctx, checked, es, kOp, what);
+  ElementBinding eb = element_binding(ctx, checked, es, kOp, what, alignment);
   checked_count(v.elements() + eb.first, kOp, what);
   // The shader declares A and B as arrays of 4-element quads: where the buffer has room, bind
   // whole quads so that the last scalar reads stay inside the array's declared length.
@@ -46,26 +48,11 @@ ElementBinding bind(const gpu::Context& ctx, const gpu::BufferRange& r, const Vi
   return eb;
 }
 
-// The Subgroup kernel reads A and B through texel views of quads (gpu::in_texels), which start at
-// a multiple of minTexelBufferOffsetAlignment and of a quad; `first` counts the elements before the
-// view's start. Needs quad_aligned() operands, so the view ends on a whole quad.
+// The Subgroup kernel reads A and B through texel views of quads (gpu::in_texels), bound from a
+// multiple of minTexelBufferOffsetAlignment and of a quad; with quad_aligned() operands the view
+// then ends on a whole quad.
 VkDeviceSize texel_alignment(const gpu::Context& ctx, DType t) {
   return std::max<VkDeviceSize>(ctx.info().min_texel_buffer_offset_alignment, 4 * dtype_bytes(t));  // powers of 2
-}
-
-ElementBinding texel_binding(const gpu::Context& ctx, const gpu::BufferRange& r, const View& v, DType t,
-                             const char* what) {
-  const size_t es = dtype_bytes(t);
-  const gpu::BufferRange checked = checked_range(r, v.elements() * es, kOp, what);
-  const VkDeviceSize align = texel_alignment(ctx, t), base = checked.offset / align * align;
-  const ElementBinding eb{{r.buffer, base, checked.offset - base + checked.size},
-                          static_cast<uint32_t>((checked.offset - base) / es)};
-  checked_count(v.elements() + eb.first, kOp, what);
-  return eb;
-}
-
-VkFormat quad_format(DType t) {
-  return t == DType::F16 ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R32G32B32A32_SFLOAT;
 }
 
 void check_tiling(const gpu::Context& ctx, const GemmTiling& t) {
@@ -94,27 +81,30 @@ void check_subgroup_tiling(const gpu::Context& ctx, const GemmArgs& a, const Gem
                                      " exceed " + ctx.info().name + "'s work-group limits");
 }
 
+// A's and B's views as the form stores them (stride 0: packed), unchecked: make_view() checks.
+std::pair<View, View> operand_views(const GemmArgs& a) {
+  const auto view = [](uint32_t rows, uint32_t cols, uint32_t ld) { return View{rows, cols, ld ? ld : cols}; };
+  return {a.form == GemmForm::TN ? view(a.k, a.m, a.lda) : view(a.m, a.k, a.lda),
+          a.form == GemmForm::NT ? view(a.n, a.k, a.ldb) : view(a.k, a.n, a.ldb)};
+}
+
 // The Subgroup kernel reads A and B only as whole quads along their contiguous dimension.
 bool quad_aligned(const GemmArgs& a) {
-  const bool a_km = a.form == GemmForm::TN, b_nk = a.form == GemmForm::NT;
-  const uint32_t lda = a.lda ? a.lda : (a_km ? a.m : a.k), ldb = a.ldb ? a.ldb : (b_nk ? a.k : a.n);
+  const auto [va, vb] = operand_views(a);
   const size_t ea = dtype_bytes(a.a_dtype), eb = dtype_bytes(a.b_dtype);
-  return a.a.offset % (4 * ea) == 0 && a.b.offset % (4 * eb) == 0 && lda % 4 == 0 && ldb % 4 == 0 &&
-         (a_km ? a.m : a.k) % 4 == 0 && (b_nk ? a.k : a.n) % 4 == 0;
+  return a.a.offset % (4 * ea) == 0 && a.b.offset % (4 * eb) == 0 && va.ld % 4 == 0 && vb.ld % 4 == 0 &&
+         va.cols % 4 == 0 && vb.cols % 4 == 0;
 }
 
 // Whether A's and B's texel views fit the device's maxTexelBufferElements (65536 quads at the
 // least, lavapipe 2^27), counting the alignment bound before the view.
 bool texel_views_fit(const gpu::Context& ctx, const GemmArgs& a) {
-  const bool a_km = a.form == GemmForm::TN, b_nk = a.form == GemmForm::NT;
-  const uint32_t lda = a.lda ? a.lda : (a_km ? a.m : a.k), ldb = a.ldb ? a.ldb : (b_nk ? a.k : a.n);
-  const auto quads = [&](uint32_t rows, uint32_t cols, uint32_t ld, DType t) {
-    return ((uint64_t(rows) - 1) * ld + cols + texel_alignment(ctx, t) / dtype_bytes(t) + 3) / 4;
+  const auto [va, vb] = operand_views(a);
+  const auto quads = [&](const View& v, DType t) {
+    return (v.elements() + texel_alignment(ctx, t) / dtype_bytes(t) + 3) / 4;
   };
-  const uint64_t qa = a_km ? quads(a.k, a.m, lda, a.a_dtype) : quads(a.m, a.k, lda, a.a_dtype);
-  const uint64_t qb = b_nk ? quads(a.n, a.k, ldb, a.b_dtype) : quads(a.k, a.n, ldb, a.b_dtype);
   const uint64_t limit = ctx.info().max_texel_buffer_elements;
-  return ctx.info().uniform_texel_floats && qa <= limit && qb <= limit;
+  return ctx.info().uniform_texel_floats && quads(va, a.a_dtype) <= limit && quads(vb, a.b_dtype) <= limit;
 }
 
 }  // namespace
@@ -183,8 +173,8 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
     check_tiling(ctx, t);
   }
 
-  const ElementBinding ba = subgroup ? texel_binding(ctx, a.a, va, a.a_dtype, "A") : bind(ctx, a.a, va, a.a_dtype, "A", true);
-  const ElementBinding bb = subgroup ? texel_binding(ctx, a.b, vb, a.b_dtype, "B") : bind(ctx, a.b, vb, a.b_dtype, "B", true);
+  const ElementBinding ba = bind(ctx, a.a, va, a.a_dtype, "A", true, subgroup ? texel_alignment(ctx, a.a_dtype) : 0);
+  const ElementBinding bb = bind(ctx, a.b, vb, a.b_dtype, "B", true, subgroup ? texel_alignment(ctx, a.b_dtype) : 0);
   const ElementBinding bc = bind(ctx, a.c, vc, DType::F32, "C");
   const bool has_bias = a.bias.buffer != nullptr;
   // Without a bias, A is bound in its place (never read): every binding must be valid.
@@ -247,8 +237,8 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
                                  sizeof(Push)};
     const gpu::Pipeline& p = ctx.pipeline(desc);
     s.dispatch(p,
-               {gpu::in_texels(ba.range, quad_format(a.a_dtype)), gpu::in_texels(bb.range, quad_format(a.b_dtype)),
-                gpu::in(bbias.range), c_arg},
+               {gpu::in_texels(ba.range, texel_format(a.a_dtype, true)),
+                gpu::in_texels(bb.range, texel_format(a.b_dtype, true)), gpu::in(bbias.range), c_arg},
                push,
                gpu::fold_groups(ceil_div(uint64_t(tiles_m) * tiles_n, t.subgroups), ctx));
     return;

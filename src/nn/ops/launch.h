@@ -23,4 +23,11 @@ inline void require_dtype(const gpu::Context& ctx, DType dtype, const char* op) 
 
 inline uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
 
+// The texel format a kernel reads `dtype` values through (gpu::in_texels): one value or a quad
+// per texel.
+inline VkFormat texel_format(DType dtype, bool quads) {
+  if (dtype == DType::F16) return quads ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R16_SFLOAT;
+  return quads ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
+}
+
 }  // namespace focustune::nn
