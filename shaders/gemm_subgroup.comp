@@ -154,9 +154,12 @@ void main() {
         }
       }
     }
-    [[unroll]] for (uint q = 0; q < 4; ++q)
-      [[unroll]] for (uint i = 0; i < TM; ++i)
-        [[unroll]] for (uint j = 0; j < TN; ++j) acc[i][j] = fma(av[i][q], bv[q][j], acc[i][j]);
+    // k innermost: each accumulator is read and written once per quad of k, not once per k (on a
+    // CPU the tile lives in stack memory, and that traffic bounded the loop: 1.3-1.6x on lavapipe).
+    // Two quads per step measured no faster again.
+    [[unroll]] for (uint i = 0; i < TM; ++i)
+      [[unroll]] for (uint j = 0; j < TN; ++j)
+        [[unroll]] for (uint q = 0; q < 4; ++q) acc[i][j] = fma(av[i][q], bv[q][j], acc[i][j]);
   }
 
   [[unroll]] for (uint i = 0; i < TM; ++i) {
