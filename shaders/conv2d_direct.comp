@@ -77,20 +77,22 @@ void main() {
   for (uint ci = 0; ci < p.cin; ++ci) {
     const uint xc = x_base + ci * hw;
     for (uint ky = 0; ky < KH; ++ky) {
+      // A row of taps per pass over the register tile, the tap innermost: each accumulator is
+      // read and written once per row, not once per tap (on a CPU the tile lives in stack memory).
+      float v[KW][PX], wv[KW][CO];
       for (uint kx = 0; kx < KW; ++kx) {
-        float v[PX];
         for (uint j = 0; j < PX; ++j) {
           const int iy = iy0[j] + int(ky), ix = ix0[j] + int(kx);
           const bool ok = uint(iy) < p.h && uint(ix) < p.w;
-          v[j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
-          if (!ok) v[j] = 0.0;
+          v[kx][j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
+          if (!ok) v[kx][j] = 0.0;
         }
         const uint k = ci * KK + ky * KW + kx;
-        for (uint c = 0; c < CO; ++c) {
-          const float wv = texelFetch(wt, int(wrow[c] + k)).x;
-          for (uint j = 0; j < PX; ++j) acc[c][j] = fma(wv, v[j], acc[c][j]);
-        }
+        for (uint c = 0; c < CO; ++c) wv[kx][c] = texelFetch(wt, int(wrow[c] + k)).x;
       }
+      for (uint c = 0; c < CO; ++c)
+        for (uint j = 0; j < PX; ++j)
+          for (uint kx = 0; kx < KW; ++kx) acc[c][j] = fma(wv[kx][c], v[kx][j], acc[c][j]);
     }
   }
 
