@@ -1,7 +1,8 @@
 #version 450
-// 2D convolution computed directly, without shared memory, for layers where a GEMM tile would
-// waste most of its work (few output channels, as in the XFeat stem and the ACE encoder's first
-// layer). Every invocation owns PX output pixels (WG apart, so neighbouring lanes read and write
+// 2D convolution computed directly, without shared memory: every layer on CPU drivers (lavapipe
+// turns each shared-memory access into a loop over its SIMD lanes) and, elsewhere, layers where
+// a GEMM tile would waste most of its work (few output channels, as in the XFeat stem and the ACE
+// encoder's first layer); conv2d_default_tiling() has the measurements. Every invocation owns PX output pixels (WG apart, so neighbouring lanes read and write
 // neighbouring pixels) and CO output channels, all in registers. The weights an invocation reads
 // depend only on its work group, never on the lane, so all lanes read the same weight at once:
 // a broadcast on GPUs. Activations and weights are read through uniform texel buffers: lavapipe
@@ -28,6 +29,7 @@ layout(constant_id = 5) const uint KH = 3;
 layout(constant_id = 6) const uint KW = 3;
 layout(constant_id = 7) const uint SY = 1;
 layout(constant_id = 8) const uint SX = 1;
+layout(constant_id = 9) const uint WQ = 1;  // weights per texel: 1 (R32F view) or 4 (RGBA32F)
 
 const uint KK = KH * KW;
 
@@ -74,25 +76,50 @@ void main() {
   uint wrow[CO];
   for (uint c = 0; c < CO; ++c) wrow[c] = min(co0 + c, p.cout - 1) * K;
 
-  for (uint ci = 0; ci < p.cin; ++ci) {
-    const uint xc = x_base + ci * hw;
-    for (uint ky = 0; ky < KH; ++ky) {
-      // A row of taps per pass over the register tile, the tap innermost: each accumulator is
-      // read and written once per row, not once per tap (on a CPU the tile lives in stack memory).
-      float v[KW][PX], wv[KW][CO];
-      for (uint kx = 0; kx < KW; ++kx) {
+  if (WQ == 4u) {
+    // Weights as quads of k (the host's view is RGBA32F, and K % 4 == 0): four taps per pass,
+    // a quarter of the weight fetches; taps are taken in k order, as below.
+    for (uint k0 = 0; k0 < K; k0 += 4u) {
+      float v[4][PX];
+      for (uint t = 0; t < 4u; ++t) {
+        const uint k = k0 + t, ci = k / KK, tap = k % KK;
+        const int ky = int(tap / KW), kx = int(tap % KW);
+        const uint xc = x_base + ci * hw;
         for (uint j = 0; j < PX; ++j) {
-          const int iy = iy0[j] + int(ky), ix = ix0[j] + int(kx);
+          const int iy = iy0[j] + ky, ix = ix0[j] + kx;
           const bool ok = uint(iy) < p.h && uint(ix) < p.w;
-          v[kx][j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
-          if (!ok) v[kx][j] = 0.0;
+          v[t][j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
+          if (!ok) v[t][j] = 0.0;
         }
-        const uint k = ci * KK + ky * KW + kx;
-        for (uint c = 0; c < CO; ++c) wv[kx][c] = texelFetch(wt, int(wrow[c] + k)).x;
       }
+      vec4 wq[CO];
+      for (uint c = 0; c < CO; ++c) wq[c] = texelFetch(wt, int((wrow[c] + k0) / 4u));
       for (uint c = 0; c < CO; ++c)
         for (uint j = 0; j < PX; ++j)
-          for (uint kx = 0; kx < KW; ++kx) acc[c][j] = fma(wv[kx][c], v[kx][j], acc[c][j]);
+          for (uint t = 0; t < 4u; ++t) acc[c][j] = fma(wq[c][t], v[t][j], acc[c][j]);
+    }
+  } else {
+    for (uint ci = 0; ci < p.cin; ++ci) {
+      const uint xc = x_base + ci * hw;
+      for (uint ky = 0; ky < KH; ++ky) {
+        // A row of taps per pass over the register tile, the tap innermost: each accumulator is
+        // read and written once per row, not once per tap (on a CPU the tile lives in stack
+        // memory).
+        float v[KW][PX], wv[KW][CO];
+        for (uint kx = 0; kx < KW; ++kx) {
+          for (uint j = 0; j < PX; ++j) {
+            const int iy = iy0[j] + int(ky), ix = ix0[j] + int(kx);
+            const bool ok = uint(iy) < p.h && uint(ix) < p.w;
+            v[kx][j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
+            if (!ok) v[kx][j] = 0.0;
+          }
+          const uint k = ci * KK + ky * KW + kx;
+          for (uint c = 0; c < CO; ++c) wv[kx][c] = texelFetch(wt, int(wrow[c] + k)).x;
+        }
+        for (uint c = 0; c < CO; ++c)
+          for (uint j = 0; j < PX; ++j)
+            for (uint kx = 0; kx < KW; ++kx) acc[c][j] = fma(wv[kx][c], v[kx][j], acc[c][j]);
+      }
     }
   }
 

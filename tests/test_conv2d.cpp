@@ -165,24 +165,40 @@ TEST_F(Conv2dFixture, EveryDirectTilingMatchesReference) {
   // single invocation per group and more invocations than pixels.
   const nn::Conv2dTiling tilings[] = {direct(32, 16, 64), direct(24, 16, 8), direct(1, 1, 1), direct(7, 5, 32),
                                       direct(8, 16, 128), direct(32, 8, 4)};
+  // Cin 13 reads the weights one per texel (K = 117); Cin 16 (K = 144) a quad of k per texel,
+  // whose quads straddle input channels and kernel rows.
   for (DType t : {F32, F16}) {
     if (t == F16 && !ctx().info().storage_16bit) continue;
-    const Case c{1, 13, 13, 17, 65, 3, 3, 2, 1, 1, 1, true, t};
-    for (const auto& tiling : tilings) {
-      if (tiling.invocations() > ctx().info().max_workgroup_invocations) continue;
-      EXPECT_LE(run(c, &tiling), tolerance(c)) << c << " direct " << tiling.direct_channels << "x"
-                                               << tiling.direct_pixels << "x" << tiling.direct_invocations;
+    for (uint32_t cin : {13u, 16u}) {
+      const Case c{1, cin, 13, 17, 65, 3, 3, 2, 1, 1, 1, true, t};
+      for (const auto& tiling : tilings) {
+        if (tiling.invocations() > ctx().info().max_workgroup_invocations) continue;
+        EXPECT_LE(run(c, &tiling), tolerance(c)) << c << " direct " << tiling.direct_channels << "x"
+                                                 << tiling.direct_pixels << "x" << tiling.direct_invocations;
+      }
     }
   }
 }
 
 TEST_F(Conv2dFixture, DefaultPicksDirectForFewChannels) {
   nn::Conv2dArgs a = args({1, 8, 240, 320, 24, 3, 3, 2, 2, 1, 1, true, F32});
-  EXPECT_EQ(nn::conv2d_default_tiling(ctx(), a).kernel, nn::Conv2dKernel::Direct);
+  nn::Conv2dTiling t = nn::conv2d_default_tiling(ctx(), a);
+  EXPECT_EQ(t.kernel, nn::Conv2dKernel::Direct);
+  EXPECT_EQ(t.direct_channels, 24u);
   EXPECT_EQ(nn::conv2d_kernel_name(ctx(), a), "conv2d_direct_f32");
+  // A wide layer: the direct kernel on CPU drivers (32 channels x 8 pixels per invocation), the
+  // GEMM's shared tiles elsewhere.
   a = args({1, 256, 60, 80, 256, 3, 3, 1, 1, 1, 1, true, F16});
-  EXPECT_EQ(nn::conv2d_default_tiling(ctx(), a).kernel, nn::Conv2dKernel::Gemm);
-  EXPECT_EQ(nn::conv2d_kernel_name(ctx(), a), "conv2d_gemm_f16");
+  t = nn::conv2d_default_tiling(ctx(), a);
+  if (ctx().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU) {
+    EXPECT_EQ(t.kernel, nn::Conv2dKernel::Direct);
+    EXPECT_EQ(t.direct_channels, 32u);
+    EXPECT_EQ(t.direct_pixels, 8u);
+    EXPECT_EQ(nn::conv2d_kernel_name(ctx(), a), "conv2d_direct_f16");
+  } else {
+    EXPECT_EQ(t.kernel, nn::Conv2dKernel::Gemm);
+    EXPECT_EQ(nn::conv2d_kernel_name(ctx(), a), "conv2d_gemm_f16");
+  }
 }
 
 TEST_F(Conv2dFixture, SelfCheckPasses) {
@@ -195,7 +211,9 @@ TEST_F(Conv2dFixture, SelfCheckPasses) {
     direct |= r.kernel.rfind("conv2d_direct_", 0) == 0;
     gemm |= r.kernel.rfind("conv2d_gemm_", 0) == 0;
   }
-  EXPECT_TRUE(direct && gemm) << "the self-check reaches both kernels";
+  // On a CPU driver every layer takes the direct kernel (conv2d_default_tiling).
+  const bool cpu = ctx().info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  EXPECT_TRUE(direct && (gemm || cpu)) << "the self-check reaches the kernels conv2d() picks";
 }
 
 TEST_F(Conv2dFixture, WithoutBias) {

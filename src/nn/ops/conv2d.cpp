@@ -68,6 +68,11 @@ void record_gemm(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, con
              gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
 }
 
+// The direct kernel reads the weights a quad of k per texel where each output channel's row of
+// k = Cin * KH * KW starts at a whole quad (every XFeat and ACE layer but the 1-channel stems):
+// a quarter of the weight fetches, which on lavapipe cost more than the multiply-adds they feed.
+bool direct_weight_quads(const Conv2dArgs& a) { return uint64_t(a.in_channels) * a.kernel_h * a.kernel_w % 4 == 0; }
+
 void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, const gpu::BufferRange& input,
                    const gpu::BufferRange& weights, const gpu::BufferRange& bias, const gpu::BufferRange& output,
                    bool has_bias) {
@@ -86,17 +91,18 @@ void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, c
       static_cast<uint32_t>(ceil_div(uint64_t(ho) * wo, uint64_t(t.direct_pixels) * t.direct_invocations));
   const Push push{a.batch,   a.in_channels, a.height,         a.width,            a.out_channels, ho,     wo,
                   a.pad_h,   a.pad_w,       a.relu ? 1u : 0u, has_bias ? 1u : 0u, tiles_m,        tiles_n};
+  const bool weight_quads = direct_weight_quads(a);
   const gpu::PipelineDesc desc{
       std::string("conv2d_direct_") + dtype_suffix(a.dtype),
       {t.direct_invocations, 1, 1},
-      {t.direct_channels, t.direct_pixels, a.kernel_h, a.kernel_w, a.stride_h, a.stride_w},
+      {t.direct_channels, t.direct_pixels, a.kernel_h, a.kernel_w, a.stride_h, a.stride_w, weight_quads ? 4u : 1u},
       0,
       4,
       sizeof(Push)};
   const gpu::Pipeline& p = ctx.pipeline(desc);
   s.dispatch(p,
              {gpu::in_texels(input, texel_format(a.dtype, false)),
-              gpu::in_texels(weights, texel_format(DType::F32, false)), gpu::in(bias), gpu::out(output)},
+              gpu::in_texels(weights, texel_format(DType::F32, weight_quads)), gpu::in(bias), gpu::out(output)},
              push, gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
 }
 
@@ -126,19 +132,23 @@ Conv2dTiling conv2d_default_tiling(const gpu::Context& ctx, const Conv2dArgs& a)
   const uint32_t max_inv = std::min<uint32_t>(ctx.info().max_workgroup_invocations, ctx.info().max_workgroup_size[0]);
   const uint64_t pixels = uint64_t(a.out_height()) * a.out_width();
   Conv2dTiling t;
-  // Measured on lavapipe (bench/bench_conv2d.cpp, process CPU time, both tilings in the same run):
-  // with up to 32 output channels a GEMM tile stages and multiplies mostly padding, while the
-  // direct kernel keeps every output channel of a pixel in registers (XFeat 1 -> 4 at 480x640:
-  // 52-62 -> 13-16 ms; 8 -> 8 at 240x320: 47-51 -> 19-21 ms; ACE 1 -> 32: 128-134 -> 57-59 ms).
-  // 3x3 layers of up to 64 channels on large images still gain (64 -> 64 at 60x80: 55 -> 43 ms);
-  // wider layers, 1x1 layers and small images reuse the GEMM's shared tiles better.
+  // Measured on lavapipe (bench/bench_conv2d.cpp, both kernels in the same run): with weights read
+  // a quad of k per texel, the direct kernel beats the shared-memory GEMM on every XFeat and ACE
+  // layer there, 2-3x on the wide ones (XFeat 64 -> 128 s2 at 30x40 6.1 -> 2.7 ms, 128 -> 128 at
+  // 15x20 12.3 -> 6.4 ms; ACE 256 -> 512 at 60x80 1447 -> 506 ms), since lavapipe turns every
+  // shared-memory access into a loop over its SIMD lanes. 32 channels x 8 pixels per invocation
+  // ran faster than 16 pixels on the wide layers (a register tile of 256 values); narrow layers
+  // keep 16. On other devices (no GPU measured yet) the GEMM keeps the layers where its shared
+  // tiles reuse data: over 32 output channels, unless a 3x3 layer of up to 64 covers a large image
+  // (measured on lavapipe before the weight quads: 64 -> 64 at 60x80 55 -> 43 ms).
+  const bool cpu = ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU;
   const bool few_channels = a.out_channels <= 32;
   const bool wide_image = a.out_channels <= 64 && a.kernel_h * a.kernel_w > 1 && pixels >= 4096;
-  if ((few_channels || wide_image) && direct_texels_fit(ctx, a)) {
+  if ((cpu || few_channels || wide_image) && direct_texels_fit(ctx, a)) {
     t.kernel = Conv2dKernel::Direct;
     const uint32_t blocks = (a.out_channels + 31) / 32;
     t.direct_channels = (a.out_channels + blocks - 1) / blocks;
-    t.direct_pixels = 16;
+    t.direct_pixels = cpu ? std::clamp<uint32_t>(256 / t.direct_channels, 8, 16) : 16;
     t.direct_invocations = std::min<uint32_t>(64, max_inv);
     // Small images: fewer invocations per group rather than groups of mostly idle lanes.
     while (t.direct_invocations > 8 && ceil_div(pixels, t.direct_pixels) < 2ull * t.direct_invocations)
