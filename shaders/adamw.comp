@@ -4,17 +4,21 @@
 //   p <- p (1 - lr wd);  m <- b1 m + (1 - b1) g;  v <- b2 v + (1 - b2) g^2
 //   p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
 // The host folds the learning rate and the bias corrections into `decay`, `step_size` and
-// `inv_sqrt_c2` (computed in double), so the kernel needs no step count.
+// `inv_sqrt_c2` (computed in double), so the kernel needs no step count. adamw_q4 takes a quad of
+// parameters per invocation (see relu_backward.comp).
 //! variant adamw:
+//! variant adamw_q4: QUADS
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
+#include "storage.glsl"
+#include "quads.glsl"
 
-layout(std430, binding = 0) buffer P { float param[]; };
-layout(std430, binding = 1) buffer M { float m1[]; };
-layout(std430, binding = 2) buffer V { float m2[]; };
-layout(std430, binding = 3) readonly buffer G { float grad[]; };
+layout(std430, binding = 0) buffer P { F32_Q param[]; };
+layout(std430, binding = 1) buffer M { F32_Q m1[]; };
+layout(std430, binding = 2) buffer V { F32_Q m2[]; };
+layout(std430, binding = 3) readonly buffer G { F32_Q grad[]; };
 layout(push_constant) uniform Push {
-  uint n;
+  uint n;  // parameters, or quads in adamw_q4
   float decay;        // 1 - lr * weight_decay
   float beta1, beta2;
   float step_size;    // lr / (1 - beta1^t)
@@ -25,9 +29,9 @@ layout(push_constant) uniform Push {
 void main() {
   const uint i = flat_invocation_index();
   if (i >= p.n) return;
-  const float g = grad[i];
-  const float m = p.beta1 * m1[i] + (1.0 - p.beta1) * g;
-  const float v = p.beta2 * m2[i] + (1.0 - p.beta2) * g * g;
+  const F32_Q g = grad[i];
+  const F32_Q m = p.beta1 * m1[i] + (1.0 - p.beta1) * g;
+  const F32_Q v = p.beta2 * m2[i] + (1.0 - p.beta2) * g * g;
   m1[i] = m;
   m2[i] = v;
   param[i] = param[i] * p.decay - p.step_size * m / (sqrt(v) * p.inv_sqrt_c2 + p.eps);

@@ -335,9 +335,10 @@ TEST(Runtime, ProfilerRecordsKernelTimes) {
   nn::add(s, {&c}, {&a}, {&c}, n, DType::F32);
   s.submit();
   const auto& entries = ctx.profiler().entries();
-  ASSERT_EQ(entries.count("add_f32"), 1u);
-  EXPECT_EQ(entries.at("add_f32").count, 2u);
-  EXPECT_GT(entries.at("add_f32").total_ms, 0.0);
+  // n % 4 == 0: the quad variant.
+  ASSERT_EQ(entries.count("add_q4_f32"), 1u);
+  EXPECT_EQ(entries.at("add_q4_f32").count, 2u);
+  EXPECT_GT(entries.at("add_q4_f32").total_ms, 0.0);
   EXPECT_EQ(ctx.validation_message_count(), 0u);
 }
 
