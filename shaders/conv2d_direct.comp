@@ -2,8 +2,9 @@
 // 2D convolution computed directly, without shared memory: every layer on CPU drivers (lavapipe
 // turns each shared-memory access into a loop over its SIMD lanes) and, elsewhere, layers where
 // a GEMM tile would waste most of its work (few output channels, as in the XFeat stem and the ACE
-// encoder's first layer); conv2d_default_tiling() has the measurements. Every invocation owns PX output pixels (WG apart, so neighbouring lanes read and write
-// neighbouring pixels) and CO output channels, all in registers. The weights an invocation reads
+// encoder's first layer); conv2d_default_tiling() has the measurements. Every invocation owns PX
+// output pixels (WG apart, so neighbouring lanes read and write neighbouring pixels) and CO
+// output channels, all in registers. The weights an invocation reads
 // depend only on its work group, never on the lane, so all lanes read the same weight at once:
 // a broadcast on GPUs. Activations and weights are read through uniform texel buffers: lavapipe
 // turns every storage-buffer access into a loop over its SIMD lanes, while a texel fetch gathers
@@ -15,7 +16,7 @@
 // memory, which costs several times the arithmetic.
 //
 // Activations NCHW (fp32 or fp16 texels, as the host's view says), weights [Cout][Cin][KH][KW]
-// (fp32 texels) and bias fp32. Kernel size and stride are specialization constants so that the
+// (fp32 texels, one value or, with WQ = 4, a quad of k each) and bias fp32. Kernel size and stride are specialization constants so that the
 // tap loops have constant trip counts.
 //! variant conv2d_direct_f32:
 //! variant conv2d_direct_f16: IN_FP16 OUT_FP16
