@@ -200,15 +200,10 @@ void HeadTrainer::relu_backward(gpu::Stream& s, gpu::BufferRange a, nn::DType a_
   const nn::ElementBinding ea = nn::checked_tensor(ctx_, a, n, a_type, kOp, "relu backward input");
   // An absent operand is bound to the other one (read-only either way, never read by the kernel).
   const gpu::BufferRange rb = whole(b ? *b : *mask, n), rm = whole(mask ? *mask : *b, n);
-  // A quad per invocation where n and a's first element allow (relu_backward.comp).
-  const uint32_t q = n % 4 == 0 && ea.first % 4 == 0 ? 4 : 1;
-  const gpu::Pipeline& p =
-      ctx_.pipeline({std::string(q == 4 ? "relu_backward_q4_" : "relu_backward_") + nn::dtype_suffix(a_type),
-                     {local, 1, 1},
-                     {},
-                     0,
-                     4,
-                     sizeof(Push)});
+  // a is viewed from an aligned offset, so its first element decides too (relu_backward.comp).
+  const uint32_t q = nn::quad_width(n, ea.first);
+  const gpu::Pipeline& p = ctx_.pipeline(
+      {nn::quad_variant("relu_backward", q, nn::dtype_suffix(a_type)), {local, 1, 1}, {}, 0, 4, sizeof(Push)});
   s.dispatch(p, {gpu::in(ea.range), gpu::in(rb), gpu::in(rm), gpu::out(whole(y, n))},
              Push{n / q, ea.first / q, b ? 1u : 0u, mask ? 1u : 0u}, gpu::fold_groups(nn::ceil_div(n / q, local), ctx_));
 }
@@ -337,12 +332,12 @@ void HeadTrainer::record_update(gpu::Stream& s, uint64_t iteration, uint64_t tot
   const double lr = one_cycle_lr(iteration, total, options_.lr);
   const double t = double(iteration + 1);
   const double c1 = 1 - std::pow(o.beta1, t), c2 = 1 - std::pow(o.beta2, t);
-  const uint32_t q = total_ % 4 == 0 ? 4 : 1;  // a quad per invocation where the count allows
+  const uint32_t q = nn::quad_width(total_);
   const uint32_t n = static_cast<uint32_t>(total_ / q);
   const Push push{n,           float(1 - lr * o.weight_decay), float(o.beta1), float(o.beta2), float(lr / c1),
                   float(1 / std::sqrt(c2)), float(o.eps)};
   const uint32_t local = nn::local_size_1d(ctx_);
-  const gpu::Pipeline& p = ctx_.pipeline({q == 4 ? "adamw_q4" : "adamw", {local, 1, 1}, {}, 0, 4, sizeof(Push)});
+  const gpu::Pipeline& p = ctx_.pipeline({nn::quad_variant("adamw", q), {local, 1, 1}, {}, 0, 4, sizeof(Push)});
   s.dispatch(p, {gpu::inout(params_), gpu::inout(m_), gpu::inout(v_), gpu::in(grads_)}, push,
              gpu::fold_groups(nn::ceil_div(n, local), ctx_));
 }

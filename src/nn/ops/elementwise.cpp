@@ -9,11 +9,11 @@ namespace focustune::nn {
 void add(gpu::Stream& s, gpu::BufferRange a, gpu::BufferRange b, gpu::BufferRange c, uint32_t n, DType dtype,
          bool relu) {
   if (n == 0) return;
-  // A quad per invocation where n allows (every binding starts at its own offset).
-  const bool quads = n % 4 == 0;
+  // Every binding starts at its own offset, so only n decides the width.
+  const uint32_t q = quad_width(n);
   struct Push {
     uint32_t n, relu;
-  } push{quads ? n / 4 : n, relu ? 1u : 0u};
+  } push{n / q, relu ? 1u : 0u};
   gpu::Context& ctx = s.context();
   const uint32_t local = local_size_1d(ctx);
   const std::string op = "add";
@@ -21,8 +21,8 @@ void add(gpu::Stream& s, gpu::BufferRange a, gpu::BufferRange b, gpu::BufferRang
   b = checked_range(b, uint64_t(n) * dtype_bytes(dtype), op, "b");
   c = checked_range(c, uint64_t(n) * dtype_bytes(dtype), op, "c");
   require_dtype(ctx, dtype, "add");
-  const gpu::Pipeline& p = ctx.pipeline(
-      {std::string(quads ? "add_q4_" : "add_") + dtype_suffix(dtype), {local, 1, 1}, {}, 0, 3, sizeof(Push)});
+  const gpu::Pipeline& p =
+      ctx.pipeline({quad_variant("add", q, dtype_suffix(dtype)), {local, 1, 1}, {}, 0, 3, sizeof(Push)});
   s.dispatch(p, {gpu::in(a), gpu::in(b), gpu::out(c)}, push, gpu::fold_groups(ceil_div(push.n, local), ctx));
 }
 
