@@ -256,6 +256,10 @@ class MapSyntheticTest : public GpuTest {
                 st.valid_fraction, st.fill_seconds, st.train_seconds);
     ASSERT_EQ(st.images, scene_.train_poses.size());
     ASSERT_EQ(st.instances, o.buffer);
+    // The median iteration: positive, and at least half the iterations take as long, all within
+    // the training's wall time.
+    EXPECT_GT(st.median_step_seconds, 0.0);
+    EXPECT_LE(st.median_step_seconds * double((st.iterations + 1) / 2), st.train_seconds);
 
     const map::Map m = map::read_map(o.out);
     ASSERT_EQ(m.clusters.size(), 1u);

@@ -51,6 +51,7 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.number("valid_fraction", st.valid_fraction);
   j.number("fill_seconds", st.fill_seconds);
   j.number("train_seconds", st.train_seconds);
+  j.number("median_step_seconds", st.median_step_seconds);
   j.integer("map_bytes", st.map_bytes);
   j.integer("resumed_iterations", st.resumed_iterations);
   j.integer("clusters", o.clusters);

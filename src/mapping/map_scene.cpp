@@ -304,6 +304,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   map::Map m;
   uint32_t batch = 0;
   uint64_t done = 0;
+  std::vector<double> step_seconds;  // every iteration this run made, for the median
   std::vector<debug::TrainingRow> curve;  // per iteration of every head, for the debug curve and table
   // Checkpoints: the heads trained so far plus the one in training.
   std::vector<TrainingProgress> finished;
@@ -354,6 +355,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
       }
     }();
     if (checkpointing) finished.push_back(std::move(trained.progress));
+    step_seconds.insert(step_seconds.end(), trained.step_seconds.begin(), trained.step_seconds.end());
     if (c == 0) stats.first_loss = trained.first_loss;
     stats.final_loss += trained.final_loss / o.clusters;
     stats.valid_fraction += trained.valid_fraction / o.clusters;
@@ -404,6 +406,11 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   map::write_map(o.out, m);
   stats.map_bytes = std::filesystem::file_size(o.out);
   stats.train_seconds = seconds_before + seconds_since(t_train);
+  if (!step_seconds.empty()) {
+    const auto mid = step_seconds.begin() + step_seconds.size() / 2;
+    std::nth_element(step_seconds.begin(), mid, step_seconds.end());
+    stats.median_step_seconds = *mid;
+  }
   if (checkpointing) {
     std::error_code ignored;  // one left behind would only make the same command skip its training
     std::filesystem::remove(o.checkpoint, ignored);

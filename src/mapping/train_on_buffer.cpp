@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/error.h"
+#include "common/stopwatch.h"
 #include "mapping/permutation.h"
 #include "train/head_trainer.h"
 
@@ -77,6 +78,7 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
       fail(ErrorCode::Interrupted, "training interrupted at iteration " + std::to_string(it) + " of " +
                                        std::to_string(total));
     }
+    const auto t_step = SteadyClock::now();
     const uint64_t epoch = it / per_epoch, k = it % per_epoch;
     if (k == 0 || perm.empty()) perm = permutation(size, o.seed, kShuffleStream + o.shuffle_stream, epoch);
     // (index in its chunk, slot) pairs, grouped by chunk so each chunk is one gather.
@@ -116,6 +118,7 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
     const train::HeadStepStats st = trainer.download_stats();
     history.loss.push_back(st.mean_loss);
     history.valid.push_back(st.valid_fraction);
+    out.step_seconds.push_back(seconds_since(t_step));
     if (o.on_iteration) o.on_iteration(it, total, st.mean_loss, st.valid_fraction);
     if (o.checkpoint_due && o.checkpoint_due()) save();
   }

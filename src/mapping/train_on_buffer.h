@@ -4,6 +4,7 @@
 // chunks and fed to one HeadTrainer step (one submit per iteration).
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "gpu/context.h"
 #include "head/head_spec.h"
@@ -43,6 +44,10 @@ struct TrainedHead {
   double first_loss = 0;    // the first iteration's batch loss
   double final_loss = 0;    // mean batch loss over the last (up to 10) iterations
   double valid_fraction = 0;  // share of valid predictions in the last batch
+  // Wall seconds of each iteration this run made (batch gather, step, loss read back; not the
+  // trainer's setup nor checkpoint writes): the steady per-step cost, apart from the first
+  // iteration's pipeline creation.
+  std::vector<double> step_seconds;
   // With options.checkpoint set: the finished training's history and final state, which a map
   // checkpoint keeps for the heads already trained.
   TrainingProgress progress;
