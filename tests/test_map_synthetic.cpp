@@ -256,8 +256,10 @@ class MapSyntheticTest : public GpuTest {
                 st.valid_fraction, st.fill_seconds, st.train_seconds);
     ASSERT_EQ(st.images, scene_.train_poses.size());
     ASSERT_EQ(st.instances, o.buffer);
-    // The median iteration: positive, and at least half the iterations take as long, all within
-    // the training's wall time.
+    // The median visit and iteration: positive, and at least half the visits (iterations) take as
+    // long, all within the fill's (training's) wall time.
+    EXPECT_GT(st.median_visit_seconds, 0.0);
+    EXPECT_LE(st.median_visit_seconds * double((st.visits + 1) / 2), st.fill_seconds);
     EXPECT_GT(st.median_step_seconds, 0.0);
     EXPECT_LE(st.median_step_seconds * double((st.iterations + 1) / 2), st.train_seconds);
 

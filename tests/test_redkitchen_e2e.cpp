@@ -72,6 +72,8 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
   EXPECT_GT(json_number(st, "allowed_cell_fraction"), 0.08);  // ~16% at 2.5 px of 240 rows
   EXPECT_LT(json_number(st, "allowed_cell_fraction"), 0.30);
   EXPECT_LT(json_number(st, "final_loss"), 0.5 * json_number(st, "first_loss"));
+  EXPECT_GT(json_number(st, "median_visit_seconds"), 0.0);
+  EXPECT_LE(json_number(st, "median_visit_seconds") * (json_number(st, "visits") / 2), json_number(st, "fill_seconds"));
   EXPECT_GT(json_number(st, "median_step_seconds"), 0.0);
   EXPECT_LE(json_number(st, "median_step_seconds") * (json_number(st, "iterations") / 2), json_number(st, "train_seconds"));
 

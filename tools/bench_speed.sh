@@ -8,9 +8,10 @@
 #   tools/bench_speed.sh [FRAMES] [THREADS]     FRAMES mapping frames (default 20), THREADS for
 #                                               both sides (default: every core)
 #
-# focustune's figures come from its own stats: `map --json` (fill seconds per visit; the median
-# of its FRAMES/5 training iterations, as PyTorch's side times steps after a warm-up one, where
-# the first also creates the pipelines) and `eval --json` (per-stage query medians).
+# focustune's figures come from its own stats: `map --json` (the median of its FRAMES visits and
+# of its FRAMES/5 training iterations: PyTorch's side times both after warm-up runs, and our
+# first visit and iteration also create the pipelines) and `eval --json` (per-stage query
+# medians).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FRAMES=${1:-20}
@@ -48,7 +49,7 @@ m = json.load(open(out + "/map.json"))
 e = json.load(open(out + "/eval.json"))
 t = dict((l.split()[0], float(l.split()[1])) for l in open(out + "/torch.txt"))
 ours = {
-    "fill, one visit (decode, augment, backbone, mask, sample)": 1000.0 * m["fill_seconds"] / m["visits"],
+    "fill, one visit (decode, augment, backbone, mask, sample)": 1000.0 * m["median_visit_seconds"],
     "training step, batch 5120, width 512": 1000.0 * m["median_step_seconds"],
     "query: decode + backbone + head (480 rows, 512-wide head)": e["ms_load"] + e["ms_backbone"] + e["ms_head"],
 }

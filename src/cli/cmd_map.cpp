@@ -50,6 +50,7 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.boolean("diverged", st.diverged);
   j.number("valid_fraction", st.valid_fraction);
   j.number("fill_seconds", st.fill_seconds);
+  j.number("median_visit_seconds", st.median_visit_seconds);
   j.number("train_seconds", st.train_seconds);
   j.number("median_step_seconds", st.median_step_seconds);
   j.integer("map_bytes", st.map_bytes);

@@ -15,6 +15,7 @@
 #include "debug/debug_dir.h"
 #include "debug/map_pictures.h"
 #include "debug/point_cloud.h"
+#include "eval/metrics.h"
 #include "gpu/scratch_buffer.h"
 #include "head/head_spec.h"
 #include "image/image.h"
@@ -203,6 +204,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   // into the buffer of the frame's cluster.
   gpu::Buffer gray, validity, features, mask;
   uint64_t cells_total = 0, cells_allowed = 0;
+  std::vector<double> visit_seconds;  // decode to committed samples, for the median
   gpu::Stream s(ctx);
   for (uint32_t pass = 0; pass < o.max_passes && !all_full(); ++pass) {
     stats.passes = pass + 1;
@@ -212,6 +214,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
                                          " visits; " + o.out + " was not written");
       TrainingBuffer& buffer = *buffers[clustering.cluster_of[fi]];
       if (buffer.full()) continue;
+      const auto t_visit = Clock::now();
       const io::Frame& f = scene.frames[fi];
       const image::RgbaImage img = image::load_image(f.image_path);
       const image::Augmentation aug = image::sample_augmentation(o.augmentation, o.seed, fi, pass);
@@ -250,6 +253,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
       buffer.record_visit(s, vi);
       s.submit();  // the backbone reuses its buffers, and commit_visit reads the counts back
       const VisitStats vs = buffer.commit_visit();
+      visit_seconds.push_back(seconds_since(t_visit));
       if (debug && stats.visits < o.debug_visits)
         picture_visit(ctx, debug::mask_picture_path(o.debug_dir, stats.visits, f.name), view, net->gray_conversion(),
                       gray, validity, mask, buffer, vs.written);
@@ -268,6 +272,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
                " was allowed after " + std::to_string(stats.visits) + " visits (" + sampling_name(o.sampling) +
                " sampling, radius " + number(o.radius) + " px): nothing to train on");
   stats.fill_seconds = seconds_since(t_fill);
+  stats.median_visit_seconds = eval::median(std::move(visit_seconds));
   if (debug && o.debug_buffer)
     for (uint32_t c = 0; c < o.clusters; ++c)
       write_buffer_npy(*buffers[c], o.debug_dir + "/buffer" + std::to_string(c));
@@ -406,11 +411,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   map::write_map(o.out, m);
   stats.map_bytes = std::filesystem::file_size(o.out);
   stats.train_seconds = seconds_before + seconds_since(t_train);
-  if (!step_seconds.empty()) {
-    const auto mid = step_seconds.begin() + step_seconds.size() / 2;
-    std::nth_element(step_seconds.begin(), mid, step_seconds.end());
-    stats.median_step_seconds = *mid;
-  }
+  stats.median_step_seconds = eval::median(std::move(step_seconds));
   if (checkpointing) {
     std::error_code ignored;  // one left behind would only make the same command skip its training
     std::filesystem::remove(o.checkpoint, ignored);

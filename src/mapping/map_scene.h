@@ -90,9 +90,10 @@ bool training_diverged(double first_loss, double final_loss);
 
 struct MapStats {
   double fill_seconds = 0, train_seconds = 0;
-  // Median wall seconds of one training iteration of this run, over all heads (0 if none ran):
-  // what an iteration costs once the pipelines exist, unlike train_seconds / iterations.
-  double median_step_seconds = 0;
+  // Medians of one visit's wall seconds (image decode to the samples committed) and of one
+  // training iteration's of this run, over all heads (0 if none ran): what they cost once the
+  // pipelines exist, unlike fill_seconds / visits and train_seconds / iterations.
+  double median_visit_seconds = 0, median_step_seconds = 0;
   uint64_t iterations = 0;    // over all heads
   double first_loss = 0;      // the first iteration's batch loss (of the first head)
   double final_loss = 0;      // mean batch loss over the last (up to 10) iterations, averaged over heads
