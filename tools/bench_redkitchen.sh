@@ -12,7 +12,10 @@
 #   paper      FocusTune's paper budget: buffer 8,000,000, 16 epochs (only sensible on a GPU).
 #   fast       the best found within 10 minutes of mapping on the 2-core machine (lavapipe;
 #              tools/bench_levers.sh): 480 rows, a 128-wide head, 3,900 iterations of 1024 at a
-#              peak learning rate of 2.5e-3 (ACE's 5e-3 diverges at this batch and length).
+#              peak learning rate of 2.5e-3 (picked when ACE's 5e-3 diverged here, a bug fixed in
+#              aaa3d47; the two now end level). 3.5 minutes since the 2026-12-15 kernels; larger
+#              buffers, more steps or a 256-wide head within 10 minutes gained nothing at
+#              5cm/5deg (README).
 #   ci         small enough for CI on lavapipe: 240 rows, a narrow head, few iterations.
 # SEEDS (default 1) maps and evaluates each sampling with seeds 2089, 2090, ... and reports the
 # mean and spread. Outputs (maps, stats, poses, metrics) stay in $BUILD_DIR/bench_redkitchen/BUDGET;
