@@ -105,7 +105,7 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
 // The `ci` budget of tools/bench_redkitchen.sh on the whole scene (500 mapping frames, all 300
 // queries), FocusTune sampling: measured 45.7% within 5cm/5deg, 69.3% within 10cm/5deg, median
 // 1.38 deg / 5.5 cm, about a minute of mapping on lavapipe (uniform sampling: 22.0% / 66.0%);
-// seeds 2090 and 2091 gave 30.7% / 65.0% and 44.3% / 65.3%, so the floors below hold any seed.
+// seeds 2090 and 2091 gave 30.7% / 65.0% and 44.3% / 65.3%: the floors below hold for all three.
 TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
   const std::string scene = shared_root() + "/data/7scenes_redkitchen";
   if (shared_path("data/7scenes_redkitchen/sfm/images.bin").empty() ||
