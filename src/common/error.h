@@ -13,7 +13,7 @@ enum class ErrorCode {
   NoDevice,         // no Vulkan device (or no loader) is available
   Unsupported,      // the device lacks a feature or limit we need
   OutOfMemory,      // host or device memory exhausted
-  DeviceLost,       // the GPU was lost (driver reset, timeout)
+  DeviceLost,       // the GPU was lost (a driver reset or its hang detection)
   Vulkan,           // any other Vulkan failure
   Internal,         // a bug in focustune
   Interrupted,      // the user (or the embedding application) asked a long job to stop

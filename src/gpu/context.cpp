@@ -15,7 +15,6 @@ namespace focustune::gpu {
 namespace {
 
 constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
-constexpr uint64_t kFenceTimeoutNs = 120ull * 1000 * 1000 * 1000;  // a submit is bounded; 2 min is a hang
 
 std::string env(const char* name) {
   const char* v = std::getenv(name);
@@ -252,10 +251,15 @@ void Context::submit_and_wait(VkCommandBuffer cb) {
   si.commandBufferCount = 1;
   si.pCommandBuffers = &cb;
   FT_VK(vkQueueSubmit(queue_, 1, &si, fence_));
-  VkResult r = vkWaitForFences(device_, 1, &fence_, VK_TRUE, kFenceTimeoutNs);
+  // No timeout of our own: a hung GPU is the driver's to detect (it returns VK_ERROR_DEVICE_LOST),
+  // and on a CPU driver a submit has no bound to enforce, since lavapipe compiles each pipeline
+  // with LLVM at its first dispatch, inside the submit. A cold Mesa shader cache made a map's first
+  // training submit outlast the 120 s watchdog this used to have (two maps sharing the cores);
+  // the error then unwound past a submit still running and freed memory its queue thread read
+  // (a segfault, and the validation layer's VUID-vkDestroyDescriptorPool-descriptorPool-00303).
+  VkResult r = VK_TIMEOUT;
+  while (r == VK_TIMEOUT) r = vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX);
   if (++submits_ == options_.inject_device_lost_at_submit) r = VK_ERROR_DEVICE_LOST;
-  if (r == VK_TIMEOUT)
-    fail(ErrorCode::DeviceLost, "a GPU submit did not finish within 120 s; treating the device as hung");
   if (r != VK_SUCCESS) throw_vk_error(r, "waiting for a submit (vkWaitForFences)", __FILE__, __LINE__);
   FT_VK(vkResetFences(device_, 1, &fence_));
 }

@@ -84,8 +84,8 @@ class Context {
   void upload(Buffer& dst, const void* src, VkDeviceSize bytes, VkDeviceSize dst_offset = 0);
   void download(const Buffer& src, void* dst, VkDeviceSize bytes, VkDeviceSize src_offset = 0);
 
-  // Submits one recorded command buffer and waits on its fence. Maps a lost device or a timeout
-  // to Error(DeviceLost).
+  // Submits one recorded command buffer and waits on its fence, however long the submit takes
+  // (see context.cpp). Maps a lost device to Error(DeviceLost).
   void submit_and_wait(VkCommandBuffer cb);
 
   // Validation messages (warnings and errors) seen since creation or the last clear.
