@@ -20,6 +20,8 @@
 # SEEDS (default 1) maps and evaluates each sampling with seeds 2089, 2090, ... and reports the
 # mean and spread. Outputs (maps, stats, poses, metrics) stay in $BUILD_DIR/bench_redkitchen/BUDGET;
 # a run whose metrics are there is not redone (delete the folder to start over).
+# FOCUSTUNE_BENCH_ONLY="focus-2091 uniform-2091" runs only the maps named (SAMPLING-SEED), e.g. to
+# spread the hours of a reference-budget benchmark over machines; the table shows what is done.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUDGET=${1:-ci}
@@ -44,6 +46,7 @@ mkdir -p "$OUT"
 for ((k = 0; k < SEEDS && !TABLE_ONLY; k++)); do
   seed=$((2089 + k))
   for sampling in focus uniform; do
+    [[ -z "${FOCUSTUNE_BENCH_ONLY:-}" || " $FOCUSTUNE_BENCH_ONLY " == *" $sampling-$seed "* ]] || continue
     # shellcheck disable=SC2086
     map_and_eval "$OUT" "$sampling-$seed" --sampling "$sampling" --seed "$seed" $MAP
   done
