@@ -257,8 +257,7 @@ void Context::submit_and_wait(VkCommandBuffer cb) {
   // training submit outlast the 120 s watchdog this used to have (two maps sharing the cores);
   // the error then unwound past a submit still running and freed memory its queue thread read
   // (a segfault, and the validation layer's VUID-vkDestroyDescriptorPool-descriptorPool-00303).
-  VkResult r = VK_TIMEOUT;
-  while (r == VK_TIMEOUT) r = vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX);
+  VkResult r = vkWaitForFences(device_, 1, &fence_, VK_TRUE, UINT64_MAX);  // UINT64_MAX: no timeout
   if (++submits_ == options_.inject_device_lost_at_submit) r = VK_ERROR_DEVICE_LOST;
   if (r != VK_SUCCESS) throw_vk_error(r, "waiting for a submit (vkWaitForFences)", __FILE__, __LINE__);
   FT_VK(vkResetFences(device_, 1, &fence_));
