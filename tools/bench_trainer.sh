@@ -7,6 +7,9 @@
 #
 #   tools/bench_trainer.sh [MAP_ARGS...]     default: the ci budget at --max-lr 0.01
 #
+# FOCUSTUNE_TRAINER_PRECISIONS="fp32 fp16" trains the PyTorch head once per precision on the same
+# buffer (fp16: mixed-precision training as on a GPU, emulated; see train_head.py), one row each.
+#
 # The first iterations agree to ~1e-6 (fp32 rounding); later the two drift apart (a prediction
 # crossing the valid/invalid boundary changes the batch loss discontinuously), so compare the
 # outcome, not the trajectory line by line. Outputs in $BUILD_DIR/bench_trainer.
@@ -31,23 +34,34 @@ rm -rf "$OUT"
 mkdir -p "$OUT"
 $FT map "$SCENE/train" "$OUT/ours.map" --sfm "$SCENE/sfm" "${ARGS[@]}" -q --json "$OUT/ours.map.json" \
   --debug-dir "$OUT/debug" --debug-visits 0 --debug-buffer || (($? == 1))
-/usr/bin/python3 tools/reference/train_head.py "$SCENE/train" "$SCENE/sfm" "$SHARED/weights/xfeat/xfeat.onnx" \
-  "$OUT/pytorch.pt" --buffer-prefix "$OUT/debug/buffer0" --same-draws --threads "$(nproc)" \
-  --batch "$(arg --batch 5120)" --epochs "$(arg --epochs 16)" --head-width "$(arg --head-width 512)" \
-  --max-lr "$(arg --max-lr 0.005)" --seed "$(arg --seed 2089)" --log "$OUT/pytorch.tsv" > "$OUT/pytorch.json"
+read -ra PRECISIONS <<< "${FOCUSTUNE_TRAINER_PRECISIONS:-fp32}"
+for precision in "${PRECISIONS[@]}"; do
+  /usr/bin/python3 tools/reference/train_head.py "$SCENE/train" "$SCENE/sfm" "$SHARED/weights/xfeat/xfeat.onnx" \
+    "$OUT/pytorch-$precision.pt" --buffer-prefix "$OUT/debug/buffer0" --same-draws --threads "$(nproc)" \
+    --batch "$(arg --batch 5120)" --epochs "$(arg --epochs 16)" --head-width "$(arg --head-width 512)" \
+    --max-lr "$(arg --max-lr 0.005)" --seed "$(arg --seed 2089)" --precision "$precision" \
+    --log "$OUT/pytorch-$precision.tsv" > "$OUT/pytorch-$precision.json"
+done
 $FT eval "$OUT/ours.map" "$SCENE/test" -q --json "$OUT/ours.eval.json"
-$FT eval --ace-head "$OUT/pytorch.pt" --gray mean --height "$(arg --height 480)" "$SCENE/test" -q \
-  --json "$OUT/pytorch.eval.json"
-/usr/bin/python3 - "$OUT" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" "${ARGS[*]}" <<'PY'
+for precision in "${PRECISIONS[@]}"; do
+  $FT eval --ace-head "$OUT/pytorch-$precision.pt" --gray mean --height "$(arg --height 480)" "$SCENE/test" -q \
+    --json "$OUT/pytorch-$precision.eval.json"
+done
+/usr/bin/python3 - "$OUT" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" "${ARGS[*]}" "${PRECISIONS[@]}" <<'PY'
 import json, os, sys
 out, commit, args = sys.argv[1:4]
-ours, theirs = json.load(open(os.path.join(out, "ours.map.json"))), json.load(open(os.path.join(out, "pytorch.json")))
-eo, et = (json.load(open(os.path.join(out, f))) for f in ("ours.eval.json", "pytorch.eval.json"))
+load = lambda f: json.load(open(os.path.join(out, f)))
+rows = [("focustune (lavapipe)", load("ours.map.json"), load("ours.eval.json"))]
+rows += [(f"PyTorch (CPU, {p}{' emulated' if p == 'fp16' else ''})", load(f"pytorch-{p}.json"),
+          load(f"pytorch-{p}.eval.json")) for p in sys.argv[4:]]
 print(f"\nredkitchen, one buffer, two trainers; commit {commit}; {args}")
 print("| trainer | first loss | final loss | diverged | 5cm/5deg % | 10cm/5deg % | 2cm/2deg % | train s |")
 print("|---|---|---|---|---|---|---|---|")
-for name, m, e in (("focustune (lavapipe)", ours, eo), ("PyTorch (CPU)", theirs, et)):
+for name, m, e in rows:
     print(f"| {name} | {m['first_loss']:.3f} | {m['final_loss']:.3f} | {'yes' if m['diverged'] else 'no'} | "
           f"{e['pct_5cm_5deg']:.1f} | {e['pct_10cm_5deg']:.1f} | {e['pct_2cm_2deg']:.1f} | {m['train_seconds']:.0f} |")
-print(f"training time ours / PyTorch: {ours['train_seconds'] / theirs['train_seconds']:.2f}")
+for name, m, _ in rows[1:]:
+    if m.get("skipped_steps"):
+        print(f"{name}: {m['skipped_steps']} steps skipped for a non-finite gradient, final loss scale {m['final_loss_scale']:g}")
+print(f"training time ours / PyTorch ({sys.argv[4]}): {rows[0][1]['train_seconds'] / rows[1][1]['train_seconds']:.2f}")
 PY

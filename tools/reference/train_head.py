@@ -11,13 +11,22 @@ should diverge in the other (tools/bench_trainer.sh runs both on one buffer).
   train_head.py SPLIT SFM_DIR XFEAT.onnx OUT.pt [--height 480 --radius 5 --buffer 200000
       --samples-per-image 1024 --batch 1024 --epochs 20 --head-width 128 --max-lr 0.005
       --sampling focus|uniform --seed 2089 --threads 2 --log LOSS.tsv
-      --buffer-prefix DIR/buffer0]
+      --buffer-prefix DIR/buffer0 --precision fp32|fp16]
 
 --buffer-prefix skips the fill and trains on the buffer `focustune map --debug-dir DIR
 --debug-buffer` wrote (DIR/buffer0_*.npy), so the two trainers see the same instances. With
 --same-draws the head's initial weights and the epoch shuffles are drawn as focustune draws them
 (its counter-based generator, src/common/random.h), so both run the very same iterations and
 their per-iteration losses (--log here, training.tsv there) can be compared line by line.
+
+--precision fp16 trains as mixed precision does on a GPU (ACE's default there: autocast with a
+gradient scaler), emulated in fp32 arithmetic because the CPU has no fp16 GEMM: every linear
+layer's input, weight, bias and output, the residual sums and every gradient flowing back
+through them are rounded to fp16 (overflow to inf included), the products accumulate in fp32 as
+tensor cores do, the loss and the scale-coordinate division stay fp32, the loss is scaled
+dynamically (start 2^16, halved and the step skipped on a non-finite gradient, doubled after
+2,000 clean steps) and the master weights and AdamW stay fp32. That tells whether fp16 training
+is exact enough for this head before a GPU kernel is written for it.
 
 Prints a JSON line of what it did (iterations, first and final loss, valid share, seconds).
 Needs Debian's python3-torch, python3-onnx, python3-numpy, python3-pil (/usr/bin/python3).
@@ -248,20 +257,39 @@ def ace_layers(C, W):
     return layers + [("fc1", W, W), ("fc2", W, W), ("fc3", W, 4)]
 
 
+class RoundToHalf(torch.autograd.Function):
+    """fp16 storage of a value in both directions: the forward value and the gradient that flows
+    back through it are rounded to the nearest fp16 (beyond 65504: inf)."""
+
+    @staticmethod
+    def forward(ctx, x):
+        return x.half().float()
+
+    @staticmethod
+    def backward(ctx, g):
+        return g.half().float()
+
+
 class Head(torch.nn.Module):
-    def __init__(self, C, W, mean):
+    def __init__(self, C, W, mean, fp16=False):
         super().__init__()
+        self.q = RoundToHalf.apply if fp16 else (lambda t: t)
         # nn.Linear's default initialisation is U(+-1/sqrt(fan_in)) for weights and biases.
         self.l = torch.nn.ModuleDict({n: torch.nn.Linear(i, o) for n, i, o in ace_layers(C, W)})
         self.register_buffer("mean", torch.tensor(mean, dtype=torch.float32))
         self.beta = math.log(2) / (1 - 1 / MAX_SCALE)
 
     def forward(self, x):
-        L = self.l
-        y = torch.relu(L["res3_conv3"](torch.relu(L["res3_conv2"](torch.relu(L["res3_conv1"](x))))))
-        res = (L["head_skip"](x) if "head_skip" in L else x) + y
-        res = res + torch.relu(L["0c2"](torch.relu(L["0c1"](torch.relu(L["0c0"](res))))))
-        o = L["fc3"](torch.relu(L["fc2"](torch.relu(L["fc1"](res)))))
+        q = self.q
+
+        def L(name, t):  # fp16 in, fp16 weights, fp32 accumulation, fp16 out (when fp16)
+            layer = self.l[name]
+            return q(F.linear(q(t), q(layer.weight), q(layer.bias)))
+
+        y = torch.relu(L("res3_conv3", torch.relu(L("res3_conv2", torch.relu(L("res3_conv1", x))))))
+        res = q((L("head_skip", x) if "head_skip" in self.l else q(x)) + y)
+        res = q(res + torch.relu(L("0c2", torch.relu(L("0c1", torch.relu(L("0c0", res)))))))
+        o = L("fc3", torch.relu(L("fc2", torch.relu(L("fc1", res)))))
         h = (F.softplus(o[:, 3:], beta=self.beta) + 1 / MAX_SCALE).clamp(max=1 / MIN_SCALE)
         return o[:, :3] / h + self.mean
 
@@ -314,6 +342,8 @@ def main():
     p.add_argument("--log", help="write iteration, lr, loss, valid share per iteration (TSV)")
     p.add_argument("--buffer-prefix", help="train on focustune's buffer PREFIX_*.npy instead of filling one")
     p.add_argument("--same-draws", action="store_true", help="focustune's initial head and epoch shuffles")
+    p.add_argument("--precision", choices=["fp32", "fp16"], default="fp32",
+                   help="fp16: mixed-precision training as on a GPU, emulated (see above)")
     args = p.parse_args()
     torch.set_num_threads(args.threads)
     torch.manual_seed(args.seed)
@@ -335,7 +365,7 @@ def main():
     fill_s = time.time() - t0
 
     mean = np.mean([pose[:3, 3] for _, pose, _ in frames], axis=0)
-    head = Head(features.shape[1], args.head_width, mean)
+    head = Head(features.shape[1], args.head_width, mean, fp16=args.precision == "fp16")
     if args.same_draws:
         focustune_init(head, args.seed)
     steps_per_epoch = max(1, args.buffer // args.batch)
@@ -347,6 +377,8 @@ def main():
     pixels_t, visit_t = torch.from_numpy(pixels), torch.from_numpy(visit_of)
     log = open(args.log, "w") if args.log else None
     losses, first, valid_share = [], None, 0.0
+    # Dynamic loss scale (fp16 only): small gradients would flush to zero in fp16 without it.
+    scale, clean_steps, skipped = (65536.0 if args.precision == "fp16" else 1.0), 0, 0
     t0 = time.time()
     it = 0
     for epoch in range(args.epochs):
@@ -362,8 +394,20 @@ def main():
             lr = opt.param_groups[0]["lr"]
             loss, valid_share = batch_loss(head(features[idx].float()), cams_t[v], Ks_t[v], pixels_t[idx], width)
             opt.zero_grad()
-            loss.backward()
-            opt.step()
+            (loss * scale).backward()
+            grads = [w.grad for w in head.parameters()]
+            if all(torch.isfinite(g).all() for g in grads):
+                for g in grads:
+                    g.div_(scale)
+                opt.step()
+                clean_steps += 1
+                if args.precision == "fp16" and clean_steps == 2000:
+                    scale, clean_steps = scale * 2, 0
+            elif args.precision == "fp16":
+                # As torch's GradScaler does: the step is skipped and the schedule moves on.
+                scale, clean_steps, skipped = scale / 2, 0, skipped + 1
+            else:
+                opt.step()  # fp32: a non-finite gradient is the divergence this trainer reports
             sched.step()
             value = loss.item()
             first = value if first is None else first
@@ -376,7 +420,8 @@ def main():
     save_ace_head(head, args.out)
     print(json.dumps({"iterations": it, "visits": visits, "visits_without_cells": empty,
                       "first_loss": first, "final_loss": final, "max_loss": max(losses),
-                      "valid_fraction": valid_share, "diverged": not math.isfinite(final) or final > 10 * first,
+                      "valid_fraction": valid_share, "precision": args.precision,
+                      "skipped_steps": skipped, "final_loss_scale": scale, "diverged": not math.isfinite(final) or final > 10 * first,
                       "fill_seconds": round(fill_s, 1), "train_seconds": round(train_s, 1)}))
 
 
