@@ -270,6 +270,31 @@ class RoundToHalf(torch.autograd.Function):
         return g.half().float()
 
 
+class LossScale:
+    """torch's GradScaler, written out so its steps can be counted: the loss is multiplied by
+    `scale` (2^16 at first) so that small gradients survive fp16; a step whose gradients overflow
+    is skipped and the scale halved, and 2,000 clean steps double it. Disabled (fp32): scale 1,
+    every step taken, no gradient scanned."""
+
+    def __init__(self, enabled):
+        self.enabled, self.scale, self.clean_steps, self.skipped = enabled, 65536.0 if enabled else 1.0, 0, 0
+
+    def unscale(self, params):
+        """Divides the gradients by the scale; False when the step must be skipped."""
+        if not self.enabled:
+            return True
+        grads = [w.grad for w in params]
+        if not all(torch.isfinite(g).all() for g in grads):
+            self.scale, self.clean_steps, self.skipped = self.scale / 2, 0, self.skipped + 1
+            return False
+        for g in grads:
+            g.div_(self.scale)
+        self.clean_steps += 1
+        if self.clean_steps == 2000:
+            self.scale, self.clean_steps = self.scale * 2, 0
+        return True
+
+
 class Head(torch.nn.Module):
     def __init__(self, C, W, mean, fp16=False):
         super().__init__()
@@ -377,8 +402,7 @@ def main():
     pixels_t, visit_t = torch.from_numpy(pixels), torch.from_numpy(visit_of)
     log = open(args.log, "w") if args.log else None
     losses, first, valid_share = [], None, 0.0
-    # Dynamic loss scale (fp16 only): small gradients would flush to zero in fp16 without it.
-    scale, clean_steps, skipped = (65536.0 if args.precision == "fp16" else 1.0), 0, 0
+    loss_scale = LossScale(enabled=args.precision == "fp16")
     t0 = time.time()
     it = 0
     for epoch in range(args.epochs):
@@ -394,21 +418,10 @@ def main():
             lr = opt.param_groups[0]["lr"]
             loss, valid_share = batch_loss(head(features[idx].float()), cams_t[v], Ks_t[v], pixels_t[idx], width)
             opt.zero_grad()
-            (loss * scale).backward()
-            grads = [w.grad for w in head.parameters()]
-            if all(torch.isfinite(g).all() for g in grads):
-                for g in grads:
-                    g.div_(scale)
+            (loss * loss_scale.scale).backward()
+            if loss_scale.unscale(head.parameters()):
                 opt.step()
-                clean_steps += 1
-                if args.precision == "fp16" and clean_steps == 2000:
-                    scale, clean_steps = scale * 2, 0
-            elif args.precision == "fp16":
-                # As torch's GradScaler does: the step is skipped and the schedule moves on.
-                scale, clean_steps, skipped = scale / 2, 0, skipped + 1
-            else:
-                opt.step()  # fp32: a non-finite gradient is the divergence this trainer reports
-            sched.step()
+            sched.step()  # also after a skipped step, as with torch's GradScaler
             value = loss.item()
             first = value if first is None else first
             losses.append(value)
@@ -421,7 +434,8 @@ def main():
     print(json.dumps({"iterations": it, "visits": visits, "visits_without_cells": empty,
                       "first_loss": first, "final_loss": final, "max_loss": max(losses),
                       "valid_fraction": valid_share, "precision": args.precision,
-                      "skipped_steps": skipped, "final_loss_scale": scale, "diverged": not math.isfinite(final) or final > 10 * first,
+                      "skipped_steps": loss_scale.skipped, "final_loss_scale": loss_scale.scale,
+                      "diverged": not math.isfinite(final) or final > 10 * first,
                       "fill_seconds": round(fill_s, 1), "train_seconds": round(train_s, 1)}))
 
 
