@@ -6,6 +6,7 @@
 #include "common/error.h"
 #include "common/shared_data.h"
 #include "image/image.h"
+#include "io/image_file.h"
 #include "localize/localizer.h"
 
 namespace focustune::bench {
@@ -31,7 +32,7 @@ void localize_frame(benchmark::State& state, uint32_t head_width) {
     source.heads[0].mean = mean;
   }
   localize::Localizer localizer(context(), source);
-  const image::RgbaImage img = image::load_image(image);
+  const image::RgbaImage img = io::load_image(image);
   const geometry::Intrinsics K{525, 525, 320, 240};
   double bb = 0, hd = 0, rs = 0;
   for (auto _ : state) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "common/half.h"
 #include "common/numeric.h"
 #include "common/random32.h"
 #include "mapping/focus_mask.h"
@@ -98,7 +99,7 @@ void cpu(benchmark::State& state) {
   for (const auto& p : sc.model.points)
     for (int i = 0; i < 3; ++i) pts.push_back(float(p[i]));
   std::vector<uint16_t> features(size_t(kC) * cells);
-  for (size_t i = 0; i < features.size(); ++i) features[i] = nn::float_to_half(float(i % 1000) / 1000.0f);
+  for (size_t i = 0; i < features.size(); ++i) features[i] = float_to_half(float(i % 1000) / 1000.0f);
   std::vector<float> validity(size_t(kW) * kH, 1.0f);
   std::vector<uint32_t> mask(cells), list(cells), sampled(kSamples);
   std::vector<uint16_t> out(size_t(kSamples) * kC);

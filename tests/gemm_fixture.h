@@ -1,4 +1,4 @@
-// One GEMM case against the CPU reference (nn::ref::gemm), for every test of the gemm kernels
+// One GEMM case against the CPU reference (cpu_reference::gemm), for every test of the gemm kernels
 // (test_gemm.cpp: default and forced shared-tile tilings; test_gemm_variants.cpp: the Subgroup
 // kernel). The result is max |got - want| / max |want| over the whole of C.
 #pragma once
@@ -10,9 +10,9 @@
 #include <vector>
 
 #include "common/numeric.h"
+#include "cpu_reference/gemm.h"
 #include "gpu_test.h"
 #include "nn/ops/gemm.h"
-#include "nn/reference/gemm.h"
 
 namespace focustune::test {
 
@@ -60,7 +60,7 @@ class GemmFixture : public GpuTest {
     {
       const std::vector<float> av(a.begin() + c.offset, a.end()), bv(b.begin() + c.offset, b.end());
       std::vector<float> cv(want.begin() + c.offset, want.end());
-      nn::ref::gemm(c.form, c.m, c.n, c.k, av, lda, bv, ldb, cv, ldc, bias, c.relu, c.accumulate);
+      cpu_reference::gemm(c.form, c.m, c.n, c.k, av, lda, bv, ldb, cv, ldc, bias, c.relu, c.accumulate);
       std::copy(cv.begin(), cv.end(), want.begin() + c.offset);
     }
 

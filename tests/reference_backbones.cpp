@@ -6,11 +6,11 @@
 
 #include "backbone/ace_encoder.h"
 #include "common/numeric.h"
-#include "nn/reference/conv2d.h"
-#include "nn/reference/copy_window.h"
-#include "nn/reference/elementwise.h"
-#include "nn/reference/normalize_reduce.h"
-#include "nn/reference/pool_resize.h"
+#include "cpu_reference/conv2d.h"
+#include "cpu_reference/copy_window.h"
+#include "cpu_reference/elementwise.h"
+#include "cpu_reference/normalize_reduce.h"
+#include "cpu_reference/pool_resize.h"
 
 namespace focustune::test {
 
@@ -22,7 +22,7 @@ struct Map {
 };
 
 Map conv(const io::ConvLayer& l, const Map& x) {
-  nn::ref::Conv2dShape s;
+  cpu_reference::Conv2dShape s;
   s.in_channels = x.c;
   s.height = x.h;
   s.width = x.w;
@@ -31,10 +31,10 @@ Map conv(const io::ConvLayer& l, const Map& x) {
   s.stride_h = s.stride_w = uint32_t(l.stride);
   s.pad_h = s.pad_w = uint32_t(l.pad);
   if (uint32_t(l.in_channels()) != x.c) throw std::runtime_error("reference: channel mismatch at " + l.name);
-  return {nn::ref::conv2d(s, x.v, l.weight.data, l.bias.data, l.relu), s.out_channels, s.out_height(), s.out_width()};
+  return {cpu_reference::conv2d(s, x.v, l.weight.data, l.bias.data, l.relu), s.out_channels, s.out_height(), s.out_width()};
 }
 
-Map add(const Map& a, const Map& b) { return {nn::ref::add(a.v, b.v, false), a.c, a.h, a.w}; }
+Map add(const Map& a, const Map& b) { return {cpu_reference::add(a.v, b.v, false), a.c, a.h, a.w}; }
 
 const io::ConvLayer& find(const std::vector<io::ConvLayer>& layers, const std::string& name) {
   for (const auto& l : layers)
@@ -63,30 +63,30 @@ io::ConvLayer random_layer(const std::string& name, int cin, int cout, int k, in
 std::vector<float> reference_xfeat(const io::XFeatWeights& wts, const std::vector<float>& gray, uint32_t h,
                                    uint32_t w, bool multiscale) {
   const auto& L = wts.layers;
-  const auto norm = nn::ref::instance_norm(gray, 1, h * w, wts.instance_norm_epsilon);
+  const auto norm = cpu_reference::instance_norm(gray, 1, h * w, wts.instance_norm_epsilon);
   const uint32_t hp = (h + 31) / 32 * 32, wp = (w + 31) / 32 * 32;
-  const Map x{nn::ref::copy_window(norm, 1, h, w, hp, wp, 0, 0), 1, hp, wp};
+  const Map x{cpu_reference::copy_window(norm, 1, h, w, hp, wp, 0, 0), 1, hp, wp};
   Map b1 = conv(find(L, "block1.3"), conv(find(L, "block1.2"), conv(find(L, "block1.1"), conv(find(L, "block1.0"), x))));
-  const Map pooled{nn::ref::avg_pool2d(x.v, 1, hp, wp, 4, 4), 1, hp / 4, wp / 4};
+  const Map pooled{cpu_reference::avg_pool2d(x.v, 1, hp, wp, 4, 4), 1, hp / 4, wp / 4};
   Map x2 = add(b1, conv(find(L, "skip1"), pooled));
   x2 = conv(find(L, "block2.1"), conv(find(L, "block2.0"), x2));
   const Map x3 = conv(find(L, "block3.2"), conv(find(L, "block3.1"), conv(find(L, "block3.0"), x2)));
   const Map x4 = conv(find(L, "block4.2"), conv(find(L, "block4.1"), conv(find(L, "block4.0"), x3)));
   const Map x5 = conv(find(L, "block5.3"),
                       conv(find(L, "block5.2"), conv(find(L, "block5.1"), conv(find(L, "block5.0"), x4))));
-  const Map up4{nn::ref::resize_bilinear(x4.v, 64, x4.h, x4.w, x3.h, x3.w), 64, x3.h, x3.w};
-  const Map up5{nn::ref::resize_bilinear(x5.v, 64, x5.h, x5.w, x3.h, x3.w), 64, x3.h, x3.w};
+  const Map up4{cpu_reference::resize_bilinear(x4.v, 64, x4.h, x4.w, x3.h, x3.w), 64, x3.h, x3.w};
+  const Map up5{cpu_reference::resize_bilinear(x5.v, 64, x5.h, x5.w, x3.h, x3.w), 64, x3.h, x3.w};
   if (multiscale) {
     std::vector<float> out;
     for (const Map* m : {&x3, &up4, &up5}) {
-      const auto crop = nn::ref::copy_window(m->v, 64, m->h, m->w, (h + 7) / 8, (w + 7) / 8, 0, 0);
+      const auto crop = cpu_reference::copy_window(m->v, 64, m->h, m->w, (h + 7) / 8, (w + 7) / 8, 0, 0);
       out.insert(out.end(), crop.begin(), crop.end());
     }
     return out;
   }
   Map f = add(add(x3, up4), up5);
   f = conv(find(L, "fusion.2"), conv(find(L, "fusion.1"), conv(find(L, "fusion.0"), f)));
-  return nn::ref::copy_window(f.v, 64, f.h, f.w, (h + 7) / 8, (w + 7) / 8, 0, 0);
+  return cpu_reference::copy_window(f.v, 64, f.h, f.w, (h + 7) / 8, (w + 7) / 8, 0, 0);
 }
 
 std::vector<float> reference_ace_encoder(const std::vector<io::ConvLayer>& L, const std::vector<float>& gray,

@@ -5,9 +5,10 @@
 
 #include "backbone/ace_encoder.h"
 #include "backbone/xfeat.h"
+#include "cpu_reference/image_warp.h"
 #include "gpu_test.h"
 #include "image/image.h"
-#include "image/reference.h"
+#include "io/image_file.h"
 #include "reference_backbones.h"
 #include "shared_data.h"
 
@@ -113,9 +114,9 @@ TEST_F(BackboneTest, XFeatRealWeightsOnARedkitchenFrame) {
   const auto weights = io::load_xfeat_onnx(path);
   auto net = backbone::create_xfeat(ctx(), weights, DType::F32);
   EXPECT_NE(net->weights_hash(), backbone::create_xfeat(ctx(), random_xfeat_weights(1), DType::F32)->weights_hash());
-  const image::RgbaImage img = image::load_image(frame);
+  const image::RgbaImage img = io::load_image(frame);
   const image::WarpPlan plan = image::plan_warp(img.width, img.height, {525, 525, 320, 240}, 96, {});
-  const std::vector<float> gray = image::ref::warp_to_gray(img, plan, net->gray_conversion()).gray;
+  const std::vector<float> gray = cpu_reference::warp_to_gray(img, plan, net->gray_conversion()).gray;
   EXPECT_LE(map_relative_error(run(*net, gray, plan.height, plan.width), reference_xfeat(weights, gray, plan.height, plan.width)),
             1e-5);
 }

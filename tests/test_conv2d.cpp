@@ -3,10 +3,10 @@
 #include <string>
 
 #include "common/error.h"
+#include "cpu_reference/conv2d.h"
 #include "gpu_test.h"
 #include "nn/ops/conv2d.h"
-#include "nn/reference/conv2d.h"
-#include "nn/selfcheck/checks.h"
+#include "selfcheck/checks.h"
 
 // Tolerances, as max |got - want| / max(|want|, 1) (numeric.h's max_relative_error, floor 1):
 // - fp32: 1e-5. Weights follow PyTorch's init U(+-1/sqrt(fan_in)) and inputs U(-1, 1), so outputs
@@ -35,7 +35,7 @@ std::ostream& operator<<(std::ostream& os, const Case& c) {
             << " " << nn::dtype_suffix(c.dtype);
 }
 
-nn::ref::Conv2dShape ref_shape(const Case& c) {
+cpu_reference::Conv2dShape ref_shape(const Case& c) {
   return {c.batch, c.cin, c.h, c.w, c.cout, c.kh, c.kw, c.sh, c.sw, c.ph, c.pw};
 }
 
@@ -44,13 +44,13 @@ class Conv2dFixture : public GpuTest {
   // Runs one case on the GPU (with `tiling`, or the default when null) and returns the error
   // against the reference.
   double run(const Case& c, const nn::Conv2dTiling* tiling = nullptr, bool with_bias = true, uint32_t seed = 1) {
-    const nn::ref::Conv2dShape shape = ref_shape(c);
+    const cpu_reference::Conv2dShape shape = ref_shape(c);
     const float bound = 1.0f / std::sqrt(float(c.cin * c.kh * c.kw));
     auto x = random_vector(size_t(c.batch) * c.cin * c.h * c.w, seed);
     if (c.dtype == DType::F16) x = round_to_half(x);
     const auto w = random_vector(size_t(c.cout) * c.cin * c.kh * c.kw, seed + 1, -bound, bound);
     const auto b = with_bias ? random_vector(c.cout, seed + 2, -bound, bound) : std::vector<float>{};
-    auto want = nn::ref::conv2d(shape, x, w, b, c.relu);
+    auto want = cpu_reference::conv2d(shape, x, w, b, c.relu);
     if (c.dtype == DType::F16) want = round_to_half(want);
 
     gpu::Buffer gx = upload(x, c.dtype), gw = upload(w);
@@ -202,8 +202,8 @@ TEST_F(Conv2dFixture, DefaultPicksDirectForFewChannels) {
 }
 
 TEST_F(Conv2dFixture, SelfCheckPasses) {
-  nn::selfcheck::Results results;
-  nn::selfcheck::check_conv2d(ctx(), results);
+  selfcheck::Results results;
+  selfcheck::check_conv2d(ctx(), results);
   ASSERT_GE(results.size(), 7u);
   bool direct = false, gemm = false;
   for (const auto& r : results) {
@@ -233,7 +233,7 @@ TEST_F(Conv2dFixture, RangesAtOffsets) {
   const auto shape = ref_shape(c);
   const auto x = random_vector(5 * 9 * 11, 7), w = random_vector(7 * 5 * 9, 8, -0.15f, 0.15f),
              b = random_vector(7, 9);
-  const auto want = nn::ref::conv2d(shape, x, w, b, false);
+  const auto want = cpu_reference::conv2d(shape, x, w, b, false);
   const VkDeviceSize off = 1024;  // a multiple of every minStorageBufferOffsetAlignment
   std::vector<float> arena(off / 4, 0.0f);
   arena.insert(arena.end(), x.begin(), x.end());

@@ -1,7 +1,7 @@
 #include "common/error.h"
+#include "cpu_reference/copy_window.h"
 #include "gpu_test.h"
 #include "nn/ops/copy_window.h"
-#include "nn/reference/copy_window.h"
 
 namespace focustune::test {
 
@@ -28,7 +28,7 @@ TEST_F(CopyWindowTest, ReplicatePadToMultipleOf32AndCropBack) {
   nn::WindowArgs pad{planes, h, w, 64, 64, 0, 0, DType::F32, DType::F32, {}, {}};
   const auto padded = run(in, pad);
   // Copies are exact.
-  EXPECT_EQ(max_abs_error(padded, nn::ref::copy_window(in, planes, h, w, 64, 64, 0, 0)), 0.0);
+  EXPECT_EQ(max_abs_error(padded, cpu_reference::copy_window(in, planes, h, w, 64, 64, 0, 0)), 0.0);
   // Hand-checked: the bottom-right padding repeats the last pixel of each plane.
   EXPECT_EQ(padded[63 * 64 + 63], in[(h - 1) * w + (w - 1)]);
   EXPECT_EQ(padded[64 * 64 + 10 * 64 + 50], in[h * w + 10 * w + (w - 1)]);
@@ -42,7 +42,7 @@ TEST_F(CopyWindowTest, OffsetWindowsAndStorageConversions) {
   const auto in = round_to_half(random_vector(size_t(planes) * h * w, 2));
   for (auto [ti, to] : {std::pair{DType::F16, DType::F16}, {DType::F32, DType::F16}, {DType::F16, DType::F32}}) {
     nn::WindowArgs a{planes, h, w, 17, 5, -3, 4, ti, to, {}, {}};
-    EXPECT_EQ(max_abs_error(run(in, a), nn::ref::copy_window(in, planes, h, w, 17, 5, -3, 4)), 0.0);
+    EXPECT_EQ(max_abs_error(run(in, a), cpu_reference::copy_window(in, planes, h, w, 17, 5, -3, 4)), 0.0);
   }
 }
 

@@ -25,7 +25,10 @@
 #include "gpu_test.h"
 #include "image/augment.h"
 #include "io/ace_dataset.h"
+#include "io/image_file.h"
 #include "io/npy.h"
+#include "jobs/map_job.h"
+#include "jobs/map_point_cloud.h"
 #include "localize/evaluate.h"
 #include "mapping/map_scene.h"
 #include "mapping/permutation.h"
@@ -151,8 +154,7 @@ TEST(DebugPointCloud, KeepsTheCellsThatReprojectUnderTheTruePose) {
   const geometry::Intrinsics K{50, 60, 32, 24};
   geometry::Pose truth = geometry::Pose::Identity();
   truth.topRightCorner<3, 1>() = Eigen::Vector3d(1, 2, 3);
-  localize::Localization loc;
-  loc.width = 32;
+  debug::PredictedCells loc;
   loc.height = 24;
   loc.cells_x = 4;
   loc.cells_y = 3;
@@ -179,9 +181,9 @@ TEST(DebugPointCloud, KeepsTheCellsThatReprojectUnderTheTruePose) {
     EXPECT_EQ(p.g, 16 * (c / 4) + 8) << c;
     EXPECT_EQ(p.b, 7) << c;
   }
-  EXPECT_EQ(debug::spaced_frames(100, 30).size(), 30u);
-  EXPECT_EQ(debug::spaced_frames(100, 30)[1], 3u);
-  EXPECT_EQ(debug::spaced_frames(5, 30), (std::vector<size_t>{0, 1, 2, 3, 4}));
+  EXPECT_EQ(jobs::spaced_frames(100, 30).size(), 30u);
+  EXPECT_EQ(jobs::spaced_frames(100, 30)[1], 3u);
+  EXPECT_EQ(jobs::spaced_frames(5, 30), (std::vector<size_t>{0, 1, 2, 3, 4}));
 }
 
 TEST(DebugEvalPictures, FirstFramesAndFailuresUpToTheCap) {
@@ -263,9 +265,10 @@ SyntheticScene DebugDirTest::scene_;
 TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   const std::string dir = root_ + "/debug_map";
   const mapping::MapOptions o = options(dir);
-  const mapping::MapStats st = mapping::map_scene(ctx(), o);
+  const jobs::MapJobStats job = jobs::map_scene(ctx(), o);
+  const mapping::MapStats& st = job.mapping;
   std::printf("[ map     ] %llu visits, allowed %.3f, %llu iterations, %llu points\n", (unsigned long long)st.visits,
-              st.allowed_cell_fraction, (unsigned long long)st.iterations, (unsigned long long)st.debug_points);
+              st.allowed_cell_fraction, (unsigned long long)st.iterations, (unsigned long long)job.debug_points);
   ASSERT_EQ(st.instances, o.buffer);
   // The pictures change nothing: the same map without them, byte for byte.
   mapping::MapOptions plain = o;
@@ -408,7 +411,7 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   // 10 px of a cell centre whose source pixel has exactly the point's colour, and inside the room.
   const Ply ply = read_ply(read_bytes(dir + "/points.ply"));
   ASSERT_TRUE(ply.ok);
-  EXPECT_EQ(ply.vertices, st.debug_points);
+  EXPECT_EQ(ply.vertices, job.debug_points);
   ASSERT_GT(ply.vertices, 100u);
   struct View {
     image::RgbaImage img;
@@ -417,7 +420,7 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   };
   std::vector<View> views;
   for (const io::Frame& f : train.frames) {
-    View v{image::load_image(f.image_path), {}, f.camera_to_world};
+    View v{io::load_image(f.image_path), {}, f.camera_to_world};
     v.plan = image::plan_warp(v.img.width, v.img.height, f.intrinsics(v.img.width, v.img.height), o.height, {});
     views.push_back(std::move(v));
   }
@@ -501,7 +504,7 @@ TEST_F(DebugDirTest, AnInterruptDuringThePointCloudKeepsTheMapAndWritesNoPly) {
   fs::remove(o.out);
   o.stop_requested = [&] { return fs::exists(o.out); };
   try {
-    mapping::map_scene(ctx(), o);
+    jobs::map_scene(ctx(), o);
     ADD_FAILURE() << "not interrupted";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::Interrupted);

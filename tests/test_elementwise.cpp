@@ -1,6 +1,6 @@
+#include "cpu_reference/elementwise.h"
 #include "gpu_test.h"
 #include "nn/ops/elementwise.h"
-#include "nn/reference/elementwise.h"
 
 namespace focustune::test {
 
@@ -17,7 +17,7 @@ TEST_P(ElementwiseTest, AddMatchesReferenceFp32) {
     nn::add(s, {&ga}, {&gb}, {&gc}, n, DType::F32, relu);
     s.submit();
     // Exact: one fp32 addition per element, same rounding on both sides.
-    EXPECT_EQ(max_abs_error(download(gc, n), nn::ref::add(a, b, relu)), 0.0) << "relu=" << relu;
+    EXPECT_EQ(max_abs_error(download(gc, n), cpu_reference::add(a, b, relu)), 0.0) << "relu=" << relu;
   }
 }
 
@@ -30,7 +30,7 @@ TEST_P(ElementwiseTest, AddMatchesReferenceFp16) {
   nn::add(s, {&ga}, {&gb}, {&gc}, n, DType::F16, true);
   s.submit();
   // The fp32 sum rounded once to fp16 on both sides: identical.
-  EXPECT_EQ(max_abs_error(download(gc, n, DType::F16), round_to_half(nn::ref::add(a, b, true))), 0.0);
+  EXPECT_EQ(max_abs_error(download(gc, n, DType::F16), round_to_half(cpu_reference::add(a, b, true))), 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(OddSizes, ElementwiseTest, ::testing::Values(1u, 13u, 127u, 1000u, 70001u));

@@ -15,14 +15,15 @@
 #include "common/shared_data.h"
 #include "common/stopwatch.h"
 #include "common/version.h"
+#include "cpu_reference/head.h"
 #include "gpu_test.h"
 #include "head/ace_head_file.h"
 #include "io/ace_dataset.h"
+#include "io/image_file.h"
 #include "io/pose_file.h"
 #include "localize/evaluate.h"
 #include "localize/head_inference.h"
 #include "localize/localizer.h"
-#include "nn/reference/head.h"
 #include "shared_data.h"
 
 namespace focustune {
@@ -43,7 +44,7 @@ class Evaluate : public test::GpuTest {
         cm[size_t(ch) * cells + i] = v;
         rows[size_t(i) * c + ch] = v;
       }
-    const nn::ref::HeadActivations ref = nn::ref::head_forward(h, rows, cells);
+    const cpu_reference::HeadActivations ref = cpu_reference::head_forward(h, rows, cells);
 
     localize::HeadInference inf(ctx(), h);
     const gpu::Buffer features = upload(cm);
@@ -163,7 +164,7 @@ TEST_F(Evaluate, EnsemblePicksTheHeadWithMostInliers) {
                  << test::shared_root();
   const io::Dataset dataset = io::read_ace_split(test::shared_root() + "/data/7scenes_redkitchen/test");
   const io::Frame& frame = dataset.frames.at(0);
-  const image::RgbaImage img = image::load_image(frame.image_path);
+  const image::RgbaImage img = io::load_image(frame.image_path);
   const geometry::Intrinsics K = frame.intrinsics(img.width, img.height);
 
   localize::HeadSource alone = localize::head_source_from_ace_head(head_path, "xfeat");

@@ -10,15 +10,16 @@
 #include <memory>
 
 #include "common/error.h"
+#include "cpu_reference/focus_mask.h"
 #include "gpu_test.h"
 #include "image/augment.h"
 #include "image/image.h"
-#include "image/preprocess.h"
 #include "io/ace_dataset.h"
 #include "io/colmap_model.h"
+#include "io/image_file.h"
 #include "io/sfm_match.h"
 #include "mapping/focus_mask.h"
-#include "mapping/reference.h"
+#include "nn/ops/image_warp.h"
 #include "shared_data.h"
 
 namespace focustune::test {
@@ -69,17 +70,17 @@ class FocusMaskTest : public GpuTest {
 
   // The frame warped as the buffer fill warps it; only the validity mask and the view matter here.
   Warped warp_frame(const io::Frame& f, uint32_t target_height, const image::Augmentation& aug) {
-    const image::RgbaImage img = image::load_image(f.image_path);
+    const image::RgbaImage img = io::load_image(f.image_path);
     const image::WarpPlan plan =
         image::plan_warp(img.width, img.height, f.intrinsics(img.width, img.height), target_height, aug);
     Warped w;
     w.view = mapping::warped_view(plan, f.camera_to_world);
     const size_t n = size_t(plan.width) * plan.height;
-    gpu::Buffer src = image::upload_image(ctx(), img);
+    gpu::Buffer src = nn::upload_image(ctx(), img);
     gpu::Buffer gray = ctx().create_buffer(n * 4, "gray");
     w.validity = ctx().create_buffer(n * 4, "validity");
     gpu::Stream s(ctx());
-    image::warp_to_gray(s, src, plan, {}, img.mean_gray, {&gray}, {&w.validity});
+    nn::warp_to_gray(s, src, plan, {}, img.mean_gray, {&gray}, {&w.validity});
     s.submit();
     w.validity_host = download(w.validity, n);
     return w;
@@ -109,7 +110,7 @@ class FocusMaskTest : public GpuTest {
   }
 
   // Equal on every cell the reference calls unambiguous; returns the allowed share.
-  double expect_matches(const std::vector<uint32_t>& got, const mapping::ref::MaskResult& want, const std::string& what) {
+  double expect_matches(const std::vector<uint32_t>& got, const cpu_reference::MaskResult& want, const std::string& what) {
     EXPECT_EQ(got.size(), want.mask.size()) << what;
     size_t wrong = 0, allowed = 0;
     for (size_t c = 0; c < got.size() && c < want.mask.size(); ++c) {
@@ -145,7 +146,7 @@ TEST_F(FocusMaskTest, MatchesBruteForceOnRedkitchenFramesAndKeepsAboutAFifth) {
     a.points = &seeds;
     a.model_image = im;
     const auto got = run_gpu(a, w.view, w.validity);
-    const auto want = mapping::ref::focus_mask(mapping::ref::seed_points(rk->model, SeedMode::Observed, im), w.view,
+    const auto want = cpu_reference::focus_mask(cpu_reference::seed_points(rk->model, SeedMode::Observed, im), w.view,
                                                5.0, w.validity_host, SamplingMode::Focus);
     const double share = expect_matches(got, want, f.name);
     share_sum += share;
@@ -232,7 +233,7 @@ TEST_F(FocusMaskTest, AugmentedSmallFrameObservedAllVisibleAndUniform) {
     a.points = &seeds;
     a.model_image = im;
     a.radius = radius;
-    const auto want = mapping::ref::focus_mask(mapping::ref::seed_points(rk->model, SeedMode::Observed, im), w.view,
+    const auto want = cpu_reference::focus_mask(cpu_reference::seed_points(rk->model, SeedMode::Observed, im), w.view,
                                                radius, w.validity_host, SamplingMode::Focus);
     expect_matches(run_gpu(a, w.view, w.validity), want, "observed, radius " + std::to_string(radius));
   }
@@ -240,13 +241,13 @@ TEST_F(FocusMaskTest, AugmentedSmallFrameObservedAllVisibleAndUniform) {
   all.points = &seeds;
   all.seeds = SeedMode::AllVisible;
   const auto got_all = run_gpu(all, w.view, w.validity);
-  const auto want_all = mapping::ref::focus_mask(rk->model.points, w.view, 5.0, w.validity_host, SamplingMode::Focus);
+  const auto want_all = cpu_reference::focus_mask(rk->model.points, w.view, 5.0, w.validity_host, SamplingMode::Focus);
   const double share_all = expect_matches(got_all, want_all, "all visible");
 
   mapping::FocusMaskArgs uni;
   uni.sampling = SamplingMode::Uniform;
   const auto got_uni = run_gpu(uni, w.view, w.validity);
-  const auto want_uni = mapping::ref::focus_mask({}, w.view, 5.0, w.validity_host, SamplingMode::Uniform);
+  const auto want_uni = cpu_reference::focus_mask({}, w.view, 5.0, w.validity_host, SamplingMode::Uniform);
   EXPECT_EQ(got_uni, want_uni.mask);
   size_t valid = 0, invalid_corner = 0;
   for (uint32_t m : got_uni) valid += m;
@@ -298,7 +299,7 @@ TEST_F(FocusMaskTest, SyntheticEdgeCases) {
         a.model_image = 0;
         a.radius = radius;
         const auto want =
-            mapping::ref::focus_mask(mapping::ref::seed_points(model, mode, 0), v, radius, validity, SamplingMode::Focus);
+            cpu_reference::focus_mask(cpu_reference::seed_points(model, mode, 0), v, radius, validity, SamplingMode::Focus);
         const std::string what = "w " + std::to_string(wpx) + " radius " + std::to_string(radius) +
                                  (mode == SeedMode::Observed ? " observed" : " all");
         expect_matches(run_gpu(a, v, vb), want, what);

@@ -12,11 +12,12 @@
 #include "common/error.h"
 #include "common/numeric.h"
 #include "common/random.h"
+#include "cpu_reference/adamw.h"
+#include "cpu_reference/head.h"
+#include "cpu_reference/reprojection_loss.h"
 #include "head/ace_head_file.h"
+#include "head/dehomogenise.h"
 #include "head/head_spec.h"
-#include "nn/reference/adamw.h"
-#include "nn/reference/head.h"
-#include "nn/reference/reprojection_loss.h"
 #include "python_reference.h"
 #include "shared_data.h"
 #include "test_files.h"
@@ -26,7 +27,7 @@
 namespace focustune::test {
 namespace {
 
-using nn::ref::LossInstance;
+using cpu_reference::LossInstance;
 
 LossInstance camera(uint64_t seed) {
   CounterRng r(seed);
@@ -64,7 +65,7 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesInEveryRegime) {
     for (const Case& c : cases) {
       for (double w : {50.0, 7.5, 1.0}) {
         const Eigen::Vector3d x = point_at(in, c.depth, c.offset);
-        const auto v = nn::ref::reprojection_loss(x, in, w);
+        const auto v = cpu_reference::reprojection_loss(x, in, w);
         EXPECT_EQ(v.valid, c.valid) << c.what;
         for (int k = 0; k < 3; ++k) {
           const double h = 1e-6 * std::max(1.0, std::abs(x[k]));
@@ -72,7 +73,7 @@ TEST(ReprojectionLoss, GradientMatchesFiniteDifferencesInEveryRegime) {
           xp[k] += h;
           xm[k] -= h;
           const double fd =
-              (nn::ref::reprojection_loss(xp, in, w).loss - nn::ref::reprojection_loss(xm, in, w).loss) / (2 * h);
+              (cpu_reference::reprojection_loss(xp, in, w).loss - cpu_reference::reprojection_loss(xm, in, w).loss) / (2 * h);
           EXPECT_NEAR(v.gradient[k], fd, 1e-5 * std::max(1.0, std::abs(fd))) << c.what << " w=" << w << " k=" << k;
         }
       }
@@ -87,15 +88,15 @@ TEST(ReprojectionLoss, HandComputedValues) {
   in.K << 100, 0, 50, 0, 200, 40, 0, 0, 1;
   in.target = Eigen::Vector2d(60, 40);
   // x = (0.2, 0, 2): u = (100 * 0.1 + 50, 40) = (60, 40): on target.
-  auto v = nn::ref::reprojection_loss({0.2, 0, 2}, in, 50);
+  auto v = cpu_reference::reprojection_loss({0.2, 0, 2}, in, 50);
   EXPECT_TRUE(v.valid);
   EXPECT_NEAR(v.loss, 0, 1e-12);
   // x = (0.4, 0.1, 2): u = (70, 50), e = 20, loss = 50 tanh(0.4).
-  v = nn::ref::reprojection_loss({0.4, 0.1, 2}, in, 50);
+  v = cpu_reference::reprojection_loss({0.4, 0.1, 2}, in, 50);
   EXPECT_NEAR(v.error, 20, 1e-9);
   EXPECT_NEAR(v.loss, 50 * std::tanh(0.4), 1e-9);
   // Behind the camera: pulled to 10 m along the target's ray, K^-1 (60, 40, 1) * 10 = (1, 0, 10).
-  v = nn::ref::reprojection_loss({0.5, 0.5, -1}, in, 50);
+  v = cpu_reference::reprojection_loss({0.5, 0.5, -1}, in, 50);
   EXPECT_FALSE(v.valid);
   EXPECT_NEAR(v.loss, 0.5 + 0.5 + 11, 1e-9);
 }
@@ -115,7 +116,7 @@ TEST(HeadReference, DehomogenisationJacobianIncludingTheClamp) {
   for (double o3 : {-8.0, -0.7, 0.0, 0.9, 6.0, 500.0}) {  // 500: h clamped to 1 / min_scale
     const double raw[4] = {1.3, -0.4, 2.2, o3};
     double s[3], jac[3][4];
-    nn::ref::dehomogenise(spec, raw, mean, s, jac);
+    head::dehomogenise(spec, raw, mean, s, jac);
     if (o3 == 0.0) {
       EXPECT_NEAR(s[0], 1.3 + 0.3, 1e-12);  // softplus(0) + 1/4 == 1
     }
@@ -127,8 +128,8 @@ TEST(HeadReference, DehomogenisationJacobianIncludingTheClamp) {
       rp[c] += 1e-6;
       rm[c] -= 1e-6;
       double sp[3], sm[3], j[3][4];
-      nn::ref::dehomogenise(spec, rp, mean, sp, j);
-      nn::ref::dehomogenise(spec, rm, mean, sm, j);
+      head::dehomogenise(spec, rp, mean, sp, j);
+      head::dehomogenise(spec, rm, mean, sm, j);
       for (int r = 0; r < 3; ++r) EXPECT_NEAR(jac[r][c], (sp[r] - sm[r]) / 2e-6, 1e-6) << "o3=" << o3;
     }
   }
@@ -143,12 +144,12 @@ void check_backward(const head::HeadSpec& spec) {
   const std::vector<float> gf = random_vector(batch * 3, 18, -1.0f, 1.0f);
   const std::vector<double> g(gf.begin(), gf.end());
   auto objective = [&](const head::HeadParams& h, const std::vector<float>& in) {
-    const auto a = nn::ref::head_forward(h, in, batch);
+    const auto a = cpu_reference::head_forward(h, in, batch);
     double s = 0;
     for (size_t i = 0; i < g.size(); ++i) s += g[i] * a.scene[i];
     return s;
   };
-  const auto grads = nn::ref::head_backward(head, nn::ref::head_forward(head, x, batch), g);
+  const auto grads = cpu_reference::head_backward(head, cpu_reference::head_forward(head, x, batch), g);
   size_t checked = 0;
   for (size_t li = 0; li < head.layers.size(); ++li) {
     for (int which = 0; which < 2; ++which) {
@@ -246,10 +247,10 @@ with open(sys.argv[1], "w") as f:
 
 TEST(AdamW, FirstStepByHandAndThreeStepsAgainstPyTorch) {
   // Step 1 from zero moments: m = 0.1 g, v = 0.001 g^2, so the update is lr * g / (|g| + eps').
-  nn::ref::AdamWOptions o;
+  train::AdamWOptions o;
   o.lr = 0.01;
   std::vector<double> p{1.0, -2.0}, m(2, 0.0), v(2, 0.0);
-  nn::ref::adamw_step(p, m, v, {0.5, -4.0}, 1, o);
+  cpu_reference::adamw_step(p, m, v, {0.5, -4.0}, 1, o);
   EXPECT_NEAR(p[0], 1.0 * (1 - 0.01 * 0.01) - 0.01 * 0.5 / (0.5 + 1e-8), 1e-12);
   EXPECT_NEAR(p[1], -2.0 * (1 - 0.01 * 0.01) + 0.01 * 4.0 / (4.0 + 1e-8), 1e-12);
 
@@ -269,7 +270,7 @@ with open(sys.argv[1], "w") as f:
   ASSERT_EQ(run_python(python, script, shell_quote(out)), 0);
   std::vector<double> q{1.0, -2.0, 0.3}, qm(3, 0.0), qv(3, 0.0);
   const std::vector<std::vector<double>> grads{{0.5, -4.0, 1e-9}, {0.2, 3.0, -0.5}, {-0.1, 0.0, 2.0}};
-  for (size_t t = 0; t < grads.size(); ++t) nn::ref::adamw_step(q, qm, qv, grads[t], t + 1, o);
+  for (size_t t = 0; t < grads.size(); ++t) cpu_reference::adamw_step(q, qm, qv, grads[t], t + 1, o);
   std::ifstream f(out);
   for (double want : q) {
     double got;
@@ -346,7 +347,7 @@ TEST(HeadReference, AceHeadFileMatchesPyTorch) {
     std::ifstream f(in + ".txt");
     for (float v; f >> v;) xs.push_back(v);
   }
-  const auto a = nn::ref::head_forward(h, xs, batch);
+  const auto a = cpu_reference::head_forward(h, xs, batch);
   std::ifstream f(out);
   double scale = 0, err = 0;
   for (size_t i = 0; i < batch * 3; ++i) {

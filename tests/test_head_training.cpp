@@ -1,5 +1,5 @@
 // The GPU head training step (src/train/head_trainer.h) against a CPU composition of the double
-// references: nn::ref::head_forward / head_backward, reprojection_loss and adamw_step, with the
+// references: cpu_reference::head_forward / head_backward, reprojection_loss and adamw_step, with the
 // schedules of src/train/schedule.h.
 #include <Eigen/Geometry>
 #include <cmath>
@@ -7,12 +7,12 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "cpu_reference/adamw.h"
+#include "cpu_reference/head.h"
+#include "cpu_reference/reprojection_loss.h"
 #include "gpu_test.h"
 #include "head/head_spec.h"
 #include "mapping/training_buffer.h"
-#include "nn/reference/adamw.h"
-#include "nn/reference/head.h"
-#include "nn/reference/reprojection_loss.h"
 #include "train/head_trainer.h"
 #include "train/schedule.h"
 
@@ -81,8 +81,8 @@ HostBatch make_batch(const Case& c, uint32_t seed) {
   return h;
 }
 
-nn::ref::LossInstance loss_instance(const mapping::VisitRecord& r, float px, float py) {
-  nn::ref::LossInstance in;
+cpu_reference::LossInstance loss_instance(const mapping::VisitRecord& r, float px, float py) {
+  cpu_reference::LossInstance in;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) in.rotation(i, j) = r.camera_from_world[4 * i + j];
     in.translation[i] = r.camera_from_world[4 * i + 3];
@@ -94,8 +94,8 @@ nn::ref::LossInstance loss_instance(const mapping::VisitRecord& r, float px, flo
 
 // The CPU composition of one iteration.
 struct RefGradients {
-  nn::ref::HeadActivations acts;
-  nn::ref::HeadGradients grads;
+  cpu_reference::HeadActivations acts;
+  cpu_reference::HeadGradients grads;
   std::vector<double> losses;
   std::vector<bool> valid;
   double mean_loss = 0, valid_fraction = 0;
@@ -103,20 +103,20 @@ struct RefGradients {
 
 RefGradients ref_gradients(const head::HeadParams& p, const HostBatch& h, uint32_t batch, uint64_t it, uint64_t total) {
   RefGradients r;
-  r.acts = nn::ref::head_forward(p, h.features, batch);
+  r.acts = cpu_reference::head_forward(p, h.features, batch);
   const double w = train::dyntanh_width(it, total);
   std::vector<double> grad_scene(size_t(batch) * 3);
   for (uint32_t i = 0; i < batch; ++i) {
     const Eigen::Vector3d x(r.acts.scene[3 * i], r.acts.scene[3 * i + 1], r.acts.scene[3 * i + 2]);
-    const nn::ref::LossValue l =
-        nn::ref::reprojection_loss(x, loss_instance(h.table[h.visits[i]], h.pixels[2 * i], h.pixels[2 * i + 1]), w);
+    const cpu_reference::LossValue l =
+        cpu_reference::reprojection_loss(x, loss_instance(h.table[h.visits[i]], h.pixels[2 * i], h.pixels[2 * i + 1]), w);
     r.losses.push_back(l.loss);
     r.valid.push_back(l.valid);
     r.mean_loss += l.loss / batch;
     r.valid_fraction += (l.valid ? 1.0 : 0.0) / batch;
     for (int k = 0; k < 3; ++k) grad_scene[3 * i + k] = l.gradient[k] / batch;
   }
-  r.grads = nn::ref::head_backward(p, r.acts, grad_scene);
+  r.grads = cpu_reference::head_backward(p, r.acts, grad_scene);
   return r;
 }
 
@@ -135,11 +135,11 @@ struct RefOptimiser {
   }
   void step(const HostBatch& h, uint32_t batch, uint64_t it, uint64_t total) {
     const RefGradients g = ref_gradients(params, h, batch, it, total);
-    nn::ref::AdamWOptions o;
+    train::AdamWOptions o;
     o.lr = train::one_cycle_lr(it, total);
     for (size_t i = 0; i < params.layers.size(); ++i) {
-      nn::ref::adamw_step(p[2 * i], m[2 * i], v[2 * i], g.grads.weight[i], it + 1, o);
-      nn::ref::adamw_step(p[2 * i + 1], m[2 * i + 1], v[2 * i + 1], g.grads.bias[i], it + 1, o);
+      cpu_reference::adamw_step(p[2 * i], m[2 * i], v[2 * i], g.grads.weight[i], it + 1, o);
+      cpu_reference::adamw_step(p[2 * i + 1], m[2 * i + 1], v[2 * i + 1], g.grads.bias[i], it + 1, o);
       head::Layer& l = params.layers[i];
       for (size_t k = 0; k < l.weight.size(); ++k) l.weight[k] = float(p[2 * i][k]);
       for (size_t k = 0; k < l.bias.size(); ++k) l.bias[k] = float(p[2 * i + 1][k]);
@@ -273,7 +273,7 @@ TEST_P(LargeHomogeneousOutputTest, MatchesReference) {
   const HostBatch h = make_batch(c, 23);
   // o3 is affine in fc3's last row: map the batch's o3 range onto [76, 116].
   double lo = INFINITY, hi = -INFINITY;
-  const std::vector<double> raw = nn::ref::head_forward(head, h.features, c.batch).raw;
+  const std::vector<double> raw = cpu_reference::head_forward(head, h.features, c.batch).raw;
   for (uint32_t i = 0; i < c.batch; ++i) {
     const double o3 = raw[size_t(i) * 4 + 3];
     lo = std::min(lo, o3);
@@ -283,7 +283,7 @@ TEST_P(LargeHomogeneousOutputTest, MatchesReference) {
   const double a = 40 / (hi - lo);
   for (uint32_t k = 0; k < fc3.in; ++k) fc3.weight[size_t(3) * fc3.in + k] *= float(a);
   fc3.bias[3] = float(a * (fc3.bias[3] - 0.5 * (lo + hi)) + 96);
-  const nn::ref::HeadActivations acts = nn::ref::head_forward(head, h.features, c.batch);
+  const cpu_reference::HeadActivations acts = cpu_reference::head_forward(head, h.features, c.batch);
   const double linear_from = 80 / head.spec.beta(), clamp_from = 100 - 1 / head.spec.max_scale;
   size_t linear = 0, clamped = 0;
   for (uint32_t i = 0; i < c.batch; ++i) {

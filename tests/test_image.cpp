@@ -6,11 +6,12 @@
 #include <fstream>
 
 #include "common/error.h"
+#include "cpu_reference/image_warp.h"
 #include "gpu_test.h"
 #include "image/augment.h"
 #include "image/image.h"
-#include "image/preprocess.h"
-#include "image/reference.h"
+#include "io/image_file.h"
+#include "nn/ops/image_warp.h"
 #include "shared_data.h"
 
 namespace focustune::test {
@@ -28,12 +29,12 @@ static image::RgbaImage random_image(uint32_t w, uint32_t h, uint32_t seed) {
 
 class ImageWarpTest : public GpuTest {
  protected:
-  image::ref::WarpResult run_gpu(const image::RgbaImage& img, const image::WarpPlan& plan, const GrayConversion& conv) {
-    gpu::Buffer src = image::upload_image(ctx(), img);
+  cpu_reference::WarpResult run_gpu(const image::RgbaImage& img, const image::WarpPlan& plan, const GrayConversion& conv) {
+    gpu::Buffer src = nn::upload_image(ctx(), img);
     const size_t n = size_t(plan.width) * plan.height;
     gpu::Buffer gray = ctx().create_buffer(n * 4, "gray"), mask = ctx().create_buffer(n * 4, "mask");
     gpu::Stream s(ctx());
-    image::warp_to_gray(s, src, plan, conv, img.mean_gray, {&gray}, {&mask});
+    nn::warp_to_gray(s, src, plan, conv, img.mean_gray, {&gray}, {&mask});
     s.submit();
     return {download(gray, n), download(mask, n)};
   }
@@ -49,7 +50,7 @@ TEST_F(ImageWarpTest, MatchesReferenceForResizeRotationAndJitter) {
       const auto plan = image::plan_warp(img.width, img.height, k, 31, a);
       const GrayConversion conv{mode, 0.4f, 4.0f};
       const auto got = run_gpu(img, plan, conv);
-      const auto want = image::ref::warp_to_gray(img, plan, conv);
+      const auto want = cpu_reference::warp_to_gray(img, plan, conv);
       // fp32 filter weights against double: |error| stays below 1e-5 of the normalised range (4.0).
       EXPECT_LE(max_abs_error(got.gray, want.gray), 2e-5) << "scale " << a.scale << " angle " << a.angle_deg;
       EXPECT_EQ(max_abs_error(got.mask, want.mask), 0.0) << "scale " << a.scale << " angle " << a.angle_deg;
@@ -158,7 +159,7 @@ TEST(Augmentation, DeterministicPerSeedImageAndVisitAndWithinRanges) {
 
 TEST(ImageLoader, MissingAndCorruptFilesAreNamedErrors) {
   try {
-    image::load_image("/nonexistent/frame.png");
+    io::load_image("/nonexistent/frame.png");
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::Io);
@@ -167,7 +168,7 @@ TEST(ImageLoader, MissingAndCorruptFilesAreNamedErrors) {
   const std::string corrupt = ::testing::TempDir() + "corrupt.png";
   std::ofstream(corrupt) << "\x89PNG\r\n\x1a\n garbage";
   try {
-    image::load_image(corrupt);
+    io::load_image(corrupt);
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::Format);
@@ -178,7 +179,7 @@ TEST(ImageLoader, MissingAndCorruptFilesAreNamedErrors) {
 TEST(ImageLoader, RealRedkitchenFrame) {
   const std::string path = shared_path("data/7scenes_redkitchen/train/rgb/frame-000000.color.jpg");
   if (path.empty()) GTEST_SKIP() << "SHARED DATA MISSING: set FOCUSTUNE_SHARED; skipping the real-image test";
-  const auto img = image::load_image(path);
+  const auto img = io::load_image(path);
   EXPECT_EQ(img.width, 640u);
   EXPECT_EQ(img.height, 480u);
   EXPECT_GT(img.mean_gray, 0.05);

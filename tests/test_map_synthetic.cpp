@@ -14,18 +14,20 @@
 #include "cli_runner.h"
 #include "common/error.h"
 #include "common/numeric.h"
+#include "common/statistics.h"
 #include "common/stopwatch.h"
 #include "eval/metrics.h"
 #include "gpu_test.h"
 #include "head/head_spec.h"
 #include "image/image.h"
-#include "image/preprocess.h"
 #include "io/ace_dataset.h"
 #include "io/colmap_model.h"
+#include "io/image_file.h"
 #include "localize/head_inference.h"
 #include "localize/localizer.h"
 #include "map/map_file.h"
 #include "mapping/map_scene.h"
+#include "nn/ops/image_warp.h"
 #include "pose/ransac.h"
 #include "shared_data.h"
 #include "synthetic_scene.h"
@@ -45,7 +47,7 @@ struct HeldOut {
   std::vector<double> frame_median_px;
   std::vector<double> dx, dy;           // signed residuals of the cells in front of the camera
   std::vector<eval::PoseError> pose;    // per frame, when asked for; inf when RANSAC found nothing
-  double median_px() const { return eval::median(reprojection_px); }
+  double median_px() const { return median(reprojection_px); }
   double share_below(double px) const {
     size_t n = 0;
     for (double e : reprojection_px) n += e < px;
@@ -61,7 +63,7 @@ HeldOut run_head(gpu::Context& ctx, backbone::Backbone& net, const head::HeadPar
   localize::HeadInference head(ctx, params);
   HeldOut out;
   for (const io::Frame& frame : ds.frames) {
-    const image::RgbaImage img = image::load_image(frame.image_path);
+    const image::RgbaImage img = io::load_image(frame.image_path);
     const image::WarpPlan plan =
         image::plan_warp(img.width, img.height, frame.intrinsics(img.width, img.height), height, image::Augmentation{});
     const VkDeviceSize pixels = VkDeviceSize(plan.width) * plan.height;
@@ -71,10 +73,10 @@ HeldOut run_head(gpu::Context& ctx, backbone::Backbone& net, const head::HeadPar
     gpu::Buffer gray = ctx.create_buffer(pixels * 4, "synthetic gray");
     gpu::Buffer mask = ctx.create_buffer(pixels * 4, "synthetic mask");
     gpu::Buffer features = ctx.create_buffer(fbytes, "synthetic features");
-    const gpu::Buffer rgba = image::upload_image(ctx, img);
+    const gpu::Buffer rgba = nn::upload_image(ctx, img);
     {
       gpu::Stream s(ctx);
-      image::warp_to_gray(s, rgba, plan, net.gray_conversion(), img.mean_gray, {&gray, 0, pixels * 4},
+      nn::warp_to_gray(s, rgba, plan, net.gray_conversion(), img.mean_gray, {&gray, 0, pixels * 4},
                           {&mask, 0, pixels * 4});
       net.forward(s, {&gray, 0, pixels * 4}, plan.height, plan.width, {&features, 0, fbytes});
       s.submit();
@@ -109,7 +111,7 @@ HeldOut run_head(gpu::Context& ctx, backbone::Backbone& net, const head::HeadPar
         corr.pixels.push_back(pixel);
         corr.points.push_back(X);
       }
-    out.frame_median_px.push_back(eval::median(frame_errors));
+    out.frame_median_px.push_back(median(frame_errors));
     out.reprojection_px.insert(out.reprojection_px.end(), frame_errors.begin(), frame_errors.end());
     if (estimate_poses) {
       geometry::Pose estimate = geometry::Pose::Identity();
@@ -158,7 +160,7 @@ TEST(SyntheticScene, FilesReadBackWithTheRenderedGeometry) {
     // COLMAP's world-to-camera quaternion must come back as the same camera-to-world pose.
     EXPECT_EQ(model.images[i].name, f.name);
     EXPECT_LE((model.images[i].camera_to_world - f.camera_to_world).cwiseAbs().maxCoeff(), 1e-9);
-    const image::RgbaImage img = image::load_image(f.image_path);
+    const image::RgbaImage img = io::load_image(f.image_path);
     EXPECT_EQ(img.width, o.width);
     EXPECT_EQ(img.height, o.height);
     // Plenty of texture: the gray values spread.
@@ -285,7 +287,7 @@ class MapSyntheticTest : public GpuTest {
                 test.frames.size(), trained.median_px(),
                 *std::min_element(trained.frame_median_px.begin(), trained.frame_median_px.end()),
                 *std::max_element(trained.frame_median_px.begin(), trained.frame_median_px.end()),
-                eval::median(trained.dx), eval::median(trained.dy), 100 * trained.share_below(5), initial.median_px(), eval::median(rot), eval::median(trans),
+                median(trained.dx), median(trained.dy), 100 * trained.share_below(5), initial.median_px(), median(rot), median(trans),
                 *std::max_element(rot.begin(), rot.end()), *std::max_element(trans.begin(), trans.end()),
                 seconds_since(t0));
 
@@ -294,8 +296,8 @@ class MapSyntheticTest : public GpuTest {
     EXPECT_LT(*std::max_element(trained.frame_median_px.begin(), trained.frame_median_px.end()), 2.5 * max_median_px);
     // The untrained head predicts roughly the mean for every cell: about 220 px off here.
     EXPECT_GT(initial.median_px(), 8 * max_median_px);
-    EXPECT_LT(eval::median(rot), kMaxMedianRotationDeg);
-    EXPECT_LT(eval::median(trans), kMaxMedianTranslationCm);
+    EXPECT_LT(median(rot), kMaxMedianRotationDeg);
+    EXPECT_LT(median(trans), kMaxMedianTranslationCm);
   }
 
   static constexpr uint32_t kHeight = 120;  // of 150 rendered rows: a non-integer resize
@@ -378,7 +380,7 @@ TEST_F(TinyMapTest, MultiscaleBackboneMapsAndLocalizes) {
   localize::Localizer localizer(ctx(), source);
   const io::Dataset test = io::read_ace_split(scene_.test());
   ASSERT_FALSE(test.frames.empty());
-  const image::RgbaImage img = image::load_image(test.frames[0].image_path);
+  const image::RgbaImage img = io::load_image(test.frames[0].image_path);
   const localize::Localization l = localizer.localize(img, test.frames[0].intrinsics(img.width, img.height));
   ASSERT_EQ(l.scene_coordinates.size(), size_t(l.cells_x) * l.cells_y * 3);
   EXPECT_GT(l.cells_x * l.cells_y, 0u);

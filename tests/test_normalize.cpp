@@ -1,9 +1,9 @@
 #include <ostream>
 
 #include "common/error.h"
+#include "cpu_reference/normalize_reduce.h"
 #include "gpu_test.h"
 #include "nn/ops/normalize.h"
-#include "nn/reference/normalize_reduce.h"
 
 namespace focustune::test {
 
@@ -35,7 +35,7 @@ class NormalizeTest : public GpuTest {
     return download(gy, n, out_t);
   }
   std::vector<float> want(const std::vector<float>& x, const NormCase& p) {
-    return nn::ref::instance_norm(x, p.n * p.c, p.h * p.w, 1e-5);
+    return cpu_reference::instance_norm(x, p.n * p.c, p.h * p.w, 1e-5);
   }
 };
 

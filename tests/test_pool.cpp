@@ -1,9 +1,9 @@
 #include <ostream>
 
 #include "common/error.h"
+#include "cpu_reference/pool_resize.h"
 #include "gpu_test.h"
 #include "nn/ops/pool.h"
-#include "nn/reference/pool_resize.h"
 
 namespace focustune::test {
 
@@ -60,7 +60,7 @@ TEST_P(PoolShapes, MatchesReferenceFp32) {
   const auto x = random_vector(size_t(p.n) * p.c * p.h * p.w, 21, -2.0f, 3.0f);
   // fp32 sums of k^2 values against double: a few ulps. Relative, absolute below 1.
   EXPECT_LE(
-      max_relative_error(pool(x, p, DType::F32, DType::F32), nn::ref::avg_pool2d(x, p.n * p.c, p.h, p.w, p.k, p.s)),
+      max_relative_error(pool(x, p, DType::F32, DType::F32), cpu_reference::avg_pool2d(x, p.n * p.c, p.h, p.w, p.k, p.s)),
       1e-6)
       << p;
 }
@@ -70,7 +70,7 @@ TEST_P(PoolShapes, MatchesReferenceFp16) {
   const PoolCase p = GetParam();
   const auto x = round_to_half(random_vector(size_t(p.n) * p.c * p.h * p.w, 22, -2.0f, 3.0f));
   // The only loss is the final rounding to fp16: half an fp16 ulp, 2^-11 relative.
-  const auto want = nn::ref::avg_pool2d(x, p.n * p.c, p.h, p.w, p.k, p.s);
+  const auto want = cpu_reference::avg_pool2d(x, p.n * p.c, p.h, p.w, p.k, p.s);
   EXPECT_LE(max_relative_error(pool(x, p, DType::F16, DType::F16), want), 1e-3) << p;
 }
 
@@ -83,7 +83,7 @@ TEST_F(PoolTest, MixedStorageVariants) {
   skip_without_fp16();
   const PoolCase p{2, 2, 29, 35, 4, 4};
   const auto x = round_to_half(random_vector(size_t(p.n) * p.c * p.h * p.w, 23, -2.0f, 3.0f));
-  const auto want = nn::ref::avg_pool2d(x, p.n * p.c, p.h, p.w, p.k, p.s);
+  const auto want = cpu_reference::avg_pool2d(x, p.n * p.c, p.h, p.w, p.k, p.s);
   EXPECT_LE(max_relative_error(pool(x, p, DType::F32, DType::F16), want), 1e-3);  // rounded on output
   EXPECT_LE(max_relative_error(pool(x, p, DType::F16, DType::F32), want), 1e-6);  // fp16 input is exact
 }
@@ -99,7 +99,7 @@ TEST_F(PoolTest, TensorsAtUnalignedOffsets) {
   s.submit();
   const auto all = download(gy, n_out + 3);
   EXPECT_LE(max_relative_error(std::vector<float>(all.begin() + 3, all.end()),
-                               nn::ref::avg_pool2d(std::vector<float>(x.begin() + 1, x.end()), 3, p.h, p.w, p.k, p.s)),
+                               cpu_reference::avg_pool2d(std::vector<float>(x.begin() + 1, x.end()), 3, p.h, p.w, p.k, p.s)),
             1e-6);
 }
 

@@ -1,9 +1,9 @@
 #include <cmath>
 
 #include "common/error.h"
+#include "cpu_reference/normalize_reduce.h"
 #include "gpu_test.h"
 #include "nn/ops/reduce.h"
-#include "nn/reference/normalize_reduce.h"
 
 namespace focustune::test {
 
@@ -39,7 +39,7 @@ TEST_P(SumSizes, MatchesReferenceFp32) {
   const uint32_t n = GetParam();
   const auto x = random_vector(n, 51, -1.0f, 3.0f);
   // A tree of fp32 additions, O(log n) deep: bounded by ~1e-6 of the sum of |x| up to 8M values.
-  EXPECT_LE(error(row_sums(x, 1, n, DType::F32), nn::ref::row_sums(x, 1, n), nn::ref::row_abs_sums(x, 1, n)), 1e-6)
+  EXPECT_LE(error(row_sums(x, 1, n, DType::F32), cpu_reference::row_sums(x, 1, n), cpu_reference::row_abs_sums(x, 1, n)), 1e-6)
       << "n=" << n;
 }
 
@@ -48,7 +48,7 @@ TEST_P(SumSizes, MatchesReferenceFp16Input) {
   const uint32_t n = GetParam();
   const auto x = round_to_half(random_vector(n, 52, -1.0f, 3.0f));
   // fp16 values are exact in fp32 and the sum is fp32, so the fp32 bound holds.
-  EXPECT_LE(error(row_sums(x, 1, n, DType::F16), nn::ref::row_sums(x, 1, n), nn::ref::row_abs_sums(x, 1, n)), 1e-6)
+  EXPECT_LE(error(row_sums(x, 1, n, DType::F16), cpu_reference::row_sums(x, 1, n), cpu_reference::row_abs_sums(x, 1, n)), 1e-6)
       << "n=" << n;
 }
 
@@ -61,8 +61,8 @@ TEST_F(ReduceTest, RowSums) {
   for (const auto& [rows, cols] : {std::pair<uint32_t, uint32_t>{13, 5120}, {127, 1}, {3, 100003}, {1000, 17}}) {
     const auto x = random_vector(size_t(rows) * cols, 53);
     const float scale = 1.0f / float(cols);  // the mean, as a loss average uses it
-    const auto want = nn::ref::row_sums(x, rows, cols, scale);
-    auto abs = nn::ref::row_abs_sums(x, rows, cols);
+    const auto want = cpu_reference::row_sums(x, rows, cols, scale);
+    auto abs = cpu_reference::row_abs_sums(x, rows, cols);
     for (auto& a : abs) a *= scale;
     EXPECT_LE(error(row_sums(x, rows, cols, DType::F32, scale), want, abs), 1e-6) << rows << "x" << cols;
   }
@@ -80,8 +80,8 @@ TEST_F(ReduceTest, ScratchReusedOnOneStream) {
   nn::reduce_sum(s, {&gb}, {&out, 4, 4}, {&scratch}, n, DType::F32);
   s.submit();
   const auto got = download(out, 2);
-  EXPECT_LE(error({got[0]}, nn::ref::row_sums(a, 1, n), nn::ref::row_abs_sums(a, 1, n)), 1e-6);
-  EXPECT_LE(error({got[1]}, nn::ref::row_sums(b, 1, n), nn::ref::row_abs_sums(b, 1, n)), 1e-6);
+  EXPECT_LE(error({got[0]}, cpu_reference::row_sums(a, 1, n), cpu_reference::row_abs_sums(a, 1, n)), 1e-6);
+  EXPECT_LE(error({got[1]}, cpu_reference::row_sums(b, 1, n), cpu_reference::row_abs_sums(b, 1, n)), 1e-6);
 }
 
 TEST_F(ReduceTest, SubRangeAtUnalignedOffset) {
@@ -93,7 +93,7 @@ TEST_F(ReduceTest, SubRangeAtUnalignedOffset) {
   nn::reduce_sum(s, {&gx, 28, n * 4}, {&out}, {&scratch}, n, DType::F32);
   s.submit();
   const std::vector<float> slice(x.begin() + 7, x.begin() + 7 + n);
-  EXPECT_LE(error(download(out, 1), nn::ref::row_sums(slice, 1, n), nn::ref::row_abs_sums(slice, 1, n)), 1e-6);
+  EXPECT_LE(error(download(out, 1), cpu_reference::row_sums(slice, 1, n), cpu_reference::row_abs_sums(slice, 1, n)), 1e-6);
 }
 
 TEST_F(ReduceTest, OnePassAnyWorkGroupSize) {
@@ -106,7 +106,7 @@ TEST_F(ReduceTest, OnePassAnyWorkGroupSize) {
   };
   const uint32_t rows = 3, cols = 1001;
   const auto x = random_vector(rows * cols, 57);
-  const auto want = nn::ref::row_sums(x, rows, cols), abs = nn::ref::row_abs_sums(x, rows, cols);
+  const auto want = cpu_reference::row_sums(x, rows, cols), abs = cpu_reference::row_abs_sums(x, rows, cols);
   gpu::Buffer gx = upload(x);
   for (uint32_t local : {1u, 7u, 96u, 128u}) {
     const uint32_t per_group = local * 16, chunks = uint32_t((cols + per_group - 1) / per_group);

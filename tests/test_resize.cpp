@@ -1,9 +1,9 @@
 #include <ostream>
 
 #include "common/error.h"
+#include "cpu_reference/pool_resize.h"
 #include "gpu_test.h"
 #include "nn/ops/resize.h"
-#include "nn/reference/pool_resize.h"
 
 namespace focustune::test {
 
@@ -57,7 +57,7 @@ TEST_P(ResizeShapes, MatchesReferenceFp32) {
   const auto x = random_vector(size_t(r.n) * r.c * r.h * r.w, 32, -2.0f, 3.0f);
   // Same fp32 positions on both sides; the fp32 blend of 4 values against double: a few ulps.
   EXPECT_LE(max_relative_error(resize(x, r, DType::F32, DType::F32),
-                               nn::ref::resize_bilinear(x, r.n * r.c, r.h, r.w, r.oh, r.ow)),
+                               cpu_reference::resize_bilinear(x, r.n * r.c, r.h, r.w, r.oh, r.ow)),
             1e-6)
       << r;
 }
@@ -68,7 +68,7 @@ TEST_P(ResizeShapes, MatchesReferenceFp16) {
   const auto x = round_to_half(random_vector(size_t(r.n) * r.c * r.h * r.w, 33, -2.0f, 3.0f));
   // fp16 output rounding: half an fp16 ulp, 2^-11 relative.
   EXPECT_LE(max_relative_error(resize(x, r, DType::F16, DType::F16),
-                               nn::ref::resize_bilinear(x, r.n * r.c, r.h, r.w, r.oh, r.ow)),
+                               cpu_reference::resize_bilinear(x, r.n * r.c, r.h, r.w, r.oh, r.ow)),
             1e-3)
       << r;
 }
@@ -84,7 +84,7 @@ TEST_F(ResizeTest, MixedStorageVariants) {
   skip_without_fp16();
   const ResizeCase r{2, 3, 15, 20, 60, 80};
   const auto x = round_to_half(random_vector(size_t(r.n) * r.c * r.h * r.w, 34, -2.0f, 3.0f));
-  const auto want = nn::ref::resize_bilinear(x, r.n * r.c, r.h, r.w, r.oh, r.ow);
+  const auto want = cpu_reference::resize_bilinear(x, r.n * r.c, r.h, r.w, r.oh, r.ow);
   EXPECT_LE(max_relative_error(resize(x, r, DType::F32, DType::F16), want), 1e-3);
   EXPECT_LE(max_relative_error(resize(x, r, DType::F16, DType::F32), want), 1e-6);
 }
@@ -101,7 +101,7 @@ TEST_F(ResizeTest, TensorsAtUnalignedOffsets) {
   const auto all = download(gy, n_out + 5, DType::F16);
   const std::vector<float> tensor(x.begin() + 3, x.end());
   EXPECT_LE(max_relative_error(std::vector<float>(all.begin() + 5, all.end()),
-                               nn::ref::resize_bilinear(tensor, 2, r.h, r.w, r.oh, r.ow)),
+                               cpu_reference::resize_bilinear(tensor, 2, r.h, r.w, r.oh, r.ow)),
             1e-3);
 }
 

@@ -10,16 +10,16 @@
 #include "cli_runner.h"
 #include "common/byte_size.h"
 #include "common/error.h"
+#include "common/numeric.h"
+#include "cpu_reference/conv2d.h"
 #include "gpu/context.h"
 #include "gpu/stream.h"
 #include "head/head_spec.h"
 #include "mapping/buffer_budget.h"
 #include "mapping/training_buffer.h"
-#include "common/numeric.h"
 #include "nn/ops/conv2d.h"
 #include "nn/ops/gemm.h"
 #include "nn/ops/launch.h"
-#include "nn/reference/conv2d.h"
 #include "nn/tensor_io.h"
 #include "shared_data.h"
 #include "synthetic_scene.h"
@@ -170,9 +170,9 @@ TEST(DisabledFeatures, WithoutTexelBuffersTheStorageBufferKernelsRun) {
   EXPECT_FALSE(nn::gemm_subgroup_applies(ctx, g));
   EXPECT_EQ(nn::gemm_default_tiling(ctx, g).kernel, nn::GemmKernel::SharedTiles);
 
-  const nn::ref::Conv2dShape shape{1, 8, 24, 20, 16, 3, 3, 1, 1, 1, 1};
+  const cpu_reference::Conv2dShape shape{1, 8, 24, 20, 16, 3, 3, 1, 1, 1, 1};
   const auto x = random_vector(8 * 24 * 20, 3), w = random_vector(16 * 8 * 9, 4, -0.1f, 0.1f), b = random_vector(16, 5);
-  const auto want = nn::ref::conv2d(shape, x, w, b, true);
+  const auto want = cpu_reference::conv2d(shape, x, w, b, true);
   gpu::Buffer gx = nn::upload_floats(ctx, x, nn::DType::F32, "x"), gw = nn::upload_floats(ctx, w, nn::DType::F32, "w");
   gpu::Buffer gb = nn::upload_floats(ctx, b, nn::DType::F32, "b");
   gpu::Buffer gy = ctx.create_buffer(want.size() * 4, "y");

@@ -3,13 +3,13 @@
 #include <gtest/gtest.h>
 
 #include "common/error.h"
+#include "cpu_reference/elementwise.h"
 #include "gpu/device_info.h"
 #include "gpu/hazards.h"
 #include "gpu/shader_registry.h"
 #include "gpu/spirv_reflect.h"
 #include "gpu_test.h"
 #include "nn/ops/elementwise.h"
-#include "nn/reference/elementwise.h"
 
 namespace focustune::test {
 
@@ -249,8 +249,8 @@ TEST_F(RuntimeTest, BarriersOnlyWhereAHazardExists) {
   EXPECT_EQ(s.barriers_recorded(), 2u);
   s.submit();
   const auto ha = download(a, n), hb = download(b, n);
-  const auto sum = nn::ref::add(ha, hb, false);
-  EXPECT_EQ(max_abs_error(download(e, n), nn::ref::add(sum, sum, false)), 0.0);
+  const auto sum = cpu_reference::add(ha, hb, false);
+  EXPECT_EQ(max_abs_error(download(e, n), cpu_reference::add(sum, sum, false)), 0.0);
 }
 
 TEST(Runtime, LongStreamsAreSplitIntoBoundedSubmits) {
@@ -289,7 +289,7 @@ TEST_F(RuntimeTest, LargeDispatchesAreFoldedInto2D) {
   gpu::Stream s(ctx());
   nn::add(s, {&ga}, {&gb}, {&gc}, n, DType::F32);
   s.submit();
-  EXPECT_EQ(max_abs_error(download(gc, n), nn::ref::add(a, b, false)), 0.0);
+  EXPECT_EQ(max_abs_error(download(gc, n), cpu_reference::add(a, b, false)), 0.0);
 }
 
 TEST(Runtime, StagingPathMatchesDirectMapping) {
@@ -305,7 +305,7 @@ TEST(Runtime, StagingPathMatchesDirectMapping) {
   gpu::Stream s(ctx);
   nn::add(s, {&ga}, {&gb}, {&gc}, n, DType::F32);
   s.submit();
-  EXPECT_EQ(max_abs_error(nn::download_floats(ctx, gc, n, DType::F32), nn::ref::add(a, b, false)), 0.0);
+  EXPECT_EQ(max_abs_error(nn::download_floats(ctx, gc, n, DType::F32), cpu_reference::add(a, b, false)), 0.0);
   // Partial transfers at an offset.
   std::vector<float> part(10, 42.0f), back(10);
   ctx.upload(gc, part.data(), 40, 400);

@@ -9,18 +9,21 @@
 #include <map>
 #include <set>
 
-#include "common/random32.h"
-#include "common/error.h"
-#include "gpu_test.h"
-#include "mapping/reference.h"
-#include "mapping/sample_cells.h"
-#include "mapping/training_buffer.h"
 #include "backbone/backbone.h"
+#include "common/error.h"
+#include "common/half.h"
+#include "common/random32.h"
+#include "cpu_reference/focus_mask.h"
+#include "cpu_reference/sample_cells.h"
+#include "gpu_test.h"
 #include "image/image.h"
-#include "image/preprocess.h"
 #include "io/ace_dataset.h"
 #include "io/colmap_model.h"
+#include "io/image_file.h"
 #include "io/sfm_match.h"
+#include "mapping/sample_cells.h"
+#include "mapping/training_buffer.h"
+#include "nn/ops/image_warp.h"
 #include "shared_data.h"
 
 namespace focustune::test {
@@ -112,7 +115,7 @@ TEST_F(SamplingTest, WithoutReplacementMatchesReferenceAndHasNoDuplicates) {
       const auto mask = random_mask(cells, cells == 1031u ? 0.995 : 0.23, cells);
       const SamplingKey key{17, cells + samples};
       const Result got = run(mask, samples, key);
-      const auto want = mapping::ref::sample_cells(mask, samples, key);
+      const auto want = cpu_reference::sample_cells(mask, samples, key);
       uint32_t n = 0;
       for (uint32_t m : mask) n += m;
       ASSERT_GE(n, samples);
@@ -146,7 +149,7 @@ TEST_F(SamplingTest, WithReplacementWhenTooFewAndNothingWhenNone) {
   const Result got = run(mask, 1024, key);
   EXPECT_EQ(got.allowed, 5u);
   ASSERT_EQ(got.written, 1024u);
-  EXPECT_EQ(got.sampled, mapping::ref::sample_cells(mask, 1024, key));
+  EXPECT_EQ(got.sampled, cpu_reference::sample_cells(mask, 1024, key));
   std::map<uint32_t, int> hist;
   for (uint32_t c : got.sampled) ++hist[c];
   EXPECT_EQ(hist.size(), 5u) << "every allowed cell drawn";
@@ -158,7 +161,7 @@ TEST_F(SamplingTest, WithReplacementWhenTooFewAndNothingWhenNone) {
   const Result none = run(std::vector<uint32_t>(777, 0), 1024, key);
   EXPECT_EQ(none.allowed, 0u);
   EXPECT_EQ(none.written, 0u);
-  EXPECT_TRUE(mapping::ref::sample_cells(std::vector<uint32_t>(777, 0), 1024, key).empty());
+  EXPECT_TRUE(cpu_reference::sample_cells(std::vector<uint32_t>(777, 0), 1024, key).empty());
 }
 
 TEST_F(SamplingTest, DeterministicPerSeedAndDifferentPerSeedAndVisit) {
@@ -166,7 +169,7 @@ TEST_F(SamplingTest, DeterministicPerSeedAndDifferentPerSeedAndVisit) {
   const SamplingKey k = mapping::sampling_key(2024, 10, 0);
   const Result a = run(mask, 1024, k), b = run(mask, 1024, k);
   EXPECT_EQ(a.sampled, b.sampled);
-  EXPECT_EQ(a.sampled, mapping::ref::sample_cells(mask, 1024, k));
+  EXPECT_EQ(a.sampled, cpu_reference::sample_cells(mask, 1024, k));
   for (SamplingKey other :
        {mapping::sampling_key(2025, 10, 0), mapping::sampling_key(2024, 11, 0), mapping::sampling_key(2024, 10, 1)}) {
     EXPECT_FALSE(other.seed == k.seed && other.stream == k.stream);
@@ -175,7 +178,7 @@ TEST_F(SamplingTest, DeterministicPerSeedAndDifferentPerSeedAndVisit) {
     int same_position = 0;
     for (size_t i = 0; i < c.sampled.size(); ++i) same_position += c.sampled[i] == a.sampled[i];
     EXPECT_LT(same_position, 20);  // ~1 expected by chance
-    EXPECT_EQ(c.sampled, mapping::ref::sample_cells(mask, 1024, other));
+    EXPECT_EQ(c.sampled, cpu_reference::sample_cells(mask, 1024, other));
   }
 }
 
@@ -234,7 +237,7 @@ TEST_F(SamplingTest, TrainingBufferAcrossChunksMatchesReference) {
     s.submit();
     const mapping::VisitStats st = buf.commit_visit();
     const uint32_t free_slots = uint32_t(std::min<uint64_t>(50, o.capacity - before));
-    const auto drawn = free_slots ? mapping::ref::sample_cells(x.mask, free_slots, x.key) : std::vector<uint32_t>{};
+    const auto drawn = free_slots ? cpu_reference::sample_cells(x.mask, free_slots, x.key) : std::vector<uint32_t>{};
     ASSERT_EQ(st.written, drawn.size()) << "visit " << v;
     EXPECT_EQ(buf.size(), before + drawn.size());
     if (drawn.empty()) {
@@ -260,7 +263,7 @@ TEST_F(SamplingTest, TrainingBufferAcrossChunksMatchesReference) {
     const mapping::BufferChunk& ch = buf.chunk(c);
     std::vector<uint16_t> h(size_t(ch.capacity) * C);
     ctx().download(ch.buffer, h.data(), h.size() * 2, ch.features_offset);
-    for (uint16_t x : h) got_feat.push_back(nn::half_to_float(x));
+    for (uint16_t x : h) got_feat.push_back(half_to_float(x));
     std::vector<float> p(size_t(ch.capacity) * 2);
     ctx().download(ch.buffer, p.data(), p.size() * 4, ch.pixels_offset);
     got_pix.insert(got_pix.end(), p.begin(), p.end());
@@ -332,7 +335,7 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
 
   const size_t fi = 42;
   const io::Frame& f = train.frames[fi];
-  const image::RgbaImage img = image::load_image(f.image_path);
+  const image::RgbaImage img = io::load_image(f.image_path);
   const image::Augmentation aug{1.2, 9.0, 1.05, 0.95};
   const image::WarpPlan plan = image::plan_warp(img.width, img.height, f.intrinsics(img.width, img.height), 96, aug);
   const mapping::CameraView view = mapping::warped_view(plan, f.camera_to_world);
@@ -341,7 +344,7 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
   ASSERT_EQ(fs_.height, view.cells_y());
   const uint32_t cells = view.cells(), C = net->channels();
   const size_t px = size_t(plan.width) * plan.height;
-  gpu::Buffer src = image::upload_image(ctx(), img);
+  gpu::Buffer src = nn::upload_image(ctx(), img);
   gpu::Buffer gray = ctx().create_buffer(px * 4, "gray"), validity = ctx().create_buffer(px * 4, "validity");
   gpu::Buffer features = ctx().create_buffer(size_t(C) * cells * nn::dtype_bytes(act), "features");
   gpu::Buffer mask = ctx().create_buffer(size_t(cells) * 4, "mask");
@@ -354,7 +357,7 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
   fa.validity = {&validity};
   fa.mask = {&mask};
   gpu::Stream s(ctx());
-  image::warp_to_gray(s, src, plan, net->gray_conversion(), img.mean_gray, {&gray}, {&validity});
+  nn::warp_to_gray(s, src, plan, net->gray_conversion(), img.mean_gray, {&gray}, {&validity});
   net->forward(s, {&gray}, plan.height, plan.width, {&features});
   mapping::focus_mask(s, fa);
   buf.record_visit(s, {view, {&features}, act, {&mask}, 100, key});
@@ -363,7 +366,7 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
 
   std::vector<uint32_t> got_mask(cells);
   ctx().download(mask, got_mask.data(), cells * 4);
-  const auto want_mask = mapping::ref::focus_mask(mapping::ref::seed_points(model, mapping::SeedMode::Observed, fa.model_image),
+  const auto want_mask = cpu_reference::focus_mask(cpu_reference::seed_points(model, mapping::SeedMode::Observed, fa.model_image),
                                                   view, 9.0, download(validity, px), mapping::SamplingMode::Focus);
   uint32_t allowed = 0;
   for (uint32_t c = 0; c < cells; ++c) {
@@ -375,7 +378,7 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
   std::printf("[ sample  ] %ux%u warped, %u cells, %u allowed (%.1f%%), %u written\n", plan.width, plan.height, cells,
               allowed, 100.0 * allowed / cells, st.written);
   EXPECT_EQ(st.allowed, allowed);
-  const auto drawn = mapping::ref::sample_cells(got_mask, 100, key);
+  const auto drawn = cpu_reference::sample_cells(got_mask, 100, key);
   ASSERT_EQ(st.written, drawn.size());
   ASSERT_EQ(buf.size(), drawn.size());
   ASSERT_GT(drawn.size(), 0u);

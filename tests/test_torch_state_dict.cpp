@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "expect_error.h"
 #include "backbone/ace_encoder.h"
 #include "common/error.h"
+#include "common/half.h"
+#include "expect_error.h"
 #include "io/torch_state_dict.h"
-#include "nn/dtype.h"
 #include "python_reference.h"
 #include "shared_data.h"
 #include "test_files.h"
@@ -153,7 +153,7 @@ TEST(TorchStateDict, AceEncoderWeightsLoadAndBadFilesAreNamed) {
   // fp16 storage (as ACE heads are saved) reads the same values rounded to half.
   for (auto& t : tensors) t.type = PtType::F16;
   write_torch_pt(path, tensors);
-  EXPECT_EQ(backbone::load_ace_encoder_weights(path)[3].weight.data[7], nn::half_to_float(nn::float_to_half(tensors[6].values[7])));
+  EXPECT_EQ(backbone::load_ace_encoder_weights(path)[3].weight.data[7], half_to_float(float_to_half(tensors[6].values[7])));
 
   std::vector<PtTensor> broken = ace_encoder_tensors();
   broken.erase(broken.begin() + 9);                      // res1_conv1.bias missing

@@ -6,7 +6,7 @@
 #include <list>
 
 #include "common/error.h"
-#include "nn/dtype.h"
+#include "common/half.h"
 
 namespace focustune::test {
 
@@ -38,7 +38,7 @@ std::string encode(const std::vector<float>& values, PtType t) {
   for (float v : values) {
     switch (t) {
       case PtType::F16: {
-        const uint16_t h = nn::float_to_half(v);
+        const uint16_t h = float_to_half(v);
         std::memcpy(p, &h, 2);
         break;
       }

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "gpu/stream.h"
-#include "image/preprocess.h"
+#include "image/gray_conversion.h"
 #include "nn/dtype.h"
 
 namespace focustune::backbone {

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "common/error.h"
-#include "image/preprocess.h"
+#include "nn/ops/image_warp.h"
 #include "nn/tensor_io.h"
 
 namespace focustune::backbone {
@@ -19,7 +19,7 @@ FeatureMap compute_features(gpu::Context& ctx, Backbone& net, const image::RgbaI
     fail(ErrorCode::InvalidArgument, "features: a " + std::to_string(img.width) + "x" + std::to_string(img.height) +
                                          " image resized to height " + std::to_string(height) + " is empty");
 
-  const gpu::Buffer rgba = image::upload_image(ctx, img);
+  const gpu::Buffer rgba = nn::upload_image(ctx, img);
   const VkDeviceSize pixels = VkDeviceSize(plan.width) * plan.height;
   gpu::Buffer gray = ctx.create_buffer(pixels * 4, "features gray");
   gpu::Buffer mask = ctx.create_buffer(pixels * 4, "features mask");
@@ -28,7 +28,7 @@ FeatureMap compute_features(gpu::Context& ctx, Backbone& net, const image::RgbaI
   gpu::Buffer features = ctx.create_buffer(count * nn::dtype_bytes(net.feature_dtype()), "features");
 
   gpu::Stream s(ctx);
-  image::warp_to_gray(s, rgba, plan, net.gray_conversion(), img.mean_gray, {&gray}, {&mask});
+  nn::warp_to_gray(s, rgba, plan, net.gray_conversion(), img.mean_gray, {&gray}, {&mask});
   net.forward(s, {&gray}, plan.height, plan.width, {&features});
   s.submit();
 

@@ -6,13 +6,14 @@
 #include "backbone/features.h"
 #include "cli/common.h"
 #include "common/stopwatch.h"
+#include "io/image_file.h"
 #include "io/npy.h"
 
 namespace focustune::cli {
 
 int cmd_features(const GlobalOptions& g, const FeaturesOptions& o) {
   // Read the input before anything else, so a bad file is reported first.
-  const image::RgbaImage img = image::load_image(o.image);
+  const image::RgbaImage img = io::load_image(o.image);
   backbone::BackboneOptions bo;
   bo.name = o.backbone;
   bo.weights = backbone_weights(g, o.backbone, o.weights);

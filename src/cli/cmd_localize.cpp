@@ -14,6 +14,7 @@
 #include "common/json_writer.h"
 #include "io/ace_dataset.h"
 #include "io/atomic_file.h"
+#include "io/image_file.h"
 #include "io/pose_file.h"
 
 namespace focustune::cli {
@@ -128,7 +129,7 @@ int cmd_localize(const GlobalOptions& g, const LocalizeCliOptions& o) {
   std::string lines, json_items;
   uint32_t localized = 0;
   for (const std::string& file : files) {
-    const image::RgbaImage img = image::load_image(file);
+    const image::RgbaImage img = io::load_image(file);
     const localize::Localization loc = localizer.localize(img, intrinsics.frame.intrinsics(img.width, img.height));
     const std::string name = fs::path(file).filename().string();
     const bool has_pose = loc.camera_to_world.allFinite();

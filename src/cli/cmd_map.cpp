@@ -13,7 +13,7 @@
 #include "common/json_writer.h"
 #include "common/version.h"
 #include "io/atomic_file.h"
-#include "mapping/map_scene.h"
+#include "jobs/map_job.h"
 
 namespace focustune::cli {
 
@@ -124,15 +124,16 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
       std::fprintf(stderr, "focustune: going on from %s (%" PRIu64 " iterations done): the buffer is filled again, "
                            "then the training continues\n", o.checkpoint.c_str(), done);
   };
-  const mapping::MapStats st = [&] {
+  const jobs::MapJobStats job = [&] {
     try {
-      return mapping::map_scene(ctx, o);
+      return jobs::map_scene(ctx, o);
     } catch (...) {
       progress->finish();
       throw;
     }
   }();
   progress->finish();
+  const mapping::MapStats& st = job.mapping;
   if (!json_path.empty()) io::write_file_atomically(json_path, stats_json(o, st));
   if (st.buffer_capacity < o.buffer)  // a note even with --quiet: the map is not what was asked for
     std::fprintf(stderr, "focustune: note: --fit-buffer: %" PRIu64 " instances per head instead of %" PRIu64
@@ -151,7 +152,7 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
                   st.resumed_iterations, o.checkpoint.c_str());
     if (!o.debug_dir.empty())
       std::printf("debug pictures in %s: masks/ (%" PRIu64 " visits), training.svg, points.ply (%" PRIu64 " points)\n",
-                  o.debug_dir.c_str(), std::min<uint64_t>(st.visits, o.debug_visits), st.debug_points);
+                  o.debug_dir.c_str(), std::min<uint64_t>(st.visits, o.debug_visits), job.debug_points);
   }
   print_profile(ctx, g);
   if (st.diverged) {

@@ -23,6 +23,7 @@
 #include "io/cambridge_dataset.h"
 #include "io/colmap_model.h"
 #include "io/colmap_writer.h"
+#include "io/image_file.h"
 #include "io/nvm_model.h"
 #include "io/sevenscenes_dataset.h"
 #include "io/sfm_match.h"
@@ -182,7 +183,7 @@ int prepare_cambridge(const PrepareOptions& o) {
 
   // The mapping images' sizes put the NVM's centre-relative observations into pixels.
   for (size_t f = 0; f < train.frames.size(); ++f) {
-    const image::RgbaImage img = image::load_image(train.frames[f].image_path);
+    const image::RgbaImage img = io::load_image(train.frames[f].image_path);
     io::set_image_size(model, static_cast<size_t>(train_image[f]), img.width, img.height);
   }
   // DSAC*'s and ACE's names: "seq1/frame00001.png" -> "seq1_frame00001.png".

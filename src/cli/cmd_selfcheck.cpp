@@ -3,14 +3,14 @@
 #include <cstdio>
 
 #include "cli/common.h"
-#include "nn/selfcheck/checks.h"
+#include "selfcheck/checks.h"
 
 namespace focustune::cli {
 
 int cmd_selfcheck(const GlobalOptions& g) {
   gpu::Context ctx(context_options(g));
   if (!g.quiet) std::printf("self-check on %s\n", ctx.info().name.c_str());
-  const auto results = nn::selfcheck::run_all(ctx);
+  const auto results = selfcheck::run_all(ctx);
   int failed = 0;
   for (const auto& r : results) {
     if (!r.passed) failed++;

@@ -5,6 +5,7 @@
 
 #include "common/error.h"
 #include "image/image.h"
+#include "io/image_file.h"
 #include "io/text_lines.h"
 
 namespace focustune::cli {
@@ -52,7 +53,7 @@ io::SfmModel known_poses_model(const io::Dataset& frames) {
   m.path = frames.root;
   for (const io::Frame& f : frames.frames) {
     // The image size is only in the file; the principal point of a focal-only frame is its centre.
-    const image::RgbaImage img = image::load_image(f.image_path);
+    const image::RgbaImage img = io::load_image(f.image_path);
     io::SfmCamera cam;
     cam.width = img.width;
     cam.height = img.height;

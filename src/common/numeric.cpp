@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "nn/dtype.h"
+#include "common/half.h"
 
 namespace focustune {
 
@@ -17,7 +17,7 @@ std::vector<float> random_vector(size_t n, uint32_t seed, float lo, float hi) {
 }
 
 std::vector<float> round_to_half(std::vector<float> v) {
-  for (auto& x : v) x = nn::half_to_float(nn::float_to_half(x));
+  for (auto& x : v) x = half_to_float(float_to_half(x));
   return v;
 }
 

@@ -8,12 +8,12 @@
 
 namespace focustune::debug {
 
-std::vector<CellReprojection> reproject_cells(const localize::Localization& loc, uint32_t source_width,
+std::vector<CellReprojection> reproject_cells(const PredictedCells& loc, uint32_t source_width,
                                               uint32_t source_height, const geometry::Intrinsics& source_K,
                                               const geometry::Pose& camera_to_world) {
   const size_t cells = size_t(loc.cells_x) * loc.cells_y;
   if (cells == 0 || loc.scene_coordinates.size() != cells * 3)
-    fail(ErrorCode::Internal, "debug: the localization holds " + std::to_string(loc.scene_coordinates.size()) +
+    fail(ErrorCode::Internal, "debug: the prediction holds " + std::to_string(loc.scene_coordinates.size()) +
                                   " scene coordinate values for " + std::to_string(cells) + " cells");
   // The localizer's resize, replanned: it maps the resized image's pixels back to the source's.
   const image::WarpPlan plan =

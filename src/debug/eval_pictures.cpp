@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "common/statistics.h"
 #include "debug/cell_reprojection.h"
 #include "debug/debug_dir.h"
 #include "debug/png_file.h"
@@ -46,7 +47,7 @@ double x_range(const std::vector<double>& errors, double floor, double cap) {
 Plot error_plot(const std::vector<double>& errors, const std::string& what, const std::string& unit, double floor,
                 double cap, const std::string& colour) {
   char title[96];
-  std::snprintf(title, sizeof title, "%s error: median %.2f %s", what.c_str(), eval::median(errors), unit.c_str());
+  std::snprintf(title, sizeof title, "%s error: median %.2f %s", what.c_str(), median(errors), unit.c_str());
   Plot p;
   p.title = title;
   p.x = {what + " error (" + unit + ")", 0, x_range(errors, floor, cap)};
@@ -82,7 +83,7 @@ std::string query_picture_path(const std::string& debug_dir, const std::string& 
   return debug_dir + "/queries/" + picture_stem(frame_name) + ".png";
 }
 
-void write_query_picture(const std::string& path, const localize::Localization& loc, const image::RgbaImage& img,
+void write_query_picture(const std::string& path, const PredictedCells& loc, const image::RgbaImage& img,
                          const geometry::Intrinsics& K, const geometry::Pose& truth, double threshold_px,
                          const std::string& label) {
   cv::Mat out = bgr_picture(img);

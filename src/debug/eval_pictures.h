@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "eval/metrics.h"
+#include "debug/cell_reprojection.h"
 #include "image/image.h"
-#include "localize/localizer.h"
 
 namespace focustune::debug {
 
@@ -26,8 +26,8 @@ bool wants_query_picture(size_t index, const eval::PoseError& error, size_t writ
 // DIR/queries/frame-000012.png for "frame-000012.color.png".
 std::string query_picture_path(const std::string& debug_dir, const std::string& frame_name);
 
-// `img` and `K` as given to the Localizer; `label` goes in the top left corner.
-void write_query_picture(const std::string& path, const localize::Localization& loc, const image::RgbaImage& img,
+// `img` and `K` as given to the localizer; `label` goes in the top left corner.
+void write_query_picture(const std::string& path, const PredictedCells& cells, const image::RgbaImage& img,
                          const geometry::Intrinsics& K, const geometry::Pose& truth, double threshold_px,
                          const std::string& label);
 

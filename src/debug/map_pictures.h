@@ -11,7 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "image/preprocess.h"
+#include "image/gray_conversion.h"
+
 
 namespace focustune::debug {
 

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/statistics.h"
+
 namespace focustune::eval {
 
 PoseError pose_error(const geometry::Pose& est, const geometry::Pose& gt) {
@@ -21,12 +23,6 @@ PoseError pose_error(const geometry::Pose& est, const geometry::Pose& gt) {
   const Eigen::Vector3d axis(d(2, 1) - d(1, 2), d(0, 2) - d(2, 0), d(1, 0) - d(0, 1));
   e.rotation_deg = std::atan2(0.5 * axis.norm(), 0.5 * (d.trace() - 1.0)) * 180.0 / M_PI;
   return e;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 Accuracy summarize(const std::vector<PoseError>& errors) {

@@ -1,8 +1,8 @@
 #pragma once
 // Relocalization accuracy as ACE's evaluation reports it (DESIGN.md section 2): translation error
 // = distance between the camera centres; rotation error = the angle of R_est R_gt^T; medians are
-// the element n/2 of the sorted errors; shares count frames with both errors strictly below the
-// thresholds.
+// the element n/2 of the sorted errors (common/statistics.h); shares count frames with both
+// errors strictly below the thresholds.
 #include <cstddef>
 #include <vector>
 
@@ -15,9 +15,6 @@ struct PoseError {
 };
 
 PoseError pose_error(const geometry::Pose& estimate, const geometry::Pose& truth);
-
-// Element n/2 of the sorted values (ACE's median); 0 for none.
-double median(std::vector<double> values);
 
 struct Accuracy {
   size_t frames = 0;

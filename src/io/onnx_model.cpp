@@ -9,7 +9,7 @@
 #include <iterator>
 #include <algorithm>
 
-#include "nn/dtype.h"
+#include "common/half.h"
 
 namespace focustune::io {
 
@@ -125,7 +125,7 @@ TensorFile convert_tensor(const onnx::TensorProto& t, const std::string& what) {
       break;
     case onnx::TensorProto::FLOAT16:
       out.dtype = StoredType::F16;
-      fill_from<uint16_t>(out, t, t.int32_data(), numel, what, [](uint16_t h) { return nn::half_to_float(h); });
+      fill_from<uint16_t>(out, t, t.int32_data(), numel, what, [](uint16_t h) { return half_to_float(h); });
       break;
     case onnx::TensorProto::BFLOAT16:
       out.dtype = StoredType::BF16;

@@ -10,7 +10,7 @@
 #include <sys/stat.h>
 #include <unordered_map>
 
-#include "nn/dtype.h"
+#include "common/half.h"
 
 namespace focustune::io {
 
@@ -190,7 +190,7 @@ float element(const Storage& s, int64_t index, int64_t* exact) {
     case StoredType::F16: {
       uint16_t h;
       std::memcpy(&h, p, 2);
-      return nn::half_to_float(h);
+      return half_to_float(h);
     }
     case StoredType::BF16: {
       uint16_t h;

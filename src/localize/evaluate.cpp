@@ -7,12 +7,14 @@
 
 #include "common/error.h"
 #include "common/json_writer.h"
-#include "common/version.h"
+#include "common/statistics.h"
 #include "common/stopwatch.h"
+#include "common/version.h"
 #include "debug/debug_dir.h"
 #include "debug/eval_pictures.h"
 #include "eval/metrics.h"
 #include "image/image.h"
+#include "io/image_file.h"
 
 namespace focustune::localize {
 namespace {
@@ -51,10 +53,10 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
     fr.record.name = frame.name;
 
     const auto t0 = Clock::now();
-    const image::RgbaImage img = image::load_image(frame.image_path);
+    const image::RgbaImage img = io::load_image(frame.image_path);
     fr.timings.load_ms = ms_since(t0);
     const geometry::Intrinsics K = frame.intrinsics(img.width, img.height);
-    const Localization loc = localizer.localize(img, K);
+    Localization loc = localizer.localize(img, K);
     fr.timings.backbone_ms = loc.backbone_ms;
     fr.timings.head_ms = loc.head_ms;
     fr.timings.ransac_ms = loc.ransac_ms;
@@ -73,7 +75,9 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
                         : eval::PoseError{std::numeric_limits<double>::infinity(),
                                           std::numeric_limits<double>::infinity()};
     if (debug && debug::wants_query_picture(i, fr.error, pictures, options.debug_queries)) {
-      debug::write_query_picture(debug::query_picture_path(options.debug_dir, frame.name), loc, img, K,
+      const debug::PredictedCells cells{std::move(loc.scene_coordinates), loc.cells_x, loc.cells_y, loc.height,
+                                        loc.intrinsics};
+      debug::write_query_picture(debug::query_picture_path(options.debug_dir, frame.name), cells, img, K,
                                  frame.camera_to_world, options.ransac.threshold_px,
                                  picture_label(frame, loc, fr.error));
       ++pictures;
@@ -93,7 +97,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
   }
   result.accuracy = eval::summarize(errors);
   if (debug) debug::write_error_curves(options.debug_dir + "/error_curves.svg", errors);
-  result.median = {eval::median(load), eval::median(bb), eval::median(hd), eval::median(rs)};
+  result.median = {median(load), median(bb), median(hd), median(rs)};
   auto mean = [](const std::vector<double>& v) {
     double s = 0;
     for (double x : v) s += x;

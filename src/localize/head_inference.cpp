@@ -5,7 +5,7 @@
 #include "common/error.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/gemm.h"
-#include "nn/reference/head.h"
+#include "head/dehomogenise.h"
 #include "nn/tensor_io.h"
 
 namespace focustune::localize {
@@ -122,7 +122,7 @@ std::vector<double> HeadInference::download_scene_coordinates() const {
   double r[4] = {0, 0, 0, 0}, jac[3][4];
   for (size_t i = 0; i < last_cells_; ++i) {
     for (uint32_t j = 0; j < k; ++j) r[j] = raw[i * k + j];
-    nn::ref::dehomogenise(head_.spec, r, head_.mean, &scene[i * 3], jac);
+    head::dehomogenise(head_.spec, r, head_.mean, &scene[i * 3], jac);
   }
   return scene;
 }

@@ -8,6 +8,7 @@
 #include "head/ace_head_file.h"
 #include "localize/head_inference.h"
 #include "map/map_file.h"
+#include "nn/ops/image_warp.h"
 
 namespace focustune::localize {
 namespace {
@@ -82,10 +83,10 @@ Localization Localizer::localize(const image::RgbaImage& img, const geometry::In
 
   // Backbone and every head in one submit; the marks split its device time.
   auto t0 = Clock::now();
-  const gpu::Buffer rgba = image::upload_image(ctx_, img);
+  const gpu::Buffer rgba = nn::upload_image(ctx_, img);
   gpu::Stream s(ctx_);
   s.mark();
-  image::warp_to_gray(s, rgba, plan, gray_, img.mean_gray, {&gray_buf_, 0, pixels * 4}, {&mask_buf_, 0, pixels * 4});
+  nn::warp_to_gray(s, rgba, plan, gray_, img.mean_gray, {&gray_buf_, 0, pixels * 4}, {&mask_buf_, 0, pixels * 4});
   net_->forward(s, {&gray_buf_, 0, pixels * 4}, plan.height, plan.width, {&features_, 0, fbytes});
   s.mark();
   for (auto& h : heads_) h->forward(s, {&features_, 0, fbytes}, net_->feature_dtype(), cells);

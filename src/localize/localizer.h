@@ -14,8 +14,8 @@
 #include "geometry/camera.h"
 #include "gpu/context.h"
 #include "head/head_spec.h"
+#include "image/gray_conversion.h"
 #include "image/image.h"
-#include "image/preprocess.h"
 #include "pose/ransac.h"
 
 namespace focustune::localize {

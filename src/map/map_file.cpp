@@ -9,7 +9,7 @@
 #include "common/error.h"
 #include "io/atomic_file.h"
 #include "io/binary_writer.h"
-#include "nn/dtype.h"
+#include "common/half.h"
 
 namespace focustune::map {
 
@@ -122,7 +122,7 @@ std::string encode_map(const Map& m) {
       cw.str(l.name);
       for (const std::vector<float>* v : {&l.weight, &l.bias})
         for (float x : *v) {
-          const uint16_t h = nn::float_to_half(x);
+          const uint16_t h = float_to_half(x);
           cw.raw(&h, 2);
         }
     }
@@ -195,7 +195,7 @@ Map decode_map(const std::string& b, const std::string& name) {
           for (size_t i = 0; i < v->size(); ++i) {
             uint16_t hv;
             std::memcpy(&hv, p + 2 * i, 2);
-            (*v)[i] = nn::half_to_float(hv);
+            (*v)[i] = half_to_float(hv);
           }
         }
       }

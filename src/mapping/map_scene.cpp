@@ -11,17 +11,16 @@
 
 #include "backbone/backbone.h"
 #include "common/error.h"
+#include "common/statistics.h"
 #include "common/stopwatch.h"
 #include "debug/debug_dir.h"
 #include "debug/map_pictures.h"
-#include "debug/point_cloud.h"
-#include "eval/metrics.h"
 #include "gpu/scratch_buffer.h"
 #include "head/head_spec.h"
 #include "image/image.h"
-#include "image/preprocess.h"
 #include "io/ace_dataset.h"
 #include "io/colmap_model.h"
+#include "io/image_file.h"
 #include "io/sfm_match.h"
 #include "map/map_file.h"
 #include "mapping/buffer_budget.h"
@@ -33,6 +32,7 @@
 #include "mapping/sample_cells.h"
 #include "mapping/train_on_buffer.h"
 #include "mapping/training_buffer.h"
+#include "nn/ops/image_warp.h"
 
 namespace focustune::mapping {
 
@@ -107,7 +107,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   if (o.max_frames > 0 && scene.frames.size() > o.max_frames) scene.frames.resize(o.max_frames);
   const uint32_t frames = static_cast<uint32_t>(scene.frames.size());
   stats.images = frames;
-  for (const io::Frame& f : scene.frames) image::check_image_decodes(f.image_path);
+  for (const io::Frame& f : scene.frames) io::check_image_decodes(f.image_path);
   if (o.clusters > frames)
     fail(ErrorCode::InvalidArgument, "map: " + std::to_string(o.clusters) + " clusters for " +
                                          std::to_string(frames) + " mapping frames of " + o.scene);
@@ -216,7 +216,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
       if (buffer.full()) continue;
       const auto t_visit = Clock::now();
       const io::Frame& f = scene.frames[fi];
-      const image::RgbaImage img = image::load_image(f.image_path);
+      const image::RgbaImage img = io::load_image(f.image_path);
       const image::Augmentation aug = image::sample_augmentation(o.augmentation, o.seed, fi, pass);
       const image::WarpPlan plan =
           image::plan_warp(img.width, img.height, f.intrinsics(img.width, img.height), o.height, aug);
@@ -227,7 +227,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
       gpu::ensure_buffer_size(ctx, validity, px * 4, "map: validity");
       gpu::ensure_buffer_size(ctx, features, VkDeviceSize(C) * cells * nn::dtype_bytes(act), "map: features");
       gpu::ensure_buffer_size(ctx, mask, VkDeviceSize(cells) * 4, "map: cell mask");
-      const gpu::Buffer src = image::upload_image(ctx, img);
+      const gpu::Buffer src = nn::upload_image(ctx, img);
 
       FocusMaskArgs fa;
       fa.sampling = o.sampling;
@@ -247,7 +247,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
       vi.samples = o.samples_per_image;
       vi.key = sampling_key(o.seed, fi, pass);
 
-      image::warp_to_gray(s, src, plan, net->gray_conversion(), img.mean_gray, {&gray, 0, px * 4}, fa.validity);
+      nn::warp_to_gray(s, src, plan, net->gray_conversion(), img.mean_gray, {&gray, 0, px * 4}, fa.validity);
       net->forward(s, {&gray, 0, px * 4}, plan.height, plan.width, vi.features);
       focus_mask(s, fa);
       buffer.record_visit(s, vi);
@@ -272,7 +272,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
                " was allowed after " + std::to_string(stats.visits) + " visits (" + sampling_name(o.sampling) +
                " sampling, radius " + number(o.radius) + " px): nothing to train on");
   stats.fill_seconds = seconds_since(t_fill);
-  stats.median_visit_seconds = eval::median(std::move(visit_seconds));
+  stats.median_visit_seconds = median(std::move(visit_seconds));
   if (debug && o.debug_buffer)
     for (uint32_t c = 0; c < o.clusters; ++c)
       write_buffer_npy(*buffers[c], o.debug_dir + "/buffer" + std::to_string(c));
@@ -411,24 +411,14 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   map::write_map(o.out, m);
   stats.map_bytes = std::filesystem::file_size(o.out);
   stats.train_seconds = seconds_before + seconds_since(t_train);
-  stats.median_step_seconds = eval::median(std::move(step_seconds));
+  stats.median_step_seconds = median(std::move(step_seconds));
   if (checkpointing) {
     std::error_code ignored;  // one left behind would only make the same command skip its training
     std::filesystem::remove(o.checkpoint, ignored);
   }
   if (debug) {
-    // The training buffers and the mapping backbone are done with: their memory goes to the
-    // localizer the point cloud runs.
-    buffers.clear();
-    net.reset();
     debug::write_training_curve(o.debug_dir + "/training.svg", curve);
     debug::write_training_table(o.debug_dir + "/training.tsv", curve);
-    debug::PointCloudOptions po;
-    po.map = o.out;
-    po.weights = o.weights;
-    po.activations = o.activations;
-    po.stop_requested = o.stop_requested;
-    stats.debug_points = debug::write_point_cloud(ctx, scene, po, o.debug_dir + "/points.ply");
   }
   return stats;
 }

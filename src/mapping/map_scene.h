@@ -105,7 +105,6 @@ struct MapStats {
   uint64_t passes = 0;     // passes over the frames
   uint64_t instances = 0;  // in the training buffers when training started
   uint64_t buffer_capacity = 0;  // instances per cluster allocated: `buffer`, or fewer with fit_buffer
-  uint64_t debug_points = 0;  // in points.ply (with debug_dir)
   uint64_t resumed_iterations = 0;  // done by earlier runs, from MapOptions::checkpoint
   // train_seconds includes the training seconds of those runs; fill_seconds is this run's fill.
   bool diverged = false;      // any head's training diverged (the map is written anyway)

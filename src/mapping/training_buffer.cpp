@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "common/error.h"
+#include "common/half.h"
 #include "io/binary_writer.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
@@ -155,7 +156,7 @@ BufferContents TrainingBuffer::download() const {
     if (options_.feature_type == nn::DType::F16) {
       std::vector<uint16_t> half(n * C);
       ctx_.download(ch.buffer, half.data(), half.size() * 2, ch.features_offset);
-      for (size_t i = 0; i < half.size(); ++i) out.features[ch.first * C + i] = nn::half_to_float(half[i]);
+      for (size_t i = 0; i < half.size(); ++i) out.features[ch.first * C + i] = half_to_float(half[i]);
     } else {
       ctx_.download(ch.buffer, out.features.data() + ch.first * C, n * C * 4, ch.features_offset);
     }

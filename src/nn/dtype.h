@@ -10,8 +10,4 @@ enum class DType { F32, F16 };
 inline size_t dtype_bytes(DType t) { return t == DType::F16 ? 2 : 4; }
 inline const char* dtype_suffix(DType t) { return t == DType::F16 ? "f16" : "f32"; }
 
-// IEEE 754 binary16 conversions (round to nearest even), for uploads, downloads and references.
-uint16_t float_to_half(float f);
-float half_to_float(uint16_t h);
-
 }  // namespace focustune::nn

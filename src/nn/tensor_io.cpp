@@ -1,5 +1,7 @@
 #include "nn/tensor_io.h"
 
+#include "common/half.h"
+
 namespace focustune::nn {
 
 gpu::Buffer upload_floats(gpu::Context& ctx, const std::vector<float>& data, DType dtype, const std::string& name) {

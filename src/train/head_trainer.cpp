@@ -262,7 +262,7 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
       ctx_, nn::checked_range(batch.visit_table, uint64_t(batch.visit_count) * 64, kOp, "visit table"), 4, kOp,
       "visit table");
   nn::checked_count(uint64_t(batch.visit_count) * 16 + table.first, kOp, "visit table");
-  const nn::ref::LossConstants& k = options_.loss;
+  const LossConstants& k = options_.loss;
   const LossPush lp{B,
                     spec.homogeneous ? 1u : 0u,
                     batch.visit_count,
@@ -328,7 +328,7 @@ void HeadTrainer::record_update(gpu::Stream& s, uint64_t iteration, uint64_t tot
     uint32_t n;
     float decay, beta1, beta2, step_size, inv_sqrt_c2, eps;
   };
-  const nn::ref::AdamWOptions& o = options_.adamw;
+  const AdamWOptions& o = options_.adamw;
   const double lr = one_cycle_lr(iteration, total, options_.lr);
   const double t = double(iteration + 1);
   const double c1 = 1 - std::pow(o.beta1, t), c2 = 1 - std::pow(o.beta2, t);

@@ -18,8 +18,8 @@
 #include "gpu/stream.h"
 #include "head/head_spec.h"
 #include "nn/dtype.h"
-#include "nn/reference/adamw.h"
-#include "nn/reference/reprojection_loss.h"
+#include "train/adamw_options.h"
+#include "train/loss_constants.h"
 #include "train/schedule.h"
 #include "train/training_state.h"
 
@@ -55,8 +55,8 @@ void gather_batch(gpu::Stream& s, const GatherArgs& args);
 struct HeadTrainerOptions {
   uint32_t max_batch = 5120;  // activations are allocated for this many instances
   OneCycle lr;
-  nn::ref::AdamWOptions adamw;  // its lr is ignored: the one-cycle schedule sets it
-  nn::ref::LossConstants loss;
+  AdamWOptions adamw;  // its lr is ignored: the one-cycle schedule sets it
+  LossConstants loss;
   double soft_clamp = 50, soft_clamp_min = 1;  // dyntanh width from 51 px down to 1 px
 };
 
