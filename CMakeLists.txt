@@ -36,65 +36,14 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 include(cmake/Shaders.cmake)
 focustune_embed_shaders(focustune_shaders ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
 
-# The library: everything but the command-line front end.
-file(GLOB_RECURSE FOCUSTUNE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(FILTER FOCUSTUNE_SOURCES EXCLUDE REGEX "/src/(cli|capi)/")
-add_library(focustune STATIC ${FOCUSTUNE_SOURCES})
-# The static core is what the command, tests and benchmarks link; libfocustune.so (below) is
-# what embedders link.
-set_target_properties(focustune PROPERTIES OUTPUT_NAME focustune_core)
-target_include_directories(focustune
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(focustune
-  PUBLIC Vulkan::Vulkan Threads::Threads Eigen3::Eigen
-  PRIVATE focustune_shaders ${OpenCV_LIBS} onnx_proto PkgConfig::LIBZIP)
-target_compile_options(focustune PRIVATE ${FOCUSTUNE_WARNINGS})
-
-# Where the shared data (weights, datasets) lives unless FOCUSTUNE_SHARED says otherwise.
-target_compile_definitions(focustune PRIVATE
-  FOCUSTUNE_DEFAULT_SHARED="${CMAKE_CURRENT_SOURCE_DIR}/../shared")
-
-# The revision `--version` and ft_version() report, refreshed at every build (cmake/GitRevision.cmake).
-set(FOCUSTUNE_REVISION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.cpp)
-set(FOCUSTUNE_REVISION_ARGS -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${FOCUSTUNE_REVISION_CPP}
-  -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/GitRevision.cmake)
-execute_process(COMMAND ${CMAKE_COMMAND} ${FOCUSTUNE_REVISION_ARGS})
-add_custom_target(focustune_revision COMMAND ${CMAKE_COMMAND} ${FOCUSTUNE_REVISION_ARGS}
-  BYPRODUCTS ${FOCUSTUNE_REVISION_CPP} COMMENT "" VERBATIM)
-target_sources(focustune PRIVATE ${FOCUSTUNE_REVISION_CPP})
-add_dependencies(focustune focustune_revision)
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/common/version.cpp
-  PROPERTIES COMPILE_DEFINITIONS FOCUSTUNE_VERSION="${PROJECT_VERSION}")
-
-# The embedding library: the C API (include/focustune/focustune.h) in a shared object that
-# exports nothing else; the core and its dependencies stay inside it.
-add_library(focustune_c SHARED ${CMAKE_CURRENT_SOURCE_DIR}/src/capi/focustune_c.cpp)
-set_target_properties(focustune_c PROPERTIES OUTPUT_NAME focustune EXPORT_NAME focustune VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_include_directories(focustune_c
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(focustune_c PRIVATE focustune)
-target_link_options(focustune_c PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
-target_compile_options(focustune_c PRIVATE ${FOCUSTUNE_WARNINGS})
+# One target per layer of src/ (cmake/Layers.cmake), bottom-up in src/CMakeLists.txt.
+include(cmake/Layers.cmake)
+add_subdirectory(src)
 
 # The embedding example, built here against the library target; tests also build it as an
 # outside project against the installed package.
 add_executable(localize_ppm ${CMAKE_CURRENT_SOURCE_DIR}/examples/localize/localize_ppm.c)
 target_link_libraries(localize_ppm PRIVATE focustune_c)
-
-find_package(CLI11 CONFIG QUIET)
-file(GLOB FOCUSTUNE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
-add_executable(focustune_cli ${FOCUSTUNE_CLI_SOURCES})
-set_target_properties(focustune_cli PROPERTIES OUTPUT_NAME focustune)
-target_include_directories(focustune_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(focustune_cli PRIVATE focustune)
-target_compile_options(focustune_cli PRIVATE ${FOCUSTUNE_WARNINGS})
-if(TARGET CLI11::CLI11)
-  target_link_libraries(focustune_cli PRIVATE CLI11::CLI11)
-endif()
 
 # cmake --install: the embedding library, its headers, the command, a CMake package
 # (find_package(focustune) -> focustune::focustune) and a pkg-config file.

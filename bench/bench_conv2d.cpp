@@ -112,7 +112,7 @@ nn::Conv2dArgs fp16(nn::Conv2dArgs a) {
   return a;
 }
 
-// One case per distinct layer shape of the backbones (DESIGN.md section 3) at a 640x480 frame;
+// One case per distinct layer shape of the backbones (docs/backbones.md) at a 640x480 frame;
 // `count` is how often the network runs it, for summing a whole forward pass from the table.
 struct Layer {
   const char* name;

@@ -1,4 +1,4 @@
-# Build-time shader compilation (DESIGN.md section 5, rule 2).
+# Build-time shader compilation (docs/portability.md#ggml).
 #
 # Every shaders/*.comp declares its build variants in its own header, one line each:
 #   //! variant gemm_nt_f16a: TRANS_B A_FP16
@@ -8,7 +8,7 @@
 # does not compile fails the build. No GLSL is ever compiled at run time.
 function(focustune_embed_shaders target shader_dir)
   file(GLOB shader_sources CONFIGURE_DEPENDS ${shader_dir}/*.comp)
-  file(GLOB shader_includes CONFIGURE_DEPENDS ${shader_dir}/include/*.glsl)
+  file(GLOB_RECURSE shader_includes CONFIGURE_DEPENDS ${shader_dir}/include/*.glsl ${shader_dir}/include/*.h)
   set(out_dir ${CMAKE_CURRENT_BINARY_DIR}/spirv)
   file(MAKE_DIRECTORY ${out_dir})
   set(headers "")

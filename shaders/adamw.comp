@@ -1,6 +1,6 @@
 #version 450
 // One AdamW step over a flat fp32 parameter vector (PyTorch's torch.optim.AdamW, as
-// src/nn/reference/adamw.cpp writes it):
+// src/cpu_reference/adamw.cpp writes it):
 //   p <- p (1 - lr wd);  m <- b1 m + (1 - b1) g;  v <- b2 v + (1 - b2) g^2
 //   p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
 // The host folds the learning rate and the bias corrections into `decay`, `step_size` and
@@ -17,14 +17,7 @@ layout(std430, binding = 0) buffer P { F32_Q param[]; };
 layout(std430, binding = 1) buffer M { F32_Q m1[]; };
 layout(std430, binding = 2) buffer V { F32_Q m2[]; };
 layout(std430, binding = 3) readonly buffer G { F32_Q grad[]; };
-layout(push_constant) uniform Push {
-  uint n;  // parameters, or quads in adamw_q4
-  float decay;        // 1 - lr * weight_decay
-  float beta1, beta2;
-  float step_size;    // lr / (1 - beta1^t)
-  float inv_sqrt_c2;  // 1 / sqrt(1 - beta2^t)
-  float eps;
-} p;
+#include "push_constants/adamw.h"
 
 void main() {
   const uint i = flat_invocation_index();

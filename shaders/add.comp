@@ -13,10 +13,7 @@
 layout(std430, binding = 0) readonly buffer A { IN_Q a[]; };
 layout(std430, binding = 1) readonly buffer B { IN_Q b[]; };
 layout(std430, binding = 2) writeonly buffer C { OUT_Q c[]; };
-layout(push_constant) uniform Push {
-  uint n;  // elements, or quads in the _q4 variants
-  uint relu;
-} p;
+#include "push_constants/add.h"
 
 void main() {
   const uint i = flat_invocation_index();

@@ -11,18 +11,7 @@
 
 layout(std430, binding = 0) readonly buffer X { IN_T x[]; };
 layout(std430, binding = 1) writeonly buffer Y { OUT_T y[]; };
-layout(push_constant) uniform Push {
-  uint planes;
-  uint in_h;
-  uint in_w;
-  uint out_h;
-  uint out_w;
-  uint kernel;
-  uint stride;
-  float inv_area;
-  uint in_base;   // element offsets of the tensors in their bindings
-  uint out_base;
-} p;
+#include "push_constants/avgpool.h"
 
 void main() {
   const uint i = flat_invocation_index();

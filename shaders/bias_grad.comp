@@ -11,13 +11,7 @@
 
 layout(std430, binding = 0) readonly buffer X { float x[]; };
 layout(std430, binding = 1) writeonly buffer Y { float y[]; };
-layout(push_constant) uniform Push {
-  uint rows;
-  uint cols;
-  uint chunk_rows;
-  uint x_first;
-  uint y_first;
-} p;
+#include "push_constants/bias_grad.h"
 
 shared float partial[gl_WorkGroupSize.y][gl_WorkGroupSize.x];
 

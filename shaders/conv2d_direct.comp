@@ -38,13 +38,7 @@ layout(binding = 0) uniform samplerBuffer x;
 layout(binding = 1) uniform samplerBuffer wt;
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 3) writeonly buffer Y { OUT_T y[]; };
-layout(push_constant) uniform Push {
-  uint batch, cin, h, w;
-  uint cout, ho, wo;
-  uint pad_y, pad_x;
-  uint relu, has_bias;
-  uint tiles_m, tiles_n;
-} p;
+#include "push_constants/conv2d_direct.h"
 
 void main() {
   const uint WG = gl_WorkGroupSize.x;  // set by the host; never assumed to match a subgroup

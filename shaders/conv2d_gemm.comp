@@ -43,13 +43,7 @@ layout(std430, binding = 0) readonly buffer X { IN_T x[]; };
 layout(std430, binding = 1) readonly buffer Wt { float wt[]; };
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 3) writeonly buffer Y { OUT_T y[]; };
-layout(push_constant) uniform Push {
-  uint batch, cin, h, w;
-  uint cout, ho, wo;
-  uint stride_y, stride_x, pad_y, pad_x;
-  uint relu, has_bias;
-  uint tiles_m, tiles_n;
-} p;
+#include "push_constants/conv2d_gemm.h"
 
 shared vec4 sA[BK * AS4];  // [kk][m / 4]
 shared vec4 sB[BK * BN4];  // [kk][n / 4]

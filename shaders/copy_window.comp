@@ -12,13 +12,7 @@
 
 layout(std430, binding = 0) readonly buffer X { IN_T x[]; };
 layout(std430, binding = 1) writeonly buffer Y { OUT_T y[]; };
-layout(push_constant) uniform Push {
-  uint planes;
-  uint in_h, in_w;
-  uint out_h, out_w;
-  int oy, ox;  // window origin in the input
-  uint in_base, out_base;  // element offsets of the tensors in their bindings
-} p;
+#include "push_constants/copy_window.h"
 
 void main() {
   const uint i = flat_invocation_index();

@@ -7,24 +7,14 @@
 // union, so the atomics make it independent of invocation order. The host fills hit with 0
 // first; focus_mask_valid.comp then combines it with the augmentation's validity mask.
 // `precise` keeps the compiler from fusing multiply-adds, so the CPU reference
-// (mapping/reference.cpp) sees the same rounding up to division (see the test's tolerance).
+// (cpu_reference/focus_mask.cpp) sees the same rounding up to division (see the test's tolerance).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
 layout(std430, binding = 0) readonly buffer Points { float points[]; };  // xyz per point
 layout(std430, binding = 1) readonly buffer Indices { uint indices[]; };  // seed -> point
 layout(std430, binding = 2) buffer Hit { uint hit[]; };
-layout(push_constant) uniform Push {
-  float r00, r01, r02, r10, r11, r12, r20, r21, r22;  // camera-from-world rotation
-  float t0, t1, t2;
-  float fx, fy, cx, cy;
-  uint width, height;    // of the warped image
-  uint cells_x, cells_y;
-  float radius, radius2;  // radius2 = radius * radius, rounded once on the host
-  uint seeds;             // number of seed points
-  uint use_indices;       // 0: seed i is point i (all visible); 1: seed i is point indices[index_first + i]
-  uint index_first, hit_first;
-} p;
+#include "push_constants/focus_mask.h"
 
 void main() {
   const uint i = flat_invocation_index();

@@ -1,20 +1,15 @@
 #version 450
 // FocusTune's focus mask, step 2 of 2: allowed[cell] = (uniform or hit[cell]) and valid(cell), in
-// place. A cell's validity is the warp's validity mask at the cell's centre pixel
-// (8x + 4, 8y + 4) (DESIGN.md section 2): that pixel is where its training target lies. A centre
-// outside the warped image (the last row or column when a side is not a multiple of 8) has no
-// mask sample and counts as invalid.
+// place. A cell's validity is the warp's validity mask at the cell's centre pixel (8x + 4, 8y + 4)
+// (docs/method.md#focus-sampling): that pixel is where its training target lies. A centre outside
+// the warped image (the last row or column when a side is not a multiple of 8) has no mask sample
+// and counts as invalid.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
 layout(std430, binding = 0) readonly buffer Validity { float validity[]; };  // width x height, 1 = inside the source
 layout(std430, binding = 1) buffer Mask { uint mask[]; };                    // hit in, allowed out
-layout(push_constant) uniform Push {
-  uint width, height;
-  uint cells_x, cells;
-  uint uniform_sampling;  // 1: every valid cell is allowed (plain ACE), the hits are ignored
-  uint validity_first, mask_first;
-} p;
+#include "push_constants/focus_mask_valid.h"
 
 void main() {
   const uint c = flat_invocation_index();

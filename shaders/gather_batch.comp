@@ -18,14 +18,7 @@ layout(std430, binding = 3) readonly buffer Pairs { uint pairs[]; };  // (source
 layout(std430, binding = 4) writeonly buffer DF { OUT_T dst_features[]; };
 layout(std430, binding = 5) writeonly buffer DP { float dst_pixels[]; };
 layout(std430, binding = 6) writeonly buffer DV { uint dst_visits[]; };
-layout(push_constant) uniform Push {
-  uint count;     // pairs
-  uint channels;
-  uint capacity;  // instances in the chunk
-  uint slots;     // instances the batch tensors hold
-  uint src_features_first, src_pixels_first, src_visits_first, pairs_first;
-  uint dst_features_first, dst_pixels_first, dst_visits_first;
-} p;
+#include "push_constants/gather_batch.h"
 
 void main() {
   const uint i = flat_invocation_index();

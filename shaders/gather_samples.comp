@@ -18,13 +18,7 @@ layout(std430, binding = 2) readonly buffer Counts { uint counts[]; };
 layout(std430, binding = 3) writeonly buffer OutFeatures { OUT_T out_features[]; };
 layout(std430, binding = 4) writeonly buffer OutPixels { float out_pixels[]; };
 layout(std430, binding = 5) writeonly buffer OutVisits { uint out_visits[]; };
-layout(push_constant) uniform Push {
-  uint channels, cells_x, cells;
-  uint first_sample, count;  // this dispatch copies samples first_sample .. first_sample + count - 1
-  uint visit;
-  uint features_first, sampled_first, counts_first;
-  uint out_features_first, out_pixels_first, out_visits_first;
-} p;
+#include "push_constants/gather_samples.h"
 
 void main() {
   const uint t = flat_invocation_index();

@@ -80,13 +80,7 @@ layout(std430, binding = 0) readonly buffer A { A4_T a4[]; };
 layout(std430, binding = 1) readonly buffer B { B4_T b4[]; };
 layout(std430, binding = 2) readonly buffer Bias { float bias[]; };
 layout(std430, binding = 3) buffer C { float c[]; };
-layout(push_constant) uniform Push {
-  uint m, n, k;
-  uint lda, ldb, ldc;
-  uint a_first, b_first, c_first, bias_first;  // element offsets inside the bound ranges
-  uint relu, has_bias, accumulate;
-  uint tiles_m, tiles_n;
-} p;
+#include "push_constants/gemm.h"
 
 shared vec4 sA[A_KQ ? BM * KS4 : BK * AS4];  // [kk][m / 4], or [m][kk / 4] when A_KQ
 shared vec4 sB[B_KQ ? BN * KS4 : BK * BN4];  // [kk][n / 4], or [n][kk / 4] when B_KQ

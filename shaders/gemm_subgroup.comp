@@ -57,13 +57,7 @@ layout(std430, binding = 3) buffer C { vec4 c4[]; };
 #else
 layout(std430, binding = 3) buffer C { float c[]; };
 #endif
-layout(push_constant) uniform Push {
-  uint m, n, k;
-  uint lda, ldb, ldc;
-  uint a_first, b_first, c_first, bias_first;
-  uint relu, has_bias, accumulate;
-  uint tiles_m, tiles_n;
-} p;
+#include "push_constants/gemm.h"
 
 // subgroupBroadcast needs a constant lane before SPIR-V 1.5, so the lanes are spelled out; the
 // ones at or past SG fold away with the specialization constant.

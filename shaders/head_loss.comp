@@ -1,5 +1,5 @@
 #version 450
-// ACE's training loss for one instance per invocation (DESIGN.md section 2), fused with the
+// ACE's training loss for one instance per invocation (docs/defaults.md#loss), fused with the
 // head's dehomogenisation so the backward pass starts from d loss / d raw output:
 //   h = min(softplus(o3; beta) + 1 / max_scale, 1 / min_scale);  x = o[0:3] / h + mean
 //   c = R x + t;  p = K c, p_z clamped to >= depth_min;  e = |p_xy / p_z - target|_1
@@ -7,8 +7,8 @@
 //   invalid:  |c - depth_target K^-1 [target, 1]|_1
 // d_raw is d (batch loss) / d raw, i.e. already divided by the batch size. stats[i] is the
 // instance's loss and stats[batch + i] 1 when valid, else 0 (summed afterwards for the stats).
-// The formulas and branch conditions follow src/nn/reference/reprojection_loss.cpp and
-// src/nn/reference/head.cpp line by line, so the two agree up to fp32 rounding.
+// The formulas and branch conditions follow src/cpu_reference/reprojection_loss.cpp and
+// src/head/dehomogenise.cpp line by line, so the two agree up to fp32 rounding.
 //! variant head_loss:
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -20,17 +20,7 @@ layout(std430, binding = 3) readonly buffer Table { float table[]; };    // rows
 layout(std430, binding = 4) writeonly buffer DRaw { float d_raw[]; };    // batch x outs
 layout(std430, binding = 5) writeonly buffer Scene { float scene[]; };   // batch x 3
 layout(std430, binding = 6) writeonly buffer Stats { float stats[]; };   // 2 x batch
-layout(push_constant) uniform Push {
-  uint batch;
-  uint homogeneous;
-  uint visit_count;  // rows in the table; indices beyond it are clamped (never read out of range)
-  uint pixels_first, visits_first, table_first;
-  float beta, inv_max_scale, inv_min_scale;
-  float mean_x, mean_y, mean_z;
-  float width;  // dyntanh w
-  float inv_batch;
-  float depth_min, depth_max, max_error, depth_target;
-} p;
+#include "push_constants/head_loss.h"
 
 float sgn(float v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 

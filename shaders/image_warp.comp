@@ -9,14 +9,7 @@
 layout(std430, binding = 0) readonly buffer Src { uint rgba[]; };
 layout(std430, binding = 1) writeonly buffer Gray { float gray[]; };
 layout(std430, binding = 2) writeonly buffer Mask { float mask[]; };
-layout(push_constant) uniform Push {
-  uint src_w, src_h, out_w, out_h;
-  float a00, a01, a10, a11, b0, b1;  // source = A * output + b (continuous pixel coordinates)
-  float radius;
-  float brightness, contrast, pivot;
-  float out_offset, out_scale;
-  uint luma;  // 0: mean of R, G, B (XFeat); 1: ITU-R 601 luma (PIL's convert("L"), ACE)
-} p;
+#include "push_constants/image_warp.h"
 
 float gray_at(int x, int y) {
   const uint v = rgba[uint(y) * p.src_w + uint(x)];

@@ -13,13 +13,7 @@
 layout(std430, binding = 0) readonly buffer X { IN_T x[]; };
 layout(std430, binding = 1) readonly buffer M { Moments stats[]; };
 layout(std430, binding = 2) writeonly buffer Y { OUT_T y[]; };
-layout(push_constant) uniform Push {
-  uint total;
-  uint plane_size;
-  float eps;
-  uint in_base;   // element offsets of input and output in their bindings
-  uint out_base;
-} p;
+#include "push_constants/instance_norm_apply.h"
 
 void main() {
   const uint i = flat_invocation_index();

@@ -20,13 +20,7 @@ layout(std430, binding = 0) readonly buffer X { Moments m_in[]; };
 layout(std430, binding = 0) readonly buffer X { IN_T x[]; };
 #endif
 layout(std430, binding = 1) writeonly buffer Y { Moments m_out[]; };
-layout(push_constant) uniform Push {
-  uint rows;
-  uint cols;
-  uint chunks;
-  uint per_group;
-  uint in_base;  // element offset of the input in its binding
-} p;
+#include "push_constants/instance_norm_stats.h"
 
 shared uint s_count[gl_WorkGroupSize.x];
 shared float s_mean[gl_WorkGroupSize.x];

@@ -14,15 +14,7 @@
 
 layout(std430, binding = 0) readonly buffer X { IN_T x[]; };
 layout(std430, binding = 1) writeonly buffer Y { float y[]; };
-layout(push_constant) uniform Push {
-  uint rows;
-  uint cols;
-  uint chunks;     // segments per row
-  uint per_group;  // values per segment
-  float scale;
-  uint in_base;   // element offsets of input and output in their bindings
-  uint out_base;
-} p;
+#include "push_constants/reduce_sum.h"
 
 shared float partial[gl_WorkGroupSize.x];
 

@@ -19,12 +19,7 @@ layout(std430, binding = 0) readonly buffer A { IN_Q a[]; };
 layout(std430, binding = 1) readonly buffer B { F32_Q b[]; };
 layout(std430, binding = 2) readonly buffer O { F32_Q o[]; };  // the forward output the mask comes from
 layout(std430, binding = 3) writeonly buffer Y { F32_Q y[]; };
-layout(push_constant) uniform Push {
-  uint n;        // elements, or quads in the _q4 variants (as a_first)
-  uint a_first;
-  uint has_b;
-  uint has_mask;
-} p;
+#include "push_constants/relu_backward.h"
 
 void main() {
   const uint i = flat_invocation_index();

@@ -12,17 +12,7 @@
 
 layout(std430, binding = 0) readonly buffer X { IN_T x[]; };
 layout(std430, binding = 1) writeonly buffer Y { OUT_T y[]; };
-layout(push_constant) uniform Push {
-  uint planes;
-  uint in_h;
-  uint in_w;
-  uint out_h;
-  uint out_w;
-  float scale_y;  // in_h / out_h, computed in fp32 on the host as PyTorch does
-  float scale_x;
-  uint in_base;   // element offsets of the tensors in their bindings
-  uint out_base;
-} p;
+#include "push_constants/resize_bilinear.h"
 
 void main() {
   const uint i = flat_invocation_index();

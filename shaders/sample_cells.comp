@@ -7,7 +7,7 @@
 // network with cycle walking, O(samples), no shuffle of the whole list), else with replacement
 // (uniform draw mod n); none when no cell is allowed. Every draw is a function of
 // (seed, stream, sample index) only (shaders/include/random.glsl), so the result is
-// deterministic and src/mapping/reference.cpp reproduces it exactly.
+// deterministic and src/cpu_reference/sample_cells.cpp reproduces it exactly.
 // counts = {allowed cells, samples written}: the host reads them back after the submit.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
@@ -19,11 +19,7 @@ layout(std430, binding = 0) readonly buffer Mask { uint mask[]; };  // 1 = allow
 layout(std430, binding = 1) coherent buffer List { uint list[]; };
 layout(std430, binding = 2) writeonly buffer Sampled { uint sampled[]; };
 layout(std430, binding = 3) writeonly buffer Counts { uint counts[]; };
-layout(push_constant) uniform Push {
-  uint cells, samples;
-  uint seed, stream;
-  uint mask_first, list_first, sampled_first, counts_first;
-} p;
+#include "push_constants/sample_cells.h"
 
 shared uint partial[gl_WorkGroupSize.x];
 

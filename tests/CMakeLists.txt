@@ -24,3 +24,43 @@ gtest_discover_tests(focustune_tests
   DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "FOCUSTUNE_VALIDATION=sync;FOCUSTUNE_DEVICE=$ENV{FOCUSTUNE_TEST_DEVICE}"
              TIMEOUT 600)
+
+# The layering holds at compile time (cmake/Layers.cmake): each case compiles a file holding only
+# `#include "HEADER"` against LAYER's include root, the one the build gives that layer's sources,
+# and must fail because the header is not found; the allowed header beside it must compile, so the
+# failure is the layering's and not the probe's.
+get_target_property(FOCUSTUNE_EIGEN_INCLUDES Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+function(focustune_include_probe layer header allowed)
+  focustune_layer_includes(${layer} root)
+  string(REGEX REPLACE "[^A-Za-z0-9]+" "_" tag "${header}")
+  string(REGEX REPLACE "[^A-Za-z0-9]+" "_" allowed_tag "${allowed}")
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/layering)
+  file(WRITE ${dir}/${layer}_forbidden_${tag}.cpp "#include \"${header}\"\n")
+  file(WRITE ${dir}/${layer}_allowed_${allowed_tag}.cpp "#include \"${allowed}\"\n")
+  set(compile ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -I${root} -isystem ${FOCUSTUNE_EIGEN_INCLUDES})
+  add_test(NAME Layering.${layer}_cannot_include_${tag} COMMAND ${compile} ${dir}/${layer}_forbidden_${tag}.cpp)
+  set_tests_properties(Layering.${layer}_cannot_include_${tag} PROPERTIES
+    PASS_REGULAR_EXPRESSION "${header}: No such file or directory")
+  if(NOT TEST Layering.${layer}_can_include_${allowed_tag})
+    add_test(NAME Layering.${layer}_can_include_${allowed_tag} COMMAND ${compile} ${dir}/${layer}_allowed_${allowed_tag}.cpp)
+  endif()
+endfunction()
+focustune_include_probe(io gpu/context.h io/dataset.h)
+focustune_include_probe(common nn/dtype.h common/half.h)
+focustune_include_probe(nn backbone/backbone.h nn/ops/gemm.h)
+focustune_include_probe(debug localize/localizer.h debug/eval_pictures.h)
+focustune_include_probe(debug mapping/map_scene.h debug/map_pictures.h)
+focustune_include_probe(mapping localize/localizer.h mapping/training_buffer.h)
+focustune_include_probe(localize mapping/map_scene.h localize/localizer.h)
+focustune_include_probe(train cpu_reference/adamw.h train/head_trainer.h)
+
+# Every include within its layer's reach, each layer declaring what it uses, and the README's
+# layer graph the one the build has.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME Layering.GraphAndIncludesMatchTheDeclarations
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/check_layers.py --readme ${CMAKE_SOURCE_DIR}/README.md)
+
+# Mapping stays a pipeline of small steps (README "Layout"): no function of src/mapping longer than
+# about a screen.
+add_test(NAME Architecture.MappingFunctionsAreShort
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/function_lengths.py --max 60 ${CMAKE_SOURCE_DIR}/src/mapping)

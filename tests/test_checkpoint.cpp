@@ -144,9 +144,9 @@ TEST(Checkpoint, HeadsThatDoNotFitThisTrainingAreRefused) {
 TEST(Checkpoint, FittedBufferCapacityIsReadFromTheSettings) {
   mapping::MapCheckpoint c;
   EXPECT_EQ(mapping::checkpoint_buffer_capacity(c), 0u);
-  c.settings["buffer"] = "760000";
+  c.settings["buffer_capacity"] = "760000";
   EXPECT_EQ(mapping::checkpoint_buffer_capacity(c), 760000u);
-  c.settings["buffer"] = "760000x";
+  c.settings["buffer_capacity"] = "760000x";
   EXPECT_EQ(mapping::checkpoint_buffer_capacity(c), 0u);
 }
 

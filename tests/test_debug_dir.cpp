@@ -238,20 +238,20 @@ class DebugDirTest : public GpuTest {
   // 256 are 36 iterations of a 64-wide head (seconds on lavapipe).
   mapping::MapOptions options(const std::string& dir) {
     mapping::MapOptions o;
-    o.scene = scene_.train();
-    o.sfm = scene_.sfm();
+    o.input.scene = scene_.train();
+    o.input.sfm = scene_.sfm();
     o.out = root_ + "/debug.map";
-    o.weights = weights_;
-    o.activations = ctx().info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
-    o.height = 120;
-    o.buffer = 12 * 64 * 2;
-    o.samples_per_image = 64;
-    o.epochs = 6;
-    o.batch = 256;
-    o.head_width = 64;
-    o.debug_dir = dir;
-    o.debug_visits = 1000;  // every visit
-    o.debug_buffer = true;
+    o.backbone.weights = weights_;
+    o.backbone.precision = nn::Precision::Auto;
+    o.fill.height = 120;
+    o.fill.buffer = 12 * 64 * 2;
+    o.sampling.samples_per_image = 64;
+    o.training.epochs = 6;
+    o.training.batch = 256;
+    o.training.head_width = 64;
+    o.debug.dir = dir;
+    o.debug.visits = 1000;  // every visit
+    o.debug.buffer = true;
     return o;
   }
 
@@ -269,10 +269,10 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   const mapping::MapStats& st = job.mapping;
   std::printf("[ map     ] %llu visits, allowed %.3f, %llu iterations, %llu points\n", (unsigned long long)st.visits,
               st.allowed_cell_fraction, (unsigned long long)st.iterations, (unsigned long long)job.debug_points);
-  ASSERT_EQ(st.instances, o.buffer);
+  ASSERT_EQ(st.instances, o.fill.buffer);
   // The pictures change nothing: the same map without them, byte for byte.
   mapping::MapOptions plain = o;
-  plain.debug_dir.clear();
+  plain.debug.dir.clear();
   plain.out = root_ + "/plain.map";
   mapping::map_scene(ctx(), plain);
   EXPECT_EQ(read_bytes(plain.out), read_bytes(o.out));
@@ -283,13 +283,13 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   const io::NpyArray bpixels = io::read_npy(dir + "/buffer0_pixels.npy");
   const io::NpyArray bvisits = io::read_npy(dir + "/buffer0_visits.npy");
   const io::NpyArray table = io::read_npy(dir + "/buffer0_visit_table.npy");
-  ASSERT_EQ(features.shape, (std::vector<int64_t>{int64_t(o.buffer), 64}));
-  ASSERT_EQ(bpixels.shape, (std::vector<int64_t>{int64_t(o.buffer), 2}));
-  ASSERT_EQ(bvisits.shape, (std::vector<int64_t>{int64_t(o.buffer)}));
+  ASSERT_EQ(features.shape, (std::vector<int64_t>{int64_t(o.fill.buffer), 64}));
+  ASSERT_EQ(bpixels.shape, (std::vector<int64_t>{int64_t(o.fill.buffer), 2}));
+  ASSERT_EQ(bvisits.shape, (std::vector<int64_t>{int64_t(o.fill.buffer)}));
   ASSERT_EQ(table.shape, (std::vector<int64_t>{int64_t(st.visits), 16}));
   for (float v : features.data) ASSERT_TRUE(std::isfinite(v));
   std::vector<std::set<std::pair<int, int>>> buffer_cells(st.visits);
-  for (size_t i = 0; i < o.buffer; ++i) {
+  for (size_t i = 0; i < o.fill.buffer; ++i) {
     const float v = bvisits.data[i], x = bpixels.data[2 * i], y = bpixels.data[2 * i + 1];
     ASSERT_TRUE(v >= 0 && v < float(st.visits) && v == std::floor(v)) << i;
     if (i > 0) {
@@ -312,15 +312,15 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   }
 
   // masks/: one picture per visit in the fill's order, at the warped size of that visit.
-  const io::Dataset train = io::read_ace_split(o.scene);
+  const io::Dataset train = io::read_ace_split(o.input.scene);
   size_t pictures = 0, tinted_pixels = 0, pixels = 0, allowed_cells = 0, cells = 0;
   for (uint32_t pass = 0; pictures < st.visits; ++pass)
     for (uint32_t fi : mapping::permutation(12, o.seed, mapping::kFrameOrderStream, pass)) {
       if (pictures == st.visits) break;
       const io::Frame& f = train.frames[fi];
-      const image::Augmentation aug = image::sample_augmentation(o.augmentation, o.seed, fi, pass);
+      const image::Augmentation aug = image::sample_augmentation(o.fill.augmentation, o.seed, fi, pass);
       const image::WarpPlan plan =
-          image::plan_warp(scene_.width, scene_.height, f.intrinsics(scene_.width, scene_.height), o.height, aug);
+          image::plan_warp(scene_.width, scene_.height, f.intrinsics(scene_.width, scene_.height), o.fill.height, aug);
       const std::string path = debug::mask_picture_path(dir, pictures++, f.name);
       const cv::Mat png = cv::imread(path, cv::IMREAD_COLOR);
       ASSERT_FALSE(png.empty()) << path;
@@ -356,8 +356,8 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
       cells += size_t((png.cols + 7) / 8) * ((png.rows + 7) / 8);
       cv::Mat labels;
       const int dots = cv::connectedComponents(red, labels, 8) - 1;
-      if (allowed >= o.samples_per_image)
-        EXPECT_EQ(dots, int(o.samples_per_image)) << path;  // drawn without replacement
+      if (allowed >= o.sampling.samples_per_image)
+        EXPECT_EQ(dots, int(o.sampling.samples_per_image)) << path;  // drawn without replacement
       else
         EXPECT_TRUE(dots > 0 && dots <= int(allowed)) << path << ": " << dots << " dots";
     }
@@ -394,7 +394,7 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
       ASSERT_TRUE(row >> head >> it >> lr >> l >> valid) << line;
       EXPECT_EQ(head, 0u);
       EXPECT_EQ(it, loss.size());
-      EXPECT_NEAR(lr, train::one_cycle_lr(it, st.iterations, {o.max_lr}), 1e-5 * lr) << line;
+      EXPECT_NEAR(lr, train::one_cycle_lr(it, st.iterations, {o.training.max_lr}), 1e-5 * lr) << line;
       EXPECT_TRUE(valid >= 0 && valid <= 1) << line;
       loss.push_back(l);
     }
@@ -421,7 +421,7 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   std::vector<View> views;
   for (const io::Frame& f : train.frames) {
     View v{io::load_image(f.image_path), {}, f.camera_to_world};
-    v.plan = image::plan_warp(v.img.width, v.img.height, f.intrinsics(v.img.width, v.img.height), o.height, {});
+    v.plan = image::plan_warp(v.img.width, v.img.height, f.intrinsics(v.img.width, v.img.height), o.fill.height, {});
     views.push_back(std::move(v));
   }
   auto explained = [&](const debug::ColouredPoint& p) {
@@ -463,7 +463,7 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   const std::string edir = root_ + "/debug_eval";
   localize::HeadSource source = localize::head_source_from_map(o.out);
   source.backbone.weights = weights_;
-  source.backbone.activations = o.activations;
+  source.backbone.precision = o.backbone.precision;
   localize::EvaluateOptions eo;
   eo.debug_dir = edir;
   const io::Dataset test = io::read_ace_split(scene_.test());
@@ -500,7 +500,7 @@ TEST_F(DebugDirTest, AnInterruptDuringThePointCloudKeepsTheMapAndWritesNoPly) {
   const std::string dir = root_ + "/debug_interrupted";
   mapping::MapOptions o = options(dir);
   o.out = root_ + "/interrupted.map";
-  o.debug_visits = 1;
+  o.debug.visits = 1;
   fs::remove(o.out);
   o.stop_requested = [&] { return fs::exists(o.out); };
   try {

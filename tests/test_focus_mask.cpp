@@ -232,20 +232,20 @@ TEST_F(FocusMaskTest, AugmentedSmallFrameObservedAllVisibleAndUniform) {
     mapping::FocusMaskArgs a;
     a.points = &seeds;
     a.model_image = im;
-    a.radius = radius;
+    a.sampling.radius = radius;
     const auto want = cpu_reference::focus_mask(cpu_reference::seed_points(rk->model, SeedMode::Observed, im), w.view,
                                                radius, w.validity_host, SamplingMode::Focus);
     expect_matches(run_gpu(a, w.view, w.validity), want, "observed, radius " + std::to_string(radius));
   }
   mapping::FocusMaskArgs all;
   all.points = &seeds;
-  all.seeds = SeedMode::AllVisible;
+  all.sampling.seeds = SeedMode::AllVisible;
   const auto got_all = run_gpu(all, w.view, w.validity);
   const auto want_all = cpu_reference::focus_mask(rk->model.points, w.view, 5.0, w.validity_host, SamplingMode::Focus);
   const double share_all = expect_matches(got_all, want_all, "all visible");
 
   mapping::FocusMaskArgs uni;
-  uni.sampling = SamplingMode::Uniform;
+  uni.sampling.mode = SamplingMode::Uniform;
   const auto got_uni = run_gpu(uni, w.view, w.validity);
   const auto want_uni = cpu_reference::focus_mask({}, w.view, 5.0, w.validity_host, SamplingMode::Uniform);
   EXPECT_EQ(got_uni, want_uni.mask);
@@ -295,9 +295,9 @@ TEST_F(FocusMaskTest, SyntheticEdgeCases) {
       for (double radius : {3.0, 6.0, 40.0, 1e30}) {
         mapping::FocusMaskArgs a;
         a.points = &seeds;
-        a.seeds = mode;
+        a.sampling.seeds = mode;
         a.model_image = 0;
-        a.radius = radius;
+        a.sampling.radius = radius;
         const auto want =
             cpu_reference::focus_mask(cpu_reference::seed_points(model, mode, 0), v, radius, validity, SamplingMode::Focus);
         const std::string what = "w " + std::to_string(wpx) + " radius " + std::to_string(radius) +
@@ -338,7 +338,7 @@ TEST_F(FocusMaskTest, RejectsBadArguments) {
   a_bad_image.model_image = 1;
   EXPECT_THROW(mapping::focus_mask(s, a_bad_image), Error);
   auto a_radius = a;
-  a_radius.radius = 0;
+  a_radius.sampling.radius = 0;
   EXPECT_THROW(mapping::focus_mask(s, a_radius), Error);
   auto a_small = a;
   a_small.mask = {&small};

@@ -24,7 +24,7 @@ class MapCheckpointTest : public TinyMapTest {
   // The map an uninterrupted run writes with these options, as bytes.
   std::string uninterrupted(mapping::MapOptions o) {
     o.out = scene_.root + "/uninterrupted.map";
-    if (!o.debug_dir.empty()) o.debug_dir += "-uninterrupted";
+    if (!o.debug.dir.empty()) o.debug.dir += "-uninterrupted";
     mapping::map_scene(ctx(), o);
     return read_bytes(o.out);
   }
@@ -36,33 +36,33 @@ class MapCheckpointTest : public TinyMapTest {
     };
     o.stop_requested = [&] { return done >= stop_at; };
     const std::string e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::Interrupted);
-    EXPECT_NE(e.find("the progress is kept in " + o.checkpoint), std::string::npos) << e;
+    EXPECT_NE(e.find("the progress is kept in " + o.checkpoint.file), std::string::npos) << e;
     EXPECT_FALSE(fs::exists(o.out)) << "an interrupted run wrote its map";
-    EXPECT_TRUE(fs::exists(o.checkpoint));
+    EXPECT_TRUE(fs::exists(o.checkpoint.file));
   }
 };
 
 TEST_F(MapCheckpointTest, ResumedTrainingWritesTheUninterruptedMap) {
-  mapping::MapOptions o = tiny_map_options(scene_, weights_, ctx());
-  o.epochs = 4;  // 7 iterations per epoch
-  o.debug_dir = scene_.root + "/debug";
-  o.debug_visits = 0;
+  mapping::MapOptions o = tiny_map_options(scene_, weights_);
+  o.training.epochs = 4;  // 7 iterations per epoch
+  o.debug.dir = scene_.root + "/debug";
+  o.debug.visits = 0;
   const std::string expected = uninterrupted(o);
   const uint64_t iterations = 4 * (2000 / 256);
 
-  o.checkpoint = scene_.root + "/tiny.ckpt";
-  o.checkpoint_seconds = 1e9;  // only the stop writes one
+  o.checkpoint.file = scene_.root + "/tiny.ckpt";
+  o.checkpoint.every_seconds = 1e9;  // only the stop writes one
   run_until(o, 5);
-  mapping::MapCheckpoint ck = mapping::read_checkpoint(o.checkpoint);
+  mapping::MapCheckpoint ck = mapping::read_checkpoint(o.checkpoint.file);
   ASSERT_EQ(ck.heads.size(), 1u);
   EXPECT_EQ(ck.heads[0].history.iterations(), 5u);
   EXPECT_EQ(ck.buffer_hashes.size(), 1u);
   EXPECT_EQ(ck.settings.at("epochs"), "4");
 
   // Resumed once, stopped again in another epoch, every iteration checkpointed this time.
-  o.checkpoint_seconds = 0;
+  o.checkpoint.every_seconds = 0;
   run_until(o, 17);
-  ck = mapping::read_checkpoint(o.checkpoint);
+  ck = mapping::read_checkpoint(o.checkpoint.file);
   EXPECT_EQ(ck.heads.at(0).history.iterations(), 17u);
   EXPECT_GT(ck.train_seconds, 0.0);
 
@@ -70,18 +70,18 @@ TEST_F(MapCheckpointTest, ResumedTrainingWritesTheUninterruptedMap) {
   EXPECT_EQ(st.resumed_iterations, 17u);
   EXPECT_EQ(st.iterations, iterations);
   EXPECT_TRUE(read_bytes(o.out) == expected) << "the resumed map differs from the uninterrupted one";
-  EXPECT_FALSE(fs::exists(o.checkpoint)) << "the checkpoint outlived the map";
+  EXPECT_FALSE(fs::exists(o.checkpoint.file)) << "the checkpoint outlived the map";
   // The training table holds every iteration, the resumed ones from the checkpoint.
-  EXPECT_EQ(read_bytes(o.debug_dir + "/training.tsv"), read_bytes(o.debug_dir + "-uninterrupted/training.tsv"));
+  EXPECT_EQ(read_bytes(o.debug.dir + "/training.tsv"), read_bytes(o.debug.dir + "-uninterrupted/training.tsv"));
 }
 
 TEST_F(MapCheckpointTest, ClusteredMapResumesInItsSecondHead) {
-  mapping::MapOptions o = tiny_map_options(scene_, weights_, ctx());
+  mapping::MapOptions o = tiny_map_options(scene_, weights_);
   o.clusters = 2;
   const std::string expected = uninterrupted(o);
-  o.checkpoint = scene_.root + "/clusters.ckpt";
+  o.checkpoint.file = scene_.root + "/clusters.ckpt";
   run_until(o, 14 + 3);  // each head: 2000 / 256 = 7 iterations x 2 epochs
-  const mapping::MapCheckpoint ck = mapping::read_checkpoint(o.checkpoint);
+  const mapping::MapCheckpoint ck = mapping::read_checkpoint(o.checkpoint.file);
   ASSERT_EQ(ck.heads.size(), 2u);
   EXPECT_EQ(ck.heads[0].history.iterations(), 14u);
   EXPECT_EQ(ck.heads[1].history.iterations(), 3u);
@@ -94,7 +94,7 @@ TEST_F(MapCheckpointTest, ClusteredMapResumesInItsSecondHead) {
   // Stopped exactly between the heads: the second has not begun.
   fs::remove(o.out);
   run_until(o, 14);
-  const mapping::MapCheckpoint between = mapping::read_checkpoint(o.checkpoint);
+  const mapping::MapCheckpoint between = mapping::read_checkpoint(o.checkpoint.file);
   ASSERT_EQ(between.heads.size(), 2u);
   EXPECT_EQ(between.heads[0].history.iterations(), 14u);
   EXPECT_EQ(between.heads[1].history.iterations(), 0u);
@@ -103,25 +103,25 @@ TEST_F(MapCheckpointTest, ClusteredMapResumesInItsSecondHead) {
 }
 
 TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
-  mapping::MapOptions o = tiny_map_options(scene_, weights_, ctx());
-  o.checkpoint = scene_.root + "/refused.ckpt";
+  mapping::MapOptions o = tiny_map_options(scene_, weights_);
+  o.checkpoint.file = scene_.root + "/refused.ckpt";
   run_until(o, 3);
 
   mapping::MapOptions other = o;
-  other.max_lr = 0.001;
+  other.training.max_lr = 0.001;
   std::string e = error_of([&] { mapping::map_scene(ctx(), other); }, ErrorCode::InvalidArgument);
-  EXPECT_NE(e.find(o.checkpoint + " was written by a run with max_lr = 0.0050000000000000001, this run has "
+  EXPECT_NE(e.find(o.checkpoint.file + " was written by a run with max_lr = 0.0050000000000000001, this run has "
                                   "0.001"),
             std::string::npos)
       << e;
-  EXPECT_TRUE(fs::exists(o.checkpoint)) << "a refused checkpoint must stay";
+  EXPECT_TRUE(fs::exists(o.checkpoint.file)) << "a refused checkpoint must stay";
 
   // Written by another build of focustune.
-  mapping::MapCheckpoint ck = mapping::read_checkpoint(o.checkpoint);
+  mapping::MapCheckpoint ck = mapping::read_checkpoint(o.checkpoint.file);
   EXPECT_EQ(ck.settings.at("focustune"), version_string());
   const mapping::MapCheckpoint as_written = ck;
   ck.settings["focustune"] = "0.1.0 (0000000)";
-  mapping::write_checkpoint(o.checkpoint, ck);
+  mapping::write_checkpoint(o.checkpoint.file, ck);
   e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::InvalidArgument);
   EXPECT_NE(e.find("was written by a run with focustune = 0.1.0 (0000000), this run has " +
                    std::string(version_string()) + ": resume with the build that wrote it"),
@@ -131,9 +131,9 @@ TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
 
   // Same settings, but the saved buffer hash is not what the fill gives here.
   ck.buffer_hashes[0] ^= 1;
-  mapping::write_checkpoint(o.checkpoint, ck);
+  mapping::write_checkpoint(o.checkpoint.file, ck);
   e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::InvalidArgument);
-  EXPECT_NE(e.find("filled differently from the run that wrote " + o.checkpoint), std::string::npos) << e;
+  EXPECT_NE(e.find("filled differently from the run that wrote " + o.checkpoint.file), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(o.out));
 
   // A head of another size (a checkpoint of another build's head layout, say).
@@ -141,14 +141,14 @@ TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
   ck.heads[0].state.params.pop_back();
   ck.heads[0].state.m.pop_back();
   ck.heads[0].state.v.pop_back();
-  mapping::write_checkpoint(o.checkpoint, ck);
+  mapping::write_checkpoint(o.checkpoint.file, ck);
   e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::Format);
-  EXPECT_NE(e.find(o.checkpoint + ": head 0 holds"), std::string::npos) << e;
+  EXPECT_NE(e.find(o.checkpoint.file + ": head 0 holds"), std::string::npos) << e;
   EXPECT_NE(e.find("delete it to start over"), std::string::npos) << e;
 
-  write_bytes(o.checkpoint, read_bytes(o.checkpoint).substr(0, 100));
+  write_bytes(o.checkpoint.file, read_bytes(o.checkpoint.file).substr(0, 100));
   e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::Format);
-  EXPECT_NE(e.find(o.checkpoint + ": checksum mismatch"), std::string::npos) << e;
+  EXPECT_NE(e.find(o.checkpoint.file + ": checksum mismatch"), std::string::npos) << e;
 }
 
 // The command: Ctrl-C during the training keeps the progress and says so (exit 130), the same

@@ -17,6 +17,7 @@
 #include "map/map_file.h"
 #include "mapping/clusters.h"
 #include "mapping/map_scene.h"
+#include "mapping/map_settings.h"
 #include "shared_data.h"
 
 namespace focustune::test {
@@ -45,21 +46,21 @@ class MapSceneTest : public GpuTest {
 
   mapping::MapOptions options(const std::string& name) const {
     mapping::MapOptions o;
-    o.scene = scene_;
-    o.sfm = sfm_;
+    o.input.scene = scene_;
+    o.input.sfm = sfm_;
     o.out = (dir_ / name).string();
-    o.weights = weights_;
-    o.activations = shared_context().info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
-    o.max_frames = 20;
-    o.height = 120;
-    o.buffer = 20000;
-    o.samples_per_image = 256;
-    o.epochs = 2;
-    o.batch = 1024;
-    o.head_width = 64;
+    o.backbone.weights = weights_;
+    o.backbone.precision = nn::Precision::Auto;
+    o.input.max_frames = 20;
+    o.fill.height = 120;
+    o.fill.buffer = 20000;
+    o.sampling.samples_per_image = 256;
+    o.training.epochs = 2;
+    o.training.batch = 1024;
+    o.training.head_width = 64;
     // The radius is in pixels of the mapping images: at a quarter of 480 rows, 5 px at 480 is
     // 1.25 px, the same disc around each cell centre in scene terms.
-    o.radius = 1.25;
+    o.sampling.radius = 1.25;
     return o;
   }
 
@@ -75,7 +76,7 @@ class MapSceneTest : public GpuTest {
     const mapping::MapStats st = mapping::map_scene(ctx, o);
     std::printf("[ map     ] %s: %llu images, %llu visits, %llu instances, allowed %.3f, %llu iterations, loss %.3f -> "
                 "%.3f, valid %.3f, fill %.1f s, train %.1f s, total %.1f s, %llu bytes\n",
-                mapping::sampling_name(o.sampling), (unsigned long long)st.images, (unsigned long long)st.visits,
+                mapping::setting_text(o, "sampling").c_str(), (unsigned long long)st.images, (unsigned long long)st.visits,
                 (unsigned long long)st.instances, st.allowed_cell_fraction, (unsigned long long)st.iterations,
                 st.first_loss, st.final_loss, st.valid_fraction, st.fill_seconds, st.train_seconds,
                 seconds_since(t0),
@@ -97,10 +98,10 @@ TEST_F(MapSceneTest, FocusMapIsWrittenSensibleAndDeterministic) {
   EXPECT_EQ(st.images, 20u);
   EXPECT_GT(st.visits, 0u);
   EXPECT_EQ(fill_calls, st.visits);
-  EXPECT_EQ(st.instances, o.buffer);  // 20 frames x several passes fill 20k instances
+  EXPECT_EQ(st.instances, o.fill.buffer);  // 20 frames x several passes fill 20k instances
   EXPECT_GT(st.allowed_cell_fraction, 0.05);
   EXPECT_LT(st.allowed_cell_fraction, 0.4);
-  EXPECT_EQ(st.iterations, uint64_t(o.epochs) * (o.buffer / o.batch));
+  EXPECT_EQ(st.iterations, uint64_t(o.training.epochs) * (o.fill.buffer / o.training.batch));
   EXPECT_EQ(train_calls, st.iterations);
   EXPECT_TRUE(std::isfinite(st.final_loss));
   EXPECT_TRUE(std::isfinite(st.first_loss));
@@ -111,7 +112,7 @@ TEST_F(MapSceneTest, FocusMapIsWrittenSensibleAndDeterministic) {
   EXPECT_EQ(st.map_bytes, fs::file_size(o.out));
 
   const map::Map m = map::read_map(o.out);
-  auto net = backbone::create_backbone(ctx(), {"xfeat", weights_, nn::DType::F32});
+  auto net = backbone::create_backbone(ctx(), {"xfeat", weights_, nn::Precision::Fp32});
   EXPECT_EQ(m.backbone, "xfeat");
   EXPECT_EQ(m.backbone_hash, net->weights_hash());
   EXPECT_EQ(m.gray_mode, "mean");
@@ -135,16 +136,16 @@ TEST_F(MapSceneTest, FocusMapIsWrittenSensibleAndDeterministic) {
 TEST_F(MapSceneTest, ClustersTrainOneHeadEachOnTheirOwnFrames) {
   mapping::MapOptions o = options("clusters.map");
   o.clusters = 2;
-  o.buffer = 8192;
-  o.epochs = 1;
+  o.fill.buffer = 8192;
+  o.training.epochs = 1;
   const mapping::MapStats st = timed(ctx(), o);
   ASSERT_EQ(st.clusters.size(), 2u);
   EXPECT_EQ(st.clusters[0].images + st.clusters[1].images, 20u);
-  EXPECT_EQ(st.instances, 2 * o.buffer);
+  EXPECT_EQ(st.instances, 2 * o.fill.buffer);
   for (const mapping::ClusterStats& c : st.clusters) {
     EXPECT_GT(c.images, 0u);
-    EXPECT_EQ(c.instances, o.buffer);
-    EXPECT_EQ(c.iterations, o.buffer / o.batch);
+    EXPECT_EQ(c.instances, o.fill.buffer);
+    EXPECT_EQ(c.iterations, o.fill.buffer / o.training.batch);
     EXPECT_TRUE(std::isfinite(c.final_loss));
   }
   EXPECT_EQ(st.iterations, st.clusters[0].iterations + st.clusters[1].iterations);
@@ -172,33 +173,33 @@ TEST_F(MapSceneTest, ClustersTrainOneHeadEachOnTheirOwnFrames) {
 
 TEST_F(MapSceneTest, UniformSamplingAllowsEveryValidCell) {
   mapping::MapOptions o = options("uniform.map");
-  o.sampling = mapping::SamplingMode::Uniform;
-  o.sfm.clear();  // not needed without the focus mask
-  o.epochs = 1;
+  o.sampling.mode = mapping::SamplingMode::Uniform;
+  o.input.sfm.clear();  // not needed without the focus mask
+  o.training.epochs = 1;
   // Without rotation or zoom-out every cell is valid, so every cell must be allowed (with the
   // default augmentation about 10% of the cells fall outside the rotated frame).
-  o.augmentation.angle_max_deg = 0;
-  o.augmentation.scale_min = o.augmentation.scale_max = 1;
+  o.fill.augmentation.angle_max_deg = 0;
+  o.fill.augmentation.scale_min = o.fill.augmentation.scale_max = 1;
   const mapping::MapStats st = timed(ctx(), o);
   EXPECT_GT(st.allowed_cell_fraction, 0.9);
-  EXPECT_EQ(st.instances, o.buffer);
+  EXPECT_EQ(st.instances, o.fill.buffer);
   EXPECT_TRUE(std::isfinite(st.final_loss));
   EXPECT_EQ(map::read_map(o.out).metadata.at("sampling"), "uniform");
 }
 
 TEST_F(MapSceneTest, MissingInputsAreNamed) {
   mapping::MapOptions no_model = options("no_model.map");
-  no_model.sfm = (dir_ / "no_such_model").string();
+  no_model.input.sfm = (dir_ / "no_such_model").string();
   std::string msg = error_of([&] { mapping::map_scene(ctx(), no_model); }, ErrorCode::Io);
   EXPECT_NE(msg.find("no_such_model"), std::string::npos) << msg;
 
   mapping::MapOptions no_scene = options("no_scene.map");
-  no_scene.scene = (dir_ / "no_such_scene").string();
+  no_scene.input.scene = (dir_ / "no_such_scene").string();
   msg = error_of([&] { mapping::map_scene(ctx(), no_scene); }, ErrorCode::Io);
   EXPECT_NE(msg.find("no_such_scene"), std::string::npos) << msg;
 
   mapping::MapOptions focus_without_model = options("focus_without_model.map");
-  focus_without_model.sfm.clear();
+  focus_without_model.input.sfm.clear();
   msg = error_of([&] { mapping::map_scene(ctx(), focus_without_model); }, ErrorCode::InvalidArgument);
   EXPECT_NE(msg.find("--sfm"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(no_model.out));

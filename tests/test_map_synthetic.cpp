@@ -27,6 +27,7 @@
 #include "localize/localizer.h"
 #include "map/map_file.h"
 #include "mapping/map_scene.h"
+#include "mapping/map_settings.h"
 #include "nn/ops/image_warp.h"
 #include "pose/ransac.h"
 #include "shared_data.h"
@@ -221,29 +222,27 @@ class MapSyntheticTest : public GpuTest {
 
   mapping::MapOptions options(mapping::SamplingMode sampling) {
     mapping::MapOptions o;
-    o.scene = scene_.train();
-    o.sfm = scene_.sfm();
+    o.input.scene = scene_.train();
+    o.input.sfm = scene_.sfm();
     o.out = root_ + "/scene.map";
-    o.sampling = sampling;
-    o.weights = weights_;
-    o.activations = activations();
-    o.height = kHeight;
+    o.sampling.mode = sampling;
+    o.backbone.weights = weights_;
+    o.backbone.precision = nn::Precision::Auto;
+    o.fill.height = kHeight;
     // The budget: 94 visits (three passes with augmentation) of 128 cells, 690 iterations of
     // 512 on a 64-wide head, about a minute on lavapipe with 2 cores. The head then reprojects
     // to about 10 px on mapping and held-out views alike (the residuals are not biased: their
     // medians are 1-2 px): underfitted, since ACE's real budget is ~25k iterations of 5120, but
     // twenty times better than the untrained head. More iterations (920) or a wider batch
     // (1024) did not move it below 9 px.
-    o.buffer = 12000;
-    o.samples_per_image = 128;
-    o.epochs = 30;
-    o.batch = 512;
-    o.head_width = 64;
+    o.fill.buffer = 12000;
+    o.sampling.samples_per_image = 128;
+    o.training.epochs = 30;
+    o.training.batch = 512;
+    o.training.head_width = 64;
     o.seed = 2089;
     return o;
   }
-
-  nn::DType activations() { return ctx().info().storage_16bit ? nn::DType::F16 : nn::DType::F32; }
 
   // Maps, then runs the trained head and an untrained one (ACE's initialisation with the run's
   // seed and the map's mean) on the held-out views.
@@ -253,11 +252,11 @@ class MapSyntheticTest : public GpuTest {
     const mapping::MapStats st = mapping::map_scene(ctx(), o);
     std::printf("[ map     ] %s: %llu visits, %llu instances, allowed %.3f, %llu iterations, loss %.2f -> %.2f, "
                 "valid %.3f, fill %.1f s, train %.1f s\n",
-                mapping::sampling_name(sampling), (unsigned long long)st.visits, (unsigned long long)st.instances,
+                mapping::setting_text(o, "sampling").c_str(), (unsigned long long)st.visits, (unsigned long long)st.instances,
                 st.allowed_cell_fraction, (unsigned long long)st.iterations, st.first_loss, st.final_loss,
                 st.valid_fraction, st.fill_seconds, st.train_seconds);
     ASSERT_EQ(st.images, scene_.train_poses.size());
-    ASSERT_EQ(st.instances, o.buffer);
+    ASSERT_EQ(st.instances, o.fill.buffer);
     // The median visit and iteration: positive, and at least half the visits (iterations) take as
     // long, all within the fill's (training's) wall time.
     EXPECT_GT(st.median_visit_seconds, 0.0);
@@ -267,7 +266,7 @@ class MapSyntheticTest : public GpuTest {
 
     const map::Map m = map::read_map(o.out);
     ASSERT_EQ(m.clusters.size(), 1u);
-    auto net = backbone::create_backbone(ctx(), {"xfeat", weights_, activations()});
+    auto net = backbone::create_backbone(ctx(), {"xfeat", weights_, nn::Precision::Auto});
     ASSERT_EQ(m.backbone_hash, net->weights_hash());
     const io::Dataset test = io::read_ace_split(scene_.test());
     ASSERT_EQ(test.frames.size(), scene_.test_poses.size());
@@ -316,9 +315,9 @@ TEST_F(MapSyntheticTest, FocusHeadReprojectsHeldOutViews) { map_and_check(mappin
 // ACE's initialisation with the run's seed, to the last fp16 bit (AdamW moves no weight by more
 // than lr per step); at ACE's 5e-3 the same run moves it.
 TEST_F(TinyMapTest, PeakLearningRateReachesTheOptimiser) {
-  mapping::MapOptions o = tiny_map_options(scene_, weights_, ctx());
+  mapping::MapOptions o = tiny_map_options(scene_, weights_);
   const auto largest_change = [&](double max_lr) {
-    o.max_lr = max_lr;
+    o.training.max_lr = max_lr;
     mapping::map_scene(ctx(), o);
     const map::Map m = map::read_map(o.out);
     EXPECT_EQ(m.metadata.at("max_lr"), max_lr == 0.005 ? "0.005" : "1e-12");
@@ -369,8 +368,8 @@ TEST_F(TinyMapTest, OverflowingTrainingFailsTheCommandAndSaysWhy) {
 // The multi-scale XFeat backbone end to end: the map records it, its head takes 192 channels,
 // and the one Localizer builds the same backbone from the map and localizes with it.
 TEST_F(TinyMapTest, MultiscaleBackboneMapsAndLocalizes) {
-  mapping::MapOptions o = tiny_map_options(scene_, weights_, ctx());
-  o.backbone = "xfeat-multiscale";
+  mapping::MapOptions o = tiny_map_options(scene_, weights_);
+  o.backbone.name = "xfeat-multiscale";
   mapping::map_scene(ctx(), o);
   const map::Map m = map::read_map(o.out);
   EXPECT_EQ(m.backbone, "xfeat-multiscale");

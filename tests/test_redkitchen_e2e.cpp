@@ -11,13 +11,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli_runner.h"
-#include "example_output.h"
 #include "eval/metrics.h"
+#include "example_output.h"
+#include "gpu_test.h"
 #include "io/ace_dataset.h"
 #include "shared_data.h"
 
@@ -35,6 +37,32 @@ double json_number(const std::string& json, const std::string& key) {
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// What a map's bits depend on besides its inputs and settings: the Vulkan device and driver, and
+// the CPU (lavapipe's LLVM compiles every kernel for the host CPU it runs on).
+std::string arithmetic_fingerprint() {
+  const gpu::DeviceInfo& d = shared_context().info();
+  std::map<std::string, std::string> cpu;
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line) && !line.empty();) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string key = line.substr(0, colon);
+    key.erase(key.find_last_not_of(" \t") + 1);
+    cpu.emplace(key, colon + 2 <= line.size() ? line.substr(colon + 2) : "");
+  }
+  return d.name + " | " + d.driver_info + " | " + cpu["model name"] + " family " + cpu["cpu family"] + " model " +
+         cpu["model"] + " stepping " + cpu["stepping"];
+}
+
+// tests/recorded/ci_map.sha256: "SHA256  FINGERPRINT" lines; the hash recorded for this
+// fingerprint, or empty.
+std::string recorded_ci_map_hash(const std::string& fingerprint) {
+  std::ifstream in(std::string(FOCUSTUNE_SOURCE_DIR) + "/tests/recorded/ci_map.sha256");
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#' && line.size() > 66 && line.substr(66) == fingerprint) return line.substr(0, 64);
+  return "";
 }
 
 // An ACE split of frames [first, last] of `from`, as links to the shared files.
@@ -121,6 +149,18 @@ TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
                      " --height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5"
                      " --head-width 128 -q");
   ASSERT_EQ(r.code, 0) << r.output;
+  // Byte for byte the map of the build before the refactor into layers (issue 21), where this
+  // machine's arithmetic is the one recorded (the refactor changed no computation; a change
+  // that does must record the new hash, with the reason, in tests/recorded/ci_map.sha256).
+  const CliRun sha = run_shell("sha256sum " + map);
+  ASSERT_EQ(sha.code, 0) << sha.output;
+  const std::string fingerprint = arithmetic_fingerprint(), recorded = recorded_ci_map_hash(fingerprint);
+  if (recorded.empty()) {
+    std::printf("NO RECORDED CI MAP HASH for '%s' (tests/recorded/ci_map.sha256): this build's map is %s\n",
+                fingerprint.c_str(), sha.output.substr(0, 64).c_str());
+  } else {
+    EXPECT_EQ(sha.output.substr(0, 64), recorded) << "the ci-budget map changed on " << fingerprint;
+  }
   const std::string metrics = (dir / "eval.json").string();
   r = run_cli("eval " + map + " " + scene + "/test" + shared + " -q --json " + metrics);
   ASSERT_EQ(r.code, 0) << r.output;

@@ -88,8 +88,8 @@ mapping::BufferBudgetRequest ci_shapes(uint64_t instances, bool allow_fewer) {
   r.instances = instances;
   r.channels = 64;
   r.feature_type = nn::DType::F16;
-  r.batch = 1024;
-  r.head_width = 128;
+  r.training.batch = 1024;
+  r.training.head_width = 128;
   r.allow_fewer = allow_fewer;
   return r;
 }

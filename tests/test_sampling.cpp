@@ -324,8 +324,8 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
   const io::SfmModel model = io::read_colmap_model(fs::path(probe).parent_path().string());
   const io::Dataset train = io::read_ace_split(fs::path(poses).parent_path().parent_path().string());
   const io::SfmMatch match = io::match_frames_to_sfm(train, model, train.frames.size());
-  const nn::DType act = ctx().info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
-  auto net = backbone::create_backbone(ctx(), {"xfeat", weights, act});
+  auto net = backbone::create_backbone(ctx(), {"xfeat", weights, nn::Precision::Auto});
+  const nn::DType act = net->feature_dtype();
   mapping::FocusSeeds seeds(ctx(), model);
   mapping::TrainingBufferOptions o;
   o.capacity = 5000;
@@ -352,7 +352,7 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
   mapping::FocusMaskArgs fa;
   fa.points = &seeds;
   fa.model_image = match.model_image_of_frame[fi];
-  fa.radius = 9.0;
+  fa.sampling.radius = 9.0;
   fa.view = view;
   fa.validity = {&validity};
   fa.mask = {&mask};

@@ -12,20 +12,18 @@
 
 namespace focustune::test {
 
-inline mapping::MapOptions tiny_map_options(const SyntheticScene& scene, const std::string& weights,
-                                            gpu::Context& ctx) {
+inline mapping::MapOptions tiny_map_options(const SyntheticScene& scene, const std::string& weights) {
   mapping::MapOptions o;
-  o.scene = scene.train();
-  o.sfm = scene.sfm();
+  o.input.scene = scene.train();
+  o.input.sfm = scene.sfm();
   o.out = scene.root + "/tiny.map";
-  o.weights = weights;
-  o.activations = ctx.info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
-  o.height = 48;
-  o.buffer = 2000;
-  o.samples_per_image = 64;
-  o.epochs = 2;
-  o.batch = 256;
-  o.head_width = 16;
+  o.backbone.weights = weights;
+  o.fill.height = 48;
+  o.fill.buffer = 2000;
+  o.sampling.samples_per_image = 64;
+  o.training.epochs = 2;
+  o.training.batch = 256;
+  o.training.head_width = 16;
   return o;
 }
 

@@ -4,7 +4,7 @@
  * the calling thread in ft_last_error(). No C++ exception or type crosses this header.
  *
  *   ft_context* ctx; ft_map* map; ft_localizer* loc; ft_pose pose;
- *   ft_context_create(NULL, &ctx);
+ *   ft_context_create(NULL, 0, &ctx);                   NULL: the best device; 0: no validation
  *   ft_map_load(ctx, "scene.map", &map);
  *   ft_localizer_create(ctx, map, NULL, &loc);          NULL: the default XFeat weights
  *   ft_localize(loc, &image, &intrinsics, &pose);       pose.camera_to_world, pose.inliers

@@ -1,6 +1,6 @@
 #pragma once
 // ACE's scene-agnostic encoder (Brachmann et al., CVPR 2023): 512-d features at 1/8 resolution
-// from a PyTorch state_dict (ace_encoder_pretrained.pt). DESIGN.md section 3 has the layers.
+// from a PyTorch state_dict (ace_encoder_pretrained.pt). docs/backbones.md has the layers.
 #include <memory>
 #include <vector>
 

@@ -1,6 +1,6 @@
 #pragma once
 // A frozen, scene-agnostic backbone: normalised grayscale image -> dense descriptors at 1/8
-// resolution (DESIGN.md section 3). Weights are uploaded once; the forward pass is recorded into
+// resolution (docs/backbones.md). Weights are uploaded once; the forward pass is recorded into
 // the caller's Stream and its features stay on the GPU for the next stage (sampling or the head).
 #include <cstdint>
 #include <memory>
@@ -10,6 +10,7 @@
 #include "gpu/stream.h"
 #include "image/gray_conversion.h"
 #include "nn/dtype.h"
+#include "nn/precision.h"
 
 namespace focustune::backbone {
 
@@ -22,9 +23,8 @@ struct BackboneOptions {
   // encoder .pt)
   std::string name = "xfeat";
   std::string weights;         // path
-  // Storage of activations and features: fp16 halves memory traffic where the device has 16-bit
-  // storage; fp32 is exact to ~1e-6. Arithmetic is fp32 either way.
-  nn::DType activations = nn::DType::F32;
+  // Storage of activations and features (nn/precision.h).
+  nn::Precision precision = nn::Precision::Fp32;
 };
 
 class Backbone {
@@ -63,7 +63,7 @@ bool is_xfeat(const std::string& name);
 std::string shared_weights_file(const std::string& name);
 
 // Loads the weights (Error(Io/Format) naming the file and what differs from the architecture) and
-// uploads them. Error(Unsupported) for fp16 activations on a device without 16-bit storage.
+// uploads them. Error(Unsupported) for fp16 precision on a device without 16-bit storage.
 std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& options);
 
 }  // namespace focustune::backbone

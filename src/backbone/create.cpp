@@ -16,9 +16,10 @@ std::string shared_weights_file(const std::string& name) { return is_xfeat(name)
 
 std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& o) {
   if (o.weights.empty()) fail(ErrorCode::InvalidArgument, "backbone '" + o.name + "': no weights file given");
+  const nn::DType activations = nn::storage_type(o.precision, ctx);
   if (is_xfeat(o.name))
-    return create_xfeat(ctx, io::load_xfeat_onnx(o.weights), o.activations, o.name == "xfeat-multiscale");
-  if (o.name == "ace") return create_ace_encoder(ctx, load_ace_encoder_weights(o.weights), o.activations);
+    return create_xfeat(ctx, io::load_xfeat_onnx(o.weights), activations, o.name == "xfeat-multiscale");
+  if (o.name == "ace") return create_ace_encoder(ctx, load_ace_encoder_weights(o.weights), activations);
   fail(ErrorCode::InvalidArgument, "unknown backbone '" + o.name + "' (expected xfeat, xfeat-multiscale or ace)");
 }
 

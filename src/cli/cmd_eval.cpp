@@ -1,6 +1,6 @@
 // `focustune eval`: relocalize a query split with a map (or ACE's own head.pt, --ace-head, which
 // checks inference and RANSAC independently of our training) and report ACE's accuracy metrics
-// (DESIGN.md section 2).
+// (docs/defaults.md#metrics).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
@@ -22,14 +22,8 @@ namespace {
 struct EvalCliOptions {
   std::vector<std::string> inputs;  // [MAP] SPLIT
   HeadSourceArgs heads;
-  uint32_t height = 0;  // 0: the map's mapping height, 480 for ACE heads
-  uint32_t limit = 0;
-  uint32_t hypotheses = 64;
-  double threshold_px = 10;
-  uint64_t seed = 2089;
+  localize::EvaluateOptions eval;  // its height 0: the map's mapping height, 480 for ACE heads
   std::string out, json;
-  std::string debug_dir;
-  uint32_t debug_queries = 20;
 };
 
 int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
@@ -48,15 +42,7 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
   const io::Dataset dataset = io::read_ace_split(split);
 
   gpu::Context ctx(context_options(g));
-  source.backbone.activations = activation_dtype(ctx, ha.precision);
-  localize::EvaluateOptions eo;
-  eo.height = o.height;
-  eo.limit = o.limit;
-  eo.ransac.hypotheses = o.hypotheses;
-  eo.ransac.threshold_px = o.threshold_px;
-  eo.ransac.seed = o.seed;
-  eo.debug_dir = o.debug_dir;
-  eo.debug_queries = o.debug_queries;
+  localize::EvaluateOptions eo = o.eval;
   auto progress = std::make_shared<ProgressLine>(!g.quiet && !g.verbose);
   size_t good = 0;
   eo.on_frame = [&g, progress, &good](size_t i, size_t total, const io::PoseRecord& r) {
@@ -85,8 +71,8 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
               "median %.2f deg / %.2f cm\n",
               a.frames, a.pct_10cm_5deg, a.pct_5cm_5deg, a.pct_2cm_2deg, a.pct_1cm_1deg, a.median_rotation_deg,
               a.median_translation_cm);
-  if (!g.quiet && !o.debug_dir.empty())
-    std::printf("debug pictures in %s: error_curves.svg, queries/\n", o.debug_dir.c_str());
+  if (!g.quiet && !eo.debug_dir.empty())
+    std::printf("debug pictures in %s: error_curves.svg, queries/\n", eo.debug_dir.c_str());
   if (!g.quiet)
     std::printf("per frame (median): load %.1f ms, backbone %.1f ms, head %.1f ms, ransac %.1f ms\n",
                 res.median.load_ms, res.median.backbone_ms, res.median.head_ms, res.median.ransac_ms);
@@ -103,17 +89,18 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code) {
   eval->add_option("inputs", o->inputs, "[MAP] SPLIT: the query split folder (ACE layout: rgb/, poses/, calibration/)")
       ->required();
   add_head_source_options(eval, o->heads);
-  eval->add_option("--height", o->height, "Resize queries to this many rows (default: the map's, 480 for --ace-head)")->check(CLI::Range(8u, 8192u));
-  eval->add_option("--limit", o->limit, "Only the first N frames (sorted by name)");
-  eval->add_option("--hypotheses", o->hypotheses, "RANSAC hypotheses (default 64)")->check(CLI::Range(1u, 1u << 20));
-  eval->add_option("--threshold", o->threshold_px, "RANSAC inlier threshold in pixels (default 10)");
-  eval->add_option("--seed", o->seed, "RANSAC seed (default 2089)");
+  localize::EvaluateOptions& e = o->eval;
+  eval->add_option("--height", e.height, "Resize queries to this many rows (default: the map's, 480 for --ace-head)")
+      ->check(CLI::Range(8u, 8192u));
+  eval->add_option("--limit", e.limit, "Only the first N frames (sorted by name); 0: all");
+  add_ransac_options(eval, e.ransac);
   eval->add_option("-o,--out", o->out, "Write the poses in ACE's format (name qw qx qy qz tx ty tz r_err t_err inliers)");
   eval->add_option("--json", o->json, "Write the metrics as JSON");
-  eval->add_option("--debug-dir", o->debug_dir,
+  eval->add_option("--debug-dir", e.debug_dir,
                    "Write pictures here: error_curves.svg, and queries/*.png (inlier dots, errors) for the first "
                    "5 frames and the ones beyond 10cm/5deg");
-  eval->add_option("--debug-queries", o->debug_queries, "At most this many query pictures (default 20)");
+  eval->add_option("--debug-queries", e.debug_queries,
+                   with_default("At most this many query pictures", e.debug_queries));
   eval->callback([&g, &code, o] { code = run_guarded([&] { return cmd_eval(g, *o); }); });
 }
 

@@ -14,12 +14,10 @@ namespace focustune::cli {
 int cmd_features(const GlobalOptions& g, const FeaturesOptions& o) {
   // Read the input before anything else, so a bad file is reported first.
   const image::RgbaImage img = io::load_image(o.image);
-  backbone::BackboneOptions bo;
-  bo.name = o.backbone;
-  bo.weights = backbone_weights(g, o.backbone, o.weights);
+  backbone::BackboneOptions bo = o.backbone;
+  bo.weights = backbone_weights(g, bo.name, bo.weights);
 
   gpu::Context ctx(context_options(g));
-  bo.activations = activation_dtype(ctx, o.precision);
   auto net = backbone::create_backbone(ctx, bo);
   const auto t0 = std::chrono::steady_clock::now();
   backbone::FeatureMap map = backbone::compute_features(ctx, *net, img, o.height);

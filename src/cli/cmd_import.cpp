@@ -8,8 +8,8 @@
 #include <memory>
 #include <string>
 
-#include "cli/common.h"
 #include "backbone/backbone.h"
+#include "cli/common.h"
 #include "head/ace_head_file.h"
 #include "map/map_file.h"
 
@@ -19,21 +19,19 @@ namespace {
 
 struct ImportOptions {
   std::string head, out;
-  std::string backbone = "xfeat";
-  std::string weights;
+  backbone::BackboneOptions backbone;  // weights: the default for the backbone when empty
 };
 
 int cmd_import_ace(const GlobalOptions& g, const ImportOptions& o) {
   map::Map m;
   m.clusters.push_back(head::load_ace_head(o.head));
-  backbone::BackboneOptions bo;
-  bo.name = o.backbone;
-  bo.weights = backbone_weights(g, o.backbone, o.weights);
+  backbone::BackboneOptions bo = o.backbone;
+  bo.weights = backbone_weights(g, bo.name, bo.weights);
   gpu::Context ctx(context_options(g));
   const auto net = backbone::create_backbone(ctx, bo);
   if (net->channels() != m.clusters[0].spec.in_channels)
     fail(ErrorCode::InvalidArgument, o.head + " takes " + std::to_string(m.clusters[0].spec.in_channels) +
-                                         "-d input but backbone " + o.backbone + " gives " +
+                                         "-d input but backbone " + bo.name + " gives " +
                                          std::to_string(net->channels()));
   m.backbone = net->name();
   m.backbone_hash = net->weights_hash();
@@ -54,9 +52,9 @@ void add_import_command(CLI::App& app, const GlobalOptions& g, int& code) {
   CLI::App* cmd = app.add_subcommand("import-ace", "Turn a head trained by ACE's PyTorch code (head.pt) into a map");
   cmd->add_option("head", o->head, "ACE's head file (head.pt)")->required();
   cmd->add_option("map", o->out, "Output map file")->required();
-  cmd->add_option("--backbone", o->backbone, "The backbone the head was trained on: xfeat (default) or ace")
-      ->check(CLI::IsMember({"xfeat", "ace"}));
-  cmd->add_option("--weights", o->weights, "Its weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");
+  cmd->add_option("--backbone", o->backbone.name, with_default("The backbone the head was trained on", o->backbone.name))
+      ->check(CLI::IsMember(backbone::backbone_names()));
+  cmd->add_option("--weights", o->backbone.weights, "Its weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");
   cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_import_ace(g, *o); }); });
 }
 

@@ -27,10 +27,7 @@ struct LocalizeCliOptions {
   std::vector<std::string> inputs;  // [MAP] IMAGE|DIR...
   HeadSourceArgs heads;
   std::string intrinsics;
-  uint32_t height = 0;
-  uint32_t hypotheses = 64;
-  double threshold_px = 10;
-  uint64_t seed = 2089;
+  localize::LocalizerOptions localizer;  // its height 0: the map's
   std::string out, json;
 };
 
@@ -118,13 +115,7 @@ int cmd_localize(const GlobalOptions& g, const LocalizeCliOptions& o) {
   localize::HeadSource source = resolve_head_source(g, ha);
 
   gpu::Context ctx(context_options(g));
-  source.backbone.activations = activation_dtype(ctx, ha.precision);
-  localize::LocalizerOptions lo;
-  lo.height = o.height;
-  lo.ransac.hypotheses = o.hypotheses;
-  lo.ransac.threshold_px = o.threshold_px;
-  lo.ransac.seed = o.seed;
-  localize::Localizer localizer(ctx, source, lo);
+  localize::Localizer localizer(ctx, source, o.localizer);
 
   std::string lines, json_items;
   uint32_t localized = 0;
@@ -179,11 +170,9 @@ void add_localize_command(CLI::App& app, const GlobalOptions& g, int& code) {
                   "(ACE format: a focal length or a 3x3 K)")
       ->required();
   add_head_source_options(cmd, o->heads);
-  cmd->add_option("--height", o->height, "Resize queries to this many rows (default: the map's)")
+  cmd->add_option("--height", o->localizer.height, "Resize queries to this many rows (default: the map's)")
       ->check(CLI::Range(8u, 8192u));
-  cmd->add_option("--hypotheses", o->hypotheses, "RANSAC hypotheses (default 64)")->check(CLI::Range(1u, 1u << 20));
-  cmd->add_option("--threshold", o->threshold_px, "RANSAC inlier threshold in pixels (default 10)");
-  cmd->add_option("--seed", o->seed, "RANSAC seed (default 2089)");
+  add_ransac_options(cmd, o->localizer.ransac);
   cmd->add_option("-o,--out", o->out, "Write the lines (name qw qx qy qz tx ty tz inliers, world-to-camera) here");
   cmd->add_option("--json", o->json, "Write a JSON array with camera-to-world matrices, inliers and timings");
   cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_localize(g, *o); }); });

@@ -7,38 +7,32 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli/common.h"
 #include "cli/progress.h"
+#include "cli/setting_options.h"
 #include "common/json_writer.h"
 #include "common/version.h"
 #include "io/atomic_file.h"
 #include "jobs/map_job.h"
+#include "mapping/map_settings.h"
 
 namespace focustune::cli {
 
-int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const std::string& precision,
-            const std::string& json_path);
-
 namespace {
+
+// `focustune map`'s own options beside the map's settings.
+struct MapCommandOptions {
+  mapping::MapOptions map;
+  std::string json;  // --json: the stats file
+};
 
 std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st) {
   JsonObject j;
   j.text("focustune", version_string());  // the build that made the map
-  j.text("scene", o.scene);
-  j.text("map", o.out);
-  j.text("sampling", mapping::sampling_name(o.sampling));
-  j.text("seeds", mapping::seeds_name(o.seeds));
-  j.number("radius", o.radius);
-  j.integer("buffer", o.buffer);
+  mapping::add_settings_json(o, j);
   j.integer("buffer_capacity", st.buffer_capacity);
-  j.integer("samples_per_image", o.samples_per_image);
-  j.integer("epochs", o.epochs);
-  j.integer("batch", o.batch);
-  j.number("max_lr", o.max_lr);
-  j.integer("seed", o.seed);
-  j.text("backbone", o.backbone);
-  j.integer("height", o.height);
   j.integer("images", st.images);
   j.integer("visits", st.visits);
   j.integer("passes", st.passes);
@@ -55,7 +49,6 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.number("median_step_seconds", st.median_step_seconds);
   j.integer("map_bytes", st.map_bytes);
   j.integer("resumed_iterations", st.resumed_iterations);
-  j.integer("clusters", o.clusters);
   std::vector<uint64_t> images, instances;
   std::vector<double> losses;
   for (const mapping::ClusterStats& c : st.clusters) {
@@ -69,14 +62,11 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   return j.str();
 }
 
-}  // namespace
-
-int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const std::string& precision,
-            const std::string& json_path) {
-  mapping::MapOptions o = options;
-  o.weights = backbone_weights(g, o.backbone, o.weights);
+int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
+  mapping::MapOptions o = command.map;
+  const std::string& json_path = command.json;
+  o.backbone.weights = backbone_weights(g, o.backbone.name, o.backbone.weights);
   gpu::Context ctx(context_options(g));
-  o.activations = activation_dtype(ctx, precision);
   // Rates and ETA from the wall clock since each phase began.
   auto progress = std::make_shared<ProgressLine>(!g.quiet);
   auto started = std::chrono::steady_clock::now();
@@ -122,7 +112,7 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
   o.on_resume = [&o, quiet = g.quiet](uint64_t done) {
     if (!quiet)
       std::fprintf(stderr, "focustune: going on from %s (%" PRIu64 " iterations done): the buffer is filled again, "
-                           "then the training continues\n", o.checkpoint.c_str(), done);
+                           "then the training continues\n", o.checkpoint.file.c_str(), done);
   };
   const jobs::MapJobStats job = [&] {
     try {
@@ -135,9 +125,9 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
   progress->finish();
   const mapping::MapStats& st = job.mapping;
   if (!json_path.empty()) io::write_file_atomically(json_path, stats_json(o, st));
-  if (st.buffer_capacity < o.buffer)  // a note even with --quiet: the map is not what was asked for
+  if (st.buffer_capacity < o.fill.buffer)  // a note even with --quiet: the map is not what was asked for
     std::fprintf(stderr, "focustune: note: --fit-buffer: %" PRIu64 " instances per head instead of %" PRIu64
-                         " fitted in GPU memory\n", st.buffer_capacity, o.buffer);
+                         " fitted in GPU memory\n", st.buffer_capacity, o.fill.buffer);
   if (!g.quiet) {
     if (st.clusters.size() > 1)
       for (size_t c = 0; c < st.clusters.size(); ++c)
@@ -149,10 +139,10 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
                 st.train_seconds, st.first_loss, st.final_loss, o.out.c_str(), st.map_bytes);
     if (st.resumed_iterations > 0)
       std::printf("(%" PRIu64 " of the iterations and their seconds were done by earlier runs, kept in %s)\n",
-                  st.resumed_iterations, o.checkpoint.c_str());
-    if (!o.debug_dir.empty())
+                  st.resumed_iterations, o.checkpoint.file.c_str());
+    if (!o.debug.dir.empty())
       std::printf("debug pictures in %s: masks/ (%" PRIu64 " visits), training.svg, points.ply (%" PRIu64 " points)\n",
-                  o.debug_dir.c_str(), std::min<uint64_t>(st.visits, o.debug_visits), job.debug_points);
+                  o.debug.dir.c_str(), std::min<uint64_t>(st.visits, o.debug.visits), job.debug_points);
   }
   print_profile(ctx, g);
   if (st.diverged) {
@@ -160,10 +150,22 @@ int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const st
     std::fprintf(stderr,
                  "focustune map: training diverged (loss %.3g -> %.3g, %.1f%% valid predictions at the end); %s "
                  "will not localize anything: lower --max-lr (now %g) or raise --batch (now %u)\n",
-                 st.first_loss, st.final_loss, 100 * st.valid_fraction, o.out.c_str(), o.max_lr, o.batch);
+                 st.first_loss, st.final_loss, 100 * st.valid_fraction, o.out.c_str(), o.training.max_lr,
+                 o.training.batch);
     return kExitFailed;
   }
   return kExitOk;
+}
+
+}  // namespace
+
+void add_map_command(CLI::App& app, const GlobalOptions& g, int& code) {
+  // Held by the callback, so the bound options live as long as the App.
+  auto o = std::make_shared<MapCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("map", "Map a scene: buffer fill, head training, map file");
+  add_setting_options(cmd, mapping::map_settings(), o->map);
+  cmd->add_option("--json", o->json, "Also write the mapping stats to this JSON file");
+  cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_map(g, *o); }); });
 }
 
 }  // namespace focustune::cli

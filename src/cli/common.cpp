@@ -1,6 +1,9 @@
 #include "cli/common.h"
 
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
+#include <map>
 #include <iostream>
 
 #include "backbone/backbone.h"
@@ -49,15 +52,15 @@ int run_guarded(const std::function<int()>& body) {
   }
 }
 
-nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision) {
-  if (precision == "fp32") return nn::DType::F32;
-  if (precision == "auto") return ctx.info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
-  if (precision == "fp16") {
-    if (!ctx.info().storage_16bit)
-      fail(ErrorCode::Unsupported, "--precision fp16: " + ctx.info().name + " has no 16-bit storage buffers");
-    return nn::DType::F16;
+CLI::Option* add_precision_option(CLI::App* cmd, nn::Precision& value) {
+  std::map<std::string, nn::Precision> words;
+  std::string current;
+  for (const auto& [word, p] : nn::precision_words()) {
+    words[word] = p;
+    if (p == value) current = word;
   }
-  fail(ErrorCode::InvalidArgument, "--precision must be fp32, fp16 or auto, not '" + precision + "'");
+  return cmd->add_option("--precision", value, std::string(nn::precision_help()) + " (default " + current + ")")
+      ->transform(CLI::CheckedTransformer(words));
 }
 
 std::string backbone_weights(const GlobalOptions& g, const std::string& backbone, const std::string& weights) {

@@ -2,16 +2,18 @@
 // Shared by the subcommands: global options, the exit-code contract, and the one place where an
 // Error becomes a message on stderr and an exit code.
 #include <functional>
+#include <sstream>
 #include <string>
 
+#include "backbone/backbone.h"
 #include "common/error.h"
 #include "gpu/context.h"
-#include "mapping/map_scene.h"
-#include "nn/dtype.h"
+#include "nn/precision.h"
 
 namespace CLI {
 class App;
-}
+class Option;
+}  // namespace CLI
 
 namespace focustune::cli {
 
@@ -41,19 +43,9 @@ struct GlobalOptions {
 
 struct FeaturesOptions {
   std::string image, out;
-  std::string backbone = "xfeat";
-  std::string weights;  // default for xfeat: <shared>/weights/xfeat/xfeat.onnx
+  backbone::BackboneOptions backbone;  // weights default for xfeat: <shared>/weights/xfeat/xfeat.onnx
   uint32_t height = 480;
   bool normalize = false;
-  std::string precision = "fp32";  // of stored activations: fp32, fp16 or auto
-};
-
-// `focustune map`: the library's options (bound to the flags directly) plus what only the
-// command has.
-struct MapCommandOptions {
-  mapping::MapOptions map;
-  std::string precision = "auto";  // of the backbone's stored activations: fp32, fp16 or auto
-  std::string json;                // --json: the stats file
 };
 
 gpu::ContextOptions context_options(const GlobalOptions& g);
@@ -65,9 +57,17 @@ int run_guarded(const std::function<int()>& body);
 // Prints the per-kernel GPU time table when --profile was given.
 void print_profile(gpu::Context& ctx, const GlobalOptions& g);
 
-// --precision: "fp32", "fp16" (Error(Unsupported) without 16-bit storage) or "auto" (fp16 where
-// the device has 16-bit storage).
-nn::DType activation_dtype(const gpu::Context& ctx, const std::string& precision);
+// `help` with " (default V)" for the option's current value: defaults are printed from the
+// variables the options bind, never written in help texts.
+template <class T>
+std::string with_default(const std::string& help, const T& value) {
+  std::ostringstream s;
+  s << value;
+  return help + " (default " + s.str() + ")";
+}
+
+// --precision, bound to `value` (nn/precision.h: fp32, fp16 or auto).
+CLI::Option* add_precision_option(CLI::App* cmd, nn::Precision& value);
 
 // --weights for --backbone: as given, else XFeat's file under the shared folder; the ACE encoder
 // has no default (Error(InvalidArgument) asking for ACE's ace_encoder_pretrained.pt).
@@ -81,8 +81,8 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_localize_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_import_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_prepare_command(CLI::App& app, const GlobalOptions& g, int& code);
+void add_map_command(CLI::App& app, const GlobalOptions& g, int& code);
 int cmd_selfcheck(const GlobalOptions& g);
-int cmd_map(const GlobalOptions& g, const mapping::MapOptions& options, const std::string& precision,
-            const std::string& json_path);
+
 
 }  // namespace focustune::cli

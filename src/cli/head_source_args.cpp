@@ -14,8 +14,15 @@ void add_head_source_options(CLI::App* cmd, HeadSourceArgs& a) {
                   "Backbone weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx; ace: ACE's encoder .pt)");
   cmd->add_option("--gray", a.gray, "Grayscale conversion: luma (default for --ace-head) or mean (default: the map's)")
       ->check(CLI::IsMember({"luma", "mean"}));
-  cmd->add_option("--precision", a.precision, "Backbone activation storage: fp32 (default), fp16 or auto")
-      ->check(CLI::IsMember({"fp32", "fp16", "auto"}));
+  add_precision_option(cmd, a.precision);
+}
+
+void add_ransac_options(CLI::App* cmd, pose::RansacOptions& r) {
+  cmd->add_option("--hypotheses", r.hypotheses, with_default("RANSAC hypotheses", r.hypotheses))
+      ->check(CLI::Range(1u, 1u << 20));
+  cmd->add_option("--threshold", r.threshold_px, with_default("RANSAC inlier threshold in pixels", r.threshold_px))
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seed", r.seed, with_default("RANSAC seed", r.seed));
 }
 
 localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourceArgs& a) {
@@ -31,6 +38,7 @@ localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourc
   if (a.gray == "luma") s.gray = image::GrayMode::Luma;
   if (a.gray == "mean") s.gray = image::GrayMode::MeanRgb;
   s.backbone.weights = backbone_weights(g, s.backbone.name, a.weights);
+  s.backbone.precision = a.precision;
   return s;
 }
 

@@ -5,6 +5,7 @@
 
 #include "cli/common.h"
 #include "localize/localizer.h"
+#include "pose/ransac.h"
 
 namespace CLI {
 class App;
@@ -18,10 +19,13 @@ struct HeadSourceArgs {
   std::string backbone;  // "": the map's (xfeat for --ace-head)
   std::string weights;   // "": the default for the backbone
   std::string gray;      // "", luma or mean: overrides the source's gray conversion
-  std::string precision = "fp32";
+  nn::Precision precision = nn::Precision::Fp32;
 };
 
 void add_head_source_options(CLI::App* cmd, HeadSourceArgs& a);
+
+// --hypotheses, --threshold and --seed of RANSAC (pose/ransac.h), with its defaults.
+void add_ransac_options(CLI::App* cmd, pose::RansacOptions& ransac);
 
 // Reads the map or ACE's head and fills in the backbone weights. Error(InvalidArgument) when
 // --backbone contradicts the map.

@@ -17,6 +17,22 @@ inline std::string json_number(double v, int significant_digits = 17) {
   return buf;
 }
 
+// A JSON string: quotes and backslashes escaped, control characters as \uXXXX.
+inline std::string json_string(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') q += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      q += buf;
+      continue;
+    }
+    q += c;
+  }
+  return q + "\"";
+}
+
 // A one-line JSON array of values that are already JSON.
 inline std::string json_array(const std::vector<std::string>& items) {
   std::string s = "[";
@@ -45,20 +61,7 @@ class JsonObject {
     for (uint64_t x : v) items.push_back(std::to_string(x));
     raw(key, json_array(items));
   }
-  void text(const char* key, const std::string& s) {
-    std::string q = "\"";
-    for (char c : s) {
-      if (c == '"' || c == '\\') q += '\\';
-      if (static_cast<unsigned char>(c) < 0x20) {
-        char buf[8];
-        std::snprintf(buf, sizeof buf, "\\u%04x", c);
-        q += buf;
-        continue;
-      }
-      q += c;
-    }
-    raw(key, q + "\"");
-  }
+  void text(const char* key, const std::string& s) { raw(key, json_string(s)); }
   // A value that is already JSON (an array, a nested object).
   void json(const char* key, const std::string& value) { raw(key, value); }
   // The object, one key per line, with a trailing newline.

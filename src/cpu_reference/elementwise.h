@@ -1,6 +1,6 @@
 #pragma once
 // Plain C++ reference implementations (ncnn-style): one header per GPU op family in
-// src/nn/reference/, which the tests and `focustune selfcheck` compare the shaders against.
+// src/cpu_reference/, which the tests and `focustune selfcheck` compare the shaders against.
 // Written for clarity, not speed: straightforward loops, double accumulation where a sum is long.
 #include <cstdint>
 #include <vector>

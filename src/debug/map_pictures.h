@@ -1,5 +1,6 @@
 #pragma once
-// `map --debug-dir`: the pictures of the buffer fill and of the training (DESIGN.md section 2).
+// `map --debug-dir`: the pictures of the buffer fill and of the training
+// (docs/method.md#buffer-fill).
 //
 // masks/visitNNNN_FRAME.png: one augmented visit as the backbone saw it (the warped gray image,
 // black where the augmentation left the source frame), FocusTune's allowed cells tinted green
@@ -12,7 +13,6 @@
 #include <vector>
 
 #include "image/gray_conversion.h"
-
 
 namespace focustune::debug {
 

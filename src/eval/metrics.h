@@ -1,7 +1,7 @@
 #pragma once
-// Relocalization accuracy as ACE's evaluation reports it (DESIGN.md section 2): translation error
-// = distance between the camera centres; rotation error = the angle of R_est R_gt^T; medians are
-// the element n/2 of the sorted errors (common/statistics.h); shares count frames with both
+// Relocalization accuracy as ACE's evaluation reports it (docs/defaults.md#metrics): translation
+// error = distance between the camera centres; rotation error = the angle of R_est R_gt^T; medians
+// are the element n/2 of the sorted errors (common/statistics.h); shares count frames with both
 // errors strictly below the thresholds.
 #include <cstddef>
 #include <vector>

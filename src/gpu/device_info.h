@@ -1,6 +1,6 @@
 #pragma once
 // What a physical device offers, read once; the rest of focustune sizes work from these numbers,
-// never from assumptions about a particular GPU (DESIGN.md section 5, portability rules).
+// never from assumptions about a particular GPU (docs/portability.md).
 #include <vulkan/vulkan.h>
 
 #include <cstdint>

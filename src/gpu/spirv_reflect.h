@@ -1,7 +1,8 @@
 #pragma once
 // Just enough SPIR-V reflection to check host code against the shader it drives
-// (DESIGN.md section 5, rule 4): which descriptor bindings exist, how big the push-constant block
-// is, which specialization constants it declares, and whether the block holds only 32-bit scalars.
+// (docs/portability.md#push-constants): which descriptor bindings exist, how big the push-constant
+// block is, which specialization constants it declares, and whether the block holds only 32-bit
+// scalars.
 #include <cstddef>
 #include <cstdint>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// The ACE scene-coordinate head (DESIGN.md section 2): 1x1 convolutions over the backbone's
+// The ACE scene-coordinate head (docs/defaults.md#head): 1x1 convolutions over the backbone's
 // descriptors, i.e. an MLP applied to every feature cell. Its layers carry ACE's state_dict
 // names, so maps and ACE's own head files describe the same thing.
 //

@@ -1,9 +1,9 @@
 #pragma once
-// Mapping-time augmentation (DESIGN.md section 2) and the geometry of the image warp that applies
-// it: scale, in-plane rotation about the image centre, brightness and contrast. The random draws
-// happen on the host from a counter-based seed so that every (seed, image, visit) gives the same
-// augmentation whatever the order of processing; the pixels are warped on the GPU
-// (image/preprocess.h).
+// Mapping-time augmentation (docs/defaults.md#augmentation) and the geometry of the image warp that
+// applies it: scale, in-plane rotation about the image centre, brightness and contrast. The random
+// draws happen on the host from a counter-based seed so that every (seed, image, visit) gives the
+// same augmentation whatever the order of processing; the pixels are warped on the GPU
+// (nn/ops/image_warp.h).
 #include <Eigen/Core>
 #include <cstdint>
 

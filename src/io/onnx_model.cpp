@@ -299,7 +299,7 @@ OnnxModel read_onnx_model(const std::string& path) {
 // ---- XFeat: the expected architecture and the graph walk that checks it ----
 
 const std::vector<XFeatLayerSpec>& xfeat_layer_specs() {
-  // DESIGN.md section 3. Every layer has a bias (BatchNorm folded in) and pad = kernel / 2.
+  // docs/backbones.md#xfeat. Every layer has a bias (BatchNorm folded in) and pad = kernel / 2.
   static const std::vector<XFeatLayerSpec> specs = {
       //  name        in   out  k  stride relu
       {"block1.0",    1,   4,   3, 1,     true},

@@ -1,7 +1,7 @@
 #pragma once
 // Reading ONNX models (the XFeat backbone ships as one) into plain C++ structures, and checking
-// that a graph is exactly the XFeat architecture of DESIGN.md section 3 before its weights are used.
-// The protobuf types stay inside onnx_model.cpp.
+// that a graph is exactly the XFeat architecture (docs/backbones.md#xfeat) before its weights are
+// used. The protobuf types stay inside onnx_model.cpp.
 #include <cstddef>
 #include <cstdint>
 #include <map>

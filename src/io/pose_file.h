@@ -1,6 +1,6 @@
 #pragma once
-// ACE's output pose file (DESIGN.md section 4), which `focustune eval` writes and reads back for
-// comparisons: one line per frame
+// ACE's output pose file (docs/formats.md#ace-pose-file), which `focustune eval` writes and reads
+// back for comparisons: one line per frame
 //   name qw qx qy qz tx ty tz r_err_deg t_err_m inliers
 // with the pose as world-to-camera (x_cam = R x_world + t, R from the unit quaternion). Inside
 // focustune poses are camera-to-world; the conversion happens here only.

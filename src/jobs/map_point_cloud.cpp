@@ -19,8 +19,8 @@ std::vector<size_t> spaced_frames(size_t n, size_t count) {
 uint64_t write_point_cloud(gpu::Context& ctx, const io::Dataset& frames, const PointCloudOptions& o,
                            const std::string& path) {
   localize::HeadSource source = localize::head_source_from_map(o.map);
-  source.backbone.weights = o.weights;
-  source.backbone.activations = o.activations;
+  source.backbone.weights = o.backbone.weights;
+  source.backbone.precision = o.backbone.precision;
   localize::LocalizerOptions lo;
   lo.ransac.threshold_px = o.threshold_px;
   localize::Localizer localizer(ctx, source, lo);
@@ -35,7 +35,8 @@ uint64_t write_point_cloud(gpu::Context& ctx, const io::Dataset& frames, const P
     localize::Localization loc = localizer.localize(img, K);
     const debug::PredictedCells cells{std::move(loc.scene_coordinates), loc.cells_x, loc.cells_y, loc.height,
                                       loc.intrinsics};
-    const std::vector<debug::ColouredPoint> kept = debug::frame_points(cells, img, K, f.camera_to_world, o.threshold_px);
+    const std::vector<debug::ColouredPoint> kept =
+        debug::frame_points(cells, img, K, f.camera_to_world, o.threshold_px);
     points.insert(points.end(), kept.begin(), kept.end());
   }
   debug::write_ply(path, points);

@@ -8,16 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "backbone/backbone.h"
 #include "gpu/context.h"
 #include "io/dataset.h"
-#include "nn/dtype.h"
 
 namespace focustune::jobs {
 
 struct PointCloudOptions {
-  std::string map;      // the map file
-  std::string weights;  // its backbone's weights
-  nn::DType activations = nn::DType::F32;
+  std::string map;                     // the map file
+  backbone::BackboneOptions backbone;  // its weights and precision (the map names the backbone)
   uint32_t frames = 30;      // at most this many, evenly spaced over the dataset
   double threshold_px = 10;  // ACE's RANSAC inlier threshold
   // Polled per frame; true stops with Error(Interrupted) (the map is already written by then).

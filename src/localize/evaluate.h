@@ -1,5 +1,5 @@
 #pragma once
-// Relocalization of a query split with trained heads (`focustune eval`, DESIGN.md section 2):
+// Relocalization of a query split with trained heads (`focustune eval`, docs/defaults.md#metrics):
 // every frame through the Localizer (localizer.h), then ACE's accuracy metrics against the
 // split's ground truth.
 #include <cstdint>

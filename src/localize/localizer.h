@@ -1,7 +1,7 @@
 #pragma once
-// One query image to one camera pose (DESIGN.md section 2): image -> backbone features -> every
-// head's scene coordinates (one submit) -> RANSAC per head -> the pose of the head with the most
-// inliers (the ensemble rule). `focustune localize`, `focustune eval` and the C API all go
+// One query image to one camera pose (docs/method.md#localization): image -> backbone features ->
+// every head's scene coordinates (one submit) -> RANSAC per head -> the pose of the head with the
+// most inliers (the ensemble rule). `focustune localize`, `focustune eval` and the C API all go
 // through here.
 #include <cstdint>
 #include <limits>

@@ -20,9 +20,10 @@ std::string gib(uint64_t bytes) {
 // (fp32), the weights with AdamW's moments. A bound, not an exact count: 24 activation-sized
 // arrays cover the 9 layers, residuals and gradients with room to spare.
 uint64_t training_working_set(const BufferBudgetRequest& r) {
-  const uint64_t batch_in = uint64_t(r.batch) * (uint64_t(r.channels) * 4 + 20);
-  const uint64_t activations = uint64_t(r.batch) * r.head_width * 4 * 24;
-  const uint64_t weights = uint64_t(r.head_width) * (r.head_width * 8 + r.channels) * 4 * 4;
+  const uint64_t batch = r.training.batch, width = r.training.head_width;
+  const uint64_t batch_in = batch * (uint64_t(r.channels) * 4 + 20);
+  const uint64_t activations = batch * width * 4 * 24;
+  const uint64_t weights = width * (width * 8 + r.channels) * 4 * 4;
   return batch_in + activations + weights + (32ull << 20);
 }
 
@@ -49,8 +50,9 @@ BufferBudget plan_training_buffers(gpu::Context& ctx, const BufferBudgetRequest&
                            ctx.info().name + "' (" + gib(usable) +
                            (ctx.memory().limit() ? " memory limit" : " device memory") + ", " + gib(in_use) +
                            " in use, " + gib(working) + " kept for training)";
-  if (fit < r.batch)
-    fail(ErrorCode::OutOfMemory, what + "; not even one batch of " + std::to_string(r.batch) + " instances fits");
+  if (fit < r.training.batch)
+    fail(ErrorCode::OutOfMemory,
+         what + "; not even one batch of " + std::to_string(r.training.batch) + " instances fits");
   if (!r.allow_fewer)
     fail(ErrorCode::OutOfMemory, what + "; pass --buffer " + std::to_string(fit) +
                                      " or fewer, or --fit-buffer to use as many as fit");

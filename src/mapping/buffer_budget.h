@@ -6,18 +6,19 @@
 #include <cstdint>
 
 #include "gpu/context.h"
+#include "mapping/map_options.h"
 #include "nn/dtype.h"
 
 namespace focustune::mapping {
 
 struct BufferBudgetRequest {
-  uint64_t instances = 0;  // per cluster, as asked
+  uint64_t instances = 0;     // per cluster, as asked
+  bool allow_fewer = false;   // --fit-buffer
   uint32_t clusters = 1;
   uint32_t channels = 0;
   nn::DType feature_type = nn::DType::F16;
-  uint32_t batch = 5120;        // training batch and head width set the training working set,
-  uint32_t head_width = 512;    // which must fit next to the buffers
-  bool allow_fewer = false;     // --fit-buffer
+  TrainingOptions training;   // its batch and head width set the training's working set, which
+                              // must fit next to the buffers
 };
 
 struct BufferBudget {

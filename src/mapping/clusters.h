@@ -1,5 +1,5 @@
 #pragma once
-// Splitting the mapping cameras into clusters, one head each (DESIGN.md section 2, "ensembles"):
+// Splitting the mapping cameras into clusters, one head each (docs/method.md#clusters):
 // hierarchical k-means on camera centres. Start with one cluster and split the largest with
 // 2-means until there are N; deterministic given the seed.
 #include <Eigen/Core>
@@ -15,6 +15,6 @@ struct Clustering {
 };
 
 // Error(InvalidArgument) when clusters is 0 or exceeds the number of cameras.
-Clustering cluster_cameras(const std::vector<Eigen::Vector3d>& centres, uint32_t clusters, uint64_t seed = 2089);
+Clustering cluster_cameras(const std::vector<Eigen::Vector3d>& centres, uint32_t clusters, uint64_t seed);
 
 }  // namespace focustune::mapping

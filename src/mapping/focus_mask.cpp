@@ -8,6 +8,8 @@
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
 #include "nn/tensor_io.h"
+#include "push_constants/focus_mask.h"
+#include "push_constants/focus_mask_valid.h"
 
 namespace focustune::mapping {
 
@@ -62,14 +64,14 @@ void focus_mask(gpu::Stream& s, const FocusMaskArgs& a) {
                                            "validity");
   const auto mask = nn::checked_tensor(ctx, a.mask, cells, nn::DType::F32 /* 4-byte elements */, op, "mask");
   const uint32_t local = nn::local_size_1d(ctx);
-  const bool uniform = a.sampling == SamplingMode::Uniform;
+  const bool uniform = a.sampling.mode == SamplingMode::Uniform;
 
   if (!uniform) {
-    if (!(a.radius > 0.0) || std::isnan(a.radius))
-      fail(ErrorCode::InvalidArgument, op + ": radius must be positive, got " + std::to_string(a.radius));
+    if (!(a.sampling.radius > 0.0) || std::isnan(a.sampling.radius))
+      fail(ErrorCode::InvalidArgument, op + ": radius must be positive, got " + std::to_string(a.sampling.radius));
     if (!a.points) fail(ErrorCode::InvalidArgument, op + ": focus sampling needs the SfM points");
     uint32_t seeds = a.points->points(), first = 0, use_indices = 0;
-    if (a.seeds == SeedMode::Observed) {
+    if (a.sampling.seeds == SeedMode::Observed) {
       if (a.model_image < 0 || uint64_t(a.model_image) >= a.points->images())
         fail(ErrorCode::InvalidArgument, op + ": SfM image " + std::to_string(a.model_image) + " is not in the model (" +
                                              std::to_string(a.points->images()) + " images)");
@@ -80,17 +82,11 @@ void focus_mask(gpu::Stream& s, const FocusMaskArgs& a) {
     // The exact range: mask.range may start lower, at the binding's alignment.
     s.fill(nn::checked_range(a.mask, uint64_t(cells) * 4, op, "mask"), 0u);
     if (seeds > 0) {
-      struct Push {
-        float r[9], t[3];
-        float fx, fy, cx, cy;
-        uint32_t width, height, cells_x, cells_y;
-        float radius, radius2;
-        uint32_t seeds, use_indices, index_first, hit_first;
-      } push{};
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) push.r[3 * i + j] = float(v.camera_from_world(i, j));
-        push.t[i] = float(v.camera_from_world(i, 3));
-      }
+      const auto m = [&v](int i, int j) { return float(v.camera_from_world(i, j)); };
+      push_constants::FocusMaskPush push{};
+      push.r00 = m(0, 0), push.r01 = m(0, 1), push.r02 = m(0, 2), push.t0 = m(0, 3);
+      push.r10 = m(1, 0), push.r11 = m(1, 1), push.r12 = m(1, 2), push.t1 = m(1, 3);
+      push.r20 = m(2, 0), push.r21 = m(2, 1), push.r22 = m(2, 2), push.t2 = m(2, 3);
       push.fx = float(v.K.fx);
       push.fy = float(v.K.fy);
       push.cx = float(v.K.cx);
@@ -100,22 +96,21 @@ void focus_mask(gpu::Stream& s, const FocusMaskArgs& a) {
       push.cells_x = v.cells_x();
       push.cells_y = v.cells_y();
       // A radius beyond the image diagonal allows every projected cell; clamping keeps r^2 finite.
-      const double r = std::min(a.radius, 1e7);
+      const double r = std::min(a.sampling.radius, 1e7);
       push.radius = float(r);
       push.radius2 = push.radius * push.radius;
       push.seeds = seeds;
       push.use_indices = use_indices;
       push.index_first = first;
       push.hit_first = mask.first;
-      const gpu::Pipeline& p = ctx.pipeline({"focus_mask", {local, 1, 1}, {}, 0, 3, sizeof(Push)});
+      const gpu::Pipeline& p = ctx.pipeline({"focus_mask", {local, 1, 1}, {}, 0, 3, sizeof(push)});
       s.dispatch(p, {gpu::in(a.points->point_buffer()), gpu::in(a.points->index_buffer()), gpu::inout(mask.range)},
                  push, gpu::fold_groups(nn::ceil_div(seeds, local), ctx));
     }
   }
-  struct Push {
-    uint32_t width, height, cells_x, cells, uniform_sampling, validity_first, mask_first;
-  } push{v.width, v.height, v.cells_x(), cells, uniform ? 1u : 0u, validity.first, mask.first};
-  const gpu::Pipeline& p = ctx.pipeline({"focus_mask_valid", {local, 1, 1}, {}, 0, 2, sizeof(Push)});
+  const push_constants::FocusMaskValidPush push{v.width,          v.height,       v.cells_x(), cells,
+                                                uniform ? 1u : 0u, validity.first, mask.first};
+  const gpu::Pipeline& p = ctx.pipeline({"focus_mask_valid", {local, 1, 1}, {}, 0, 2, sizeof(push)});
   s.dispatch(p, {gpu::in(validity.range), uniform ? gpu::out(mask.range) : gpu::inout(mask.range)}, push,
              gpu::fold_groups(nn::ceil_div(cells, local), ctx));
 }

@@ -1,9 +1,9 @@
 #pragma once
-// FocusTune's focus mask on the GPU (DESIGN.md sections 1-2): per augmented image, the SfM points
-// the image observes are projected with the augmented pose and intrinsics; points behind the
-// camera or outside the frame are dropped; a feature cell is allowed when its centre pixel
-// (8x + 4, 8y + 4) lies within `radius` px of a projected point and the augmentation's validity
-// mask is 1 there. Uniform sampling (plain ACE) allows every valid cell.
+// FocusTune's focus mask on the GPU (docs/method.md#focus-sampling): per augmented image, the SfM
+// points the image observes are projected with the augmented pose and intrinsics; points behind the
+// camera or outside the frame are dropped; a feature cell is allowed when its centre pixel (8x + 4,
+// 8y + 4) lies within `radius` px of a projected point and the augmentation's validity mask is 1
+// there. Uniform sampling (plain ACE) allows every valid cell.
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
@@ -12,11 +12,9 @@
 #include "gpu/stream.h"
 #include "image/augment.h"
 #include "io/sfm_model.h"
+#include "mapping/sampling_options.h"
 
 namespace focustune::mapping {
-
-enum class SamplingMode { Uniform, Focus };  // --sampling uniform | focus
-enum class SeedMode { Observed, AllVisible };  // --seeds observed | all-visible
 
 // The camera of one warped (augmented) image.
 struct CameraView {
@@ -50,9 +48,7 @@ class FocusSeeds {
 };
 
 struct FocusMaskArgs {
-  SamplingMode sampling = SamplingMode::Focus;
-  SeedMode seeds = SeedMode::Observed;
-  double radius = 5.0;                // px of the warped image (--radius)
+  SamplingOptions sampling;           // its mode, seeds and radius (samples_per_image is the draw's)
   const FocusSeeds* points = nullptr; // unused for Uniform
   int64_t model_image = -1;           // the SfM image of this frame (SeedMode::Observed)
   CameraView view;

@@ -1,68 +1,66 @@
 #include "mapping/resume.h"
 
 #include <charconv>
-#include <cstdio>
+#include <filesystem>
 
 #include "common/error.h"
+#include "common/number_text.h"
 #include "common/version.h"
+#include "mapping/map_settings.h"
 
 namespace focustune::mapping {
 
-namespace {
-
-std::string exact(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
-}  // namespace
-
 std::map<std::string, std::string> checkpoint_settings(const MapOptions& o, const RunFacts& f) {
-  std::map<std::string, std::string> k;
-  // Another build may train differently from the same state; the revision is the nearest check
-  // (two builds of one dirty tree share it).
+  std::map<std::string, std::string> k = recorded_settings(o, settings::kCheckpoint);
   k["focustune"] = version_string();
-  k["backbone"] = f.backbone;
   k["backbone_hash"] = std::to_string(f.backbone_hash);
   k["device"] = f.device;
   k["driver"] = f.driver;
-  k["activations"] = nn::dtype_suffix(o.activations);
   k["buffer_features"] = nn::dtype_suffix(f.buffer_type);
+  k["buffer_capacity"] = std::to_string(f.buffer_capacity);
   k["images"] = std::to_string(f.frames);
-  k["height"] = std::to_string(o.height);
-  k["sampling"] = sampling_name(o.sampling);
-  if (o.sampling == SamplingMode::Focus) {  // uniform sampling reads neither
-    k["seeds"] = seeds_name(o.seeds);
-    k["radius"] = exact(o.radius);
-  }
-  k["buffer_requested"] = std::to_string(o.buffer);
-  k["buffer"] = std::to_string(f.buffer_capacity);
-  k["clusters"] = std::to_string(o.clusters);
   std::string means;
   for (const Eigen::Vector3d& m : f.cluster_means)
-    means += (means.empty() ? "" : " ") + exact(m.x()) + " " + exact(m.y()) + " " + exact(m.z());
+    for (int i = 0; i < 3; ++i) means += (means.empty() ? "" : " ") + number_text(m[i], 17);
   k["cluster_means"] = means;
-  k["samples_per_image"] = std::to_string(o.samples_per_image);
-  k["max_passes"] = std::to_string(o.max_passes);
-  k["epochs"] = std::to_string(o.epochs);
-  k["batch"] = std::to_string(o.batch);
-  k["max_lr"] = exact(o.max_lr);
-  k["seed"] = std::to_string(o.seed);
-  k["head_width"] = std::to_string(o.head_width);
-  const image::AugmentationRanges& a = o.augmentation;
-  k["augmentation"] = exact(a.scale_min) + " " + exact(a.scale_max) + " " + exact(a.angle_max_deg) + " " +
-                      exact(a.brightness) + " " + exact(a.contrast);
   return k;
 }
 
+std::optional<MapCheckpoint> read_resume_checkpoint(const CheckpointOptions& o) {
+  if (o.file.empty() || !std::filesystem::exists(o.file)) return std::nullopt;
+  return read_checkpoint(o.file);
+}
+
 uint64_t checkpoint_buffer_capacity(const MapCheckpoint& c) {
-  const auto it = c.settings.find("buffer");
+  const auto it = c.settings.find("buffer_capacity");
   if (it == c.settings.end()) return 0;
   uint64_t v = 0;
   const std::string& s = it->second;
   const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   return ec == std::errc() && end == s.data() + s.size() ? v : 0;
+}
+
+void check_resume(const std::string& path, const MapCheckpoint& c, const std::map<std::string, std::string>& settings,
+                  uint32_t clusters) {
+  check_same_settings(path, c.settings, settings);
+  if (c.buffer_hashes.size() != clusters)
+    fail(ErrorCode::Format, path + ": holds " + std::to_string(c.buffer_hashes.size()) + " buffer hashes for " +
+                                std::to_string(clusters) + " clusters");
+}
+
+std::vector<uint64_t> buffer_hashes(const TrainingBuffers& buffers, const std::optional<MapCheckpoint>& resumed,
+                                    const std::string& path) {
+  std::vector<uint64_t> hashes;
+  for (size_t c = 0; c < buffers.size(); ++c) {
+    hashes.push_back(buffers[c]->content_hash());
+    if (resumed && resumed->buffer_hashes[c] != hashes[c])
+      fail(ErrorCode::InvalidArgument,
+           "map: the training buffer" + (buffers.size() > 1 ? " of cluster " + std::to_string(c) : std::string()) +
+               " filled differently from the run that wrote " + path +
+               " (another device, driver or input files?), so its training cannot go on here; delete the "
+               "checkpoint to start over");
+  }
+  return hashes;
 }
 
 void check_resumed_heads(const std::string& path, const MapCheckpoint& c, uint64_t parameters,

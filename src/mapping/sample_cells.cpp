@@ -6,6 +6,8 @@
 #include "common/random.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
+#include "push_constants/gather_samples.h"
+#include "push_constants/sample_cells.h"
 
 namespace focustune::mapping {
 
@@ -24,11 +26,10 @@ void sample_cells(gpu::Stream& s, const SampleCellsArgs& a) {
   const auto list = nn::checked_tensor(ctx, a.list, a.cells, nn::DType::F32, op, "list");
   const auto sampled = nn::checked_tensor(ctx, a.sampled, a.samples, nn::DType::F32, op, "sampled");
   const auto counts = nn::checked_tensor(ctx, a.counts, 2, nn::DType::F32, op, "counts");
-  struct Push {
-    uint32_t cells, samples, seed, stream, mask_first, list_first, sampled_first, counts_first;
-  } push{a.cells, a.samples, a.key.seed, a.key.stream, mask.first, list.first, sampled.first, counts.first};
+  const push_constants::SampleCellsPush push{a.cells,    a.samples,  a.key.seed,    a.key.stream,
+                                             mask.first, list.first, sampled.first, counts.first};
   const uint32_t local = nn::local_size_1d(ctx);
-  const gpu::Pipeline& p = ctx.pipeline({"sample_cells", {local, 1, 1}, {}, local * 4, 4, sizeof(Push)});
+  const gpu::Pipeline& p = ctx.pipeline({"sample_cells", {local, 1, 1}, {}, local * 4, 4, sizeof(push)});
   s.dispatch(p, {gpu::in(mask.range), gpu::inout(list.range), gpu::out(sampled.range), gpu::out(counts.range)}, push,
              {1, 1, 1});
 }
@@ -47,14 +48,12 @@ void gather_samples(gpu::Stream& s, const GatherArgs& a) {
   const auto out_feat = nn::checked_tensor(ctx, a.out_features, total, a.out_type, op, "out features");
   const auto out_pix = nn::checked_tensor(ctx, a.out_pixels, uint64_t(a.count) * 2, nn::DType::F32, op, "out pixels");
   const auto out_vis = nn::checked_tensor(ctx, a.out_visits, a.count, nn::DType::F32, op, "out visits");
-  struct Push {
-    uint32_t channels, cells_x, cells, first_sample, count, visit;
-    uint32_t features_first, sampled_first, counts_first, out_features_first, out_pixels_first, out_visits_first;
-  } push{a.channels,   a.cells_x,     a.cells,        a.first_sample,  a.count,         a.visit,
-         feat.first,   sampled.first, counts.first,   out_feat.first,  out_pix.first,   out_vis.first};
+  const push_constants::GatherSamplesPush push{a.channels,     a.cells_x,     a.cells,       a.first_sample,
+                                               a.count,        a.visit,       feat.first,    sampled.first,
+                                               counts.first,   out_feat.first, out_pix.first, out_vis.first};
   const uint32_t local = nn::local_size_1d(ctx);
   const gpu::Pipeline& p = ctx.pipeline(
-      {nn::io_variant("gather_samples", a.feature_type, a.out_type), {local, 1, 1}, {}, 0, 6, sizeof(Push)});
+      {nn::io_variant("gather_samples", a.feature_type, a.out_type), {local, 1, 1}, {}, 0, 6, sizeof(push)});
   s.dispatch(p,
              {gpu::in(feat.range), gpu::in(sampled.range), gpu::in(counts.range), gpu::out(out_feat.range),
               gpu::out(out_pix.range), gpu::out(out_vis.range)},

@@ -1,5 +1,5 @@
 #pragma once
-// Phase 2 of mapping (DESIGN.md section 2): ACE's head training on one filled training buffer.
+// ACE's head training on one filled training buffer (docs/method.md).
 // Epochs of seeded permutations of the buffer's instances, each batch gathered from the buffer's
 // chunks and fed to one HeadTrainer step (one submit per iteration).
 #include <cstdint>
@@ -8,8 +8,8 @@
 
 #include "gpu/context.h"
 #include "head/head_spec.h"
+#include "mapping/map_options.h"
 #include "mapping/training_buffer.h"
-#include "train/schedule.h"
 #include "train/training_state.h"
 
 namespace focustune::mapping {
@@ -18,10 +18,8 @@ using train::TrainingHistory;
 using train::TrainingProgress;
 
 struct TrainOnBufferOptions {
-  uint32_t epochs = 16;
-  uint32_t batch = 5120;  // capped at the buffer's size
-  double max_lr = train::OneCycle{}.max_lr;  // the one-cycle schedule's peak
-  uint64_t seed = 2089;
+  TrainingOptions training;     // epochs, batch and peak learning rate (head_width is the head's)
+  uint64_t seed = 0;            // the run's (MapOptions::seed): the epoch shuffles
   uint64_t shuffle_stream = 0;  // separates the shuffles of several heads trained with one seed
   // Called after each iteration with (iteration, iterations, its batch loss, its valid share).
   std::function<void(uint64_t, uint64_t, double, double)> on_iteration;
@@ -54,7 +52,7 @@ struct TrainedHead {
 };
 
 // Iterations it will run: epochs * floor(size / batch), at least 1.
-uint64_t training_iterations(uint64_t buffer_size, const TrainOnBufferOptions& options);
+uint64_t training_iterations(uint64_t buffer_size, const TrainingOptions& training);
 
 // Error(InvalidArgument) for an empty buffer or a head whose input size is not the buffer's.
 TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, const head::HeadParams& init,

@@ -1,5 +1,5 @@
 #pragma once
-// The training buffer of the buffer-fill phase (DESIGN.md sections 1-2): up to 8M sampled
+// The training buffer of the buffer-fill phase (docs/defaults.md#buffer): up to 8M sampled
 // instances, each its cell's backbone features (fp16 storage), the target pixel and the index of
 // its visit in a per-visit table of pose and intrinsics (GLACE's layout: no per-instance copies
 // of 3x4 and 3x3 matrices). One binding cannot reach more than maxStorageBufferRange bytes
@@ -11,6 +11,7 @@
 // fp32: 8 bytes next to >= 128 bytes of features, exact at every image size (fp16 holds integers
 // exactly only up to 2048, and would make the loss kernel need 16-bit storage too).
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "gpu/stream.h"
@@ -29,7 +30,7 @@ static_assert(sizeof(VisitRecord) == 64, "VisitRecord is 16 fp32 values on the G
 VisitRecord visit_record(const CameraView& view);
 
 struct TrainingBufferOptions {
-  uint64_t capacity = 8000000;  // instances
+  uint64_t capacity = 0;        // instances (FillOptions::buffer, or what fits)
   uint32_t channels = 0;        // backbone feature channels
   nn::DType feature_type = nn::DType::F16;
   // Upper bound on a chunk's instances; 0 = as many as the device binds (tests set it small).
@@ -54,7 +55,7 @@ struct VisitInput {
   gpu::BufferRange features;  // channels x view.cells(), of feature_type
   nn::DType feature_type = nn::DType::F32;
   gpu::BufferRange mask;
-  uint32_t samples = 1024;  // --samples-per-image
+  uint32_t samples = 0;     // cells to draw (SamplingOptions::samples_per_image)
   SamplingKey key;
 };
 
@@ -128,5 +129,7 @@ class TrainingBuffer {
   uint32_t pending_reserved_ = 0;
   VisitRecord pending_record_{};
 };
+
+using TrainingBuffers = std::vector<std::unique_ptr<TrainingBuffer>>;  // one per cluster of a map
 
 }  // namespace focustune::mapping

@@ -1,6 +1,6 @@
 #pragma once
-// Camera pose from 2D-3D correspondences (scene coordinates) by RANSAC, as DSAC* does in ACE's
-// test script (DESIGN.md section 2): hypotheses from 4 random correspondences (P3P on 3, the 4th
+// Camera pose from 2D-3D correspondences (scene coordinates) by RANSAC, as DSAC* does in ACE's test
+// script (docs/defaults.md#ransac): hypotheses from 4 random correspondences (P3P on 3, the 4th
 // picks among its solutions, redrawn until all 4 reproject within the threshold), a soft inlier
 // score, and iterative-PnP refinement of the best hypothesis only.
 //

@@ -9,6 +9,11 @@
 #include "nn/ops/gemm.h"
 #include "nn/ops/launch.h"
 #include "nn/ops/reduce.h"
+#include "push_constants/adamw.h"
+#include "push_constants/bias_grad.h"
+#include "push_constants/gather_batch.h"
+#include "push_constants/head_loss.h"
+#include "push_constants/relu_backward.h"
 
 namespace focustune::train {
 
@@ -45,11 +50,7 @@ void gather_batch(gpu::Stream& s, const GatherArgs& a) {
   const nn::ElementBinding dp = words(a.dst_pixels, slots * 2, "batch pixels");
   const nn::ElementBinding dv = words(a.dst_visits, slots, "batch visits");
   const uint32_t n = nn::checked_count(uint64_t(a.count) * a.channels, op, "pairs x channels");
-  struct Push {
-    uint32_t count, channels, capacity, slots;
-    uint32_t src_features_first, src_pixels_first, src_visits_first, pairs_first;
-    uint32_t dst_features_first, dst_pixels_first, dst_visits_first;
-  };
+  using Push = push_constants::GatherBatchPush;
   const Push push{a.count,  a.channels, a.capacity, a.slots,    sf.first, sp.first,
                   sv.first, pr.first,   df.first,   dp.first,   dv.first};
   const uint32_t local = nn::local_size_1d(ctx);
@@ -169,9 +170,7 @@ void HeadTrainer::linear_backward(gpu::Stream& s, size_t layer, gpu::BufferRange
 
 void HeadTrainer::column_sums(gpu::Stream& s, gpu::BufferRange in, uint32_t rows, uint32_t cols,
                               gpu::BufferRange out) {
-  struct Push {
-    uint32_t rows, cols, chunk_rows, x_first, y_first;
-  };
+  using Push = push_constants::BiasGradPush;
   const gpu::Pipeline& p = ctx_.pipeline(
       {"bias_grad", {kColsX, kColsY, 1}, {}, kColsX * kColsY * uint32_t(sizeof(float)), 2, sizeof(Push)});
   const uint32_t chunks = static_cast<uint32_t>(nn::ceil_div(rows, kChunkRows));
@@ -192,9 +191,7 @@ void HeadTrainer::column_sums(gpu::Stream& s, gpu::BufferRange in, uint32_t rows
 
 void HeadTrainer::relu_backward(gpu::Stream& s, gpu::BufferRange a, nn::DType a_type, const gpu::Buffer* b,
                                 const gpu::Buffer* mask, const gpu::Buffer& y, uint32_t n) {
-  struct Push {
-    uint32_t n, a_first, has_b, has_mask;
-  };
+  using Push = push_constants::ReluBackwardPush;
   if (!b && !mask) fail(ErrorCode::Internal, kOp + ": relu_backward needs a second operand or a mask");
   const uint32_t local = nn::local_size_1d(ctx_);
   const nn::ElementBinding ea = nn::checked_tensor(ctx_, a, n, a_type, kOp, "relu backward input");
@@ -248,12 +245,7 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
   linear_forward(s, fc1 + 2, whole(outputs_[fc1 + 1], bw), nn::DType::F32, B);
 
   // Loss and d loss / d raw output.
-  struct LossPush {
-    uint32_t batch, homogeneous, visit_count, pixels_first, visits_first, table_first;
-    float beta, inv_max_scale, inv_min_scale, mean_x, mean_y, mean_z, width, inv_batch;
-    float depth_min, depth_max, max_error, depth_target;
-  };
-  static_assert(sizeof(LossPush) == 18 * 4, "matches head_loss.comp's push-constant block");
+  using LossPush = push_constants::HeadLossPush;
   const nn::ElementBinding pixels =
       nn::element_binding(ctx_, nn::checked_range(batch.pixels, uint64_t(B) * 8, kOp, "pixels"), 4, kOp, "pixels");
   const nn::ElementBinding visits =
@@ -324,10 +316,7 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
 }
 
 void HeadTrainer::record_update(gpu::Stream& s, uint64_t iteration, uint64_t total) {
-  struct Push {
-    uint32_t n;
-    float decay, beta1, beta2, step_size, inv_sqrt_c2, eps;
-  };
+  using Push = push_constants::AdamWPush;
   const AdamWOptions& o = options_.adamw;
   const double lr = one_cycle_lr(iteration, total, options_.lr);
   const double t = double(iteration + 1);

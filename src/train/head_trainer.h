@@ -1,5 +1,5 @@
 #pragma once
-// One ACE head training iteration on the GPU (DESIGN.md section 2): forward through the head,
+// One ACE head training iteration on the GPU (docs/defaults.md#loss): forward through the head,
 // the reprojection loss with its dyntanh width and invalid-prediction term, backward, AdamW.
 // Master weights, gradients and both Adam moments are fp32 on the GPU; the input features may
 // be fp16 storage. A step records its dispatches into the caller's stream and downloads nothing,

@@ -1,5 +1,6 @@
 #pragma once
-// The schedules of ACE's training loop (DESIGN.md section 2), as functions of the iteration.
+// The schedules of ACE's training loop (docs/defaults.md#optimiser, #loss), as functions of the
+// iteration.
 #include <cstdint>
 
 namespace focustune::train {

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""PyTorch reference of ACE's scene-coordinate head (DESIGN.md section 2), written from the paper's
+"""PyTorch reference of ACE's scene-coordinate head (docs/defaults.md#head), written from the paper's
 description, for tests: runs a head file on descriptors and prints scene coordinates.
 
   ace_head.py HEAD.pt DESCRIPTORS.txt BATCH OUT.txt

@@ -1,7 +1,7 @@
 """PyTorch reference implementations of focustune's backbones, for tests and benchmarks.
 
 Independent of focustune's C++ code: the weights are read with the `onnx` package (XFeat) or
-`torch.load` (ACE encoder), the layers are plain torch.nn.functional calls following DESIGN.md
+`torch.load` (ACE encoder), the layers are plain torch.nn.functional calls following docs/backbones.md
 section 3. Needs Debian's python3-torch, python3-onnx and python3-numpy (/usr/bin/python3).
 """
 import math

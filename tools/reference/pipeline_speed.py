@@ -3,7 +3,7 @@
 
   pipeline_speed.py XFEAT.onnx SPLIT SFM_DIR FRAMES THREADS
 
-Written from DESIGN.md like the C++ code, not from it: per mapping visit, the image decoded and
+Written from docs/ like the C++ code, not from it: per mapping visit, the image decoded and
 resized to 480 rows times a random scale in [2/3, 3/2], rotated by up to 15 degrees (reflection
 padding), brightness and contrast jitter, XFeat's descriptors, the FocusTune mask (the frame's
 observed SfM points reprojected with the augmented camera, cells within 5 px, inside the frame)

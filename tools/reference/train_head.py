@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Maps a scene in PyTorch on the CPU, written from DESIGN.md section 2 like the C++ code (not from
+"""Maps a scene in PyTorch on the CPU, written from docs/defaults.md like the C++ code (not from
 it, nor from ACE's code): the buffer fill (augmented visits, XFeat descriptors, FocusTune or
 uniform cell sampling) and ACE's head training (one-cycle AdamW, dyntanh reprojection loss), then
 the head saved as ACE saves it, so `focustune eval --ace-head` evaluates it with our RANSAC.

@@ -6,6 +6,8 @@
 #include "common/error.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
+#include "push_constants/conv2d_direct.h"
+#include "push_constants/conv2d_gemm.h"
 
 namespace focustune::nn {
 
@@ -43,14 +45,7 @@ void check_tiling(const gpu::Context& ctx, const Conv2dTiling& t) {
 void record_gemm(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, const gpu::BufferRange& input,
                  const gpu::BufferRange& weights, const gpu::BufferRange& bias, const gpu::BufferRange& output,
                  bool has_bias) {
-  struct Push {
-    uint32_t batch, cin, h, w;
-    uint32_t cout, ho, wo;
-    uint32_t stride_y, stride_x, pad_y, pad_x;
-    uint32_t relu, has_bias;
-    uint32_t tiles_m, tiles_n;
-  };
-  static_assert(sizeof(Push) == 15 * 4, "matches conv2d_gemm.comp's push-constant block");
+  using Push = push_constants::Conv2dGemmPush;
   gpu::Context& ctx = s.context();
   const uint32_t ho = a.out_height(), wo = a.out_width();
   const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.out_channels, t.block_m));
@@ -76,14 +71,7 @@ bool direct_weight_quads(const Conv2dArgs& a) { return uint64_t(a.in_channels) *
 void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, const gpu::BufferRange& input,
                    const gpu::BufferRange& weights, const gpu::BufferRange& bias, const gpu::BufferRange& output,
                    bool has_bias) {
-  struct Push {
-    uint32_t batch, cin, h, w;
-    uint32_t cout, ho, wo;
-    uint32_t pad_y, pad_x;
-    uint32_t relu, has_bias;
-    uint32_t tiles_m, tiles_n;
-  };
-  static_assert(sizeof(Push) == 13 * 4, "matches conv2d_direct.comp's push-constant block");
+  using Push = push_constants::Conv2dDirectPush;
   gpu::Context& ctx = s.context();
   const uint32_t ho = a.out_height(), wo = a.out_width();
   const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.out_channels, t.direct_channels));
@@ -127,7 +115,7 @@ static bool direct_texels_fit(const gpu::Context& ctx, const Conv2dArgs& a) {
 }
 
 Conv2dTiling conv2d_default_tiling(const gpu::Context& ctx, const Conv2dArgs& a) {
-  // Portable work groups (DESIGN.md section 5): 128 invocations and 16 KiB of shared memory unless
+  // Portable work groups (docs/portability.md): 128 invocations and 16 KiB of shared memory unless
   // the device offers more.
   const uint32_t max_inv = std::min<uint32_t>(ctx.info().max_workgroup_invocations, ctx.info().max_workgroup_size[0]);
   const uint64_t pixels = uint64_t(a.out_height()) * a.out_width();

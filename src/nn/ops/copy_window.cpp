@@ -2,6 +2,7 @@
 
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
+#include "push_constants/copy_window.h"
 
 namespace focustune::nn {
 
@@ -13,14 +14,11 @@ void copy_window(gpu::Stream& s, const WindowArgs& a) {
   const uint64_t out_count = uint64_t(a.planes) * a.out_h * a.out_w;
   const auto in = checked_tensor(ctx, a.input, uint64_t(a.planes) * a.in_h * a.in_w, a.in_type, op, "input");
   const auto out = checked_tensor(ctx, a.output, out_count, a.out_type, op, "output");
-  struct Push {
-    uint32_t planes, in_h, in_w, out_h, out_w;
-    int32_t oy, ox;
-    uint32_t in_base, out_base;
-  } push{a.planes, a.in_h, a.in_w, a.out_h, a.out_w, a.origin_y, a.origin_x, in.first, out.first};
+  const push_constants::CopyWindowPush push{a.planes,   a.in_h,     a.in_w,   a.out_h,  a.out_w,
+                                            a.origin_y, a.origin_x, in.first, out.first};
   const uint32_t local = local_size_1d(ctx);
   const gpu::Pipeline& p =
-      ctx.pipeline({io_variant("copy_window", a.in_type, a.out_type), {local, 1, 1}, {}, 0, 2, sizeof(Push)});
+      ctx.pipeline({io_variant("copy_window", a.in_type, a.out_type), {local, 1, 1}, {}, 0, 2, sizeof(push)});
   s.dispatch(p, {gpu::in(in.range), gpu::out(out.range)}, push, gpu::fold_groups(ceil_div(out_count, local), ctx));
 }
 

@@ -3,6 +3,7 @@
 #include "common/error.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
+#include "push_constants/add.h"
 
 namespace focustune::nn {
 
@@ -11,9 +12,7 @@ void add(gpu::Stream& s, gpu::BufferRange a, gpu::BufferRange b, gpu::BufferRang
   if (n == 0) return;
   // Every binding starts at its own offset, so only n decides the width.
   const uint32_t q = quad_width(n);
-  struct Push {
-    uint32_t n, relu;
-  } push{n / q, relu ? 1u : 0u};
+  const push_constants::AddPush push{n / q, relu ? 1u : 0u};
   gpu::Context& ctx = s.context();
   const uint32_t local = local_size_1d(ctx);
   const std::string op = "add";
@@ -22,7 +21,7 @@ void add(gpu::Stream& s, gpu::BufferRange a, gpu::BufferRange b, gpu::BufferRang
   c = checked_range(c, uint64_t(n) * dtype_bytes(dtype), op, "c");
   require_dtype(ctx, dtype, "add");
   const gpu::Pipeline& p =
-      ctx.pipeline({quad_variant("add", q, dtype_suffix(dtype)), {local, 1, 1}, {}, 0, 3, sizeof(Push)});
+      ctx.pipeline({quad_variant("add", q, dtype_suffix(dtype)), {local, 1, 1}, {}, 0, 3, sizeof(push)});
   s.dispatch(p, {gpu::in(a), gpu::in(b), gpu::out(c)}, push, gpu::fold_groups(ceil_div(push.n, local), ctx));
 }
 

@@ -7,6 +7,7 @@
 #include "common/error.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
+#include "push_constants/gemm.h"
 
 namespace focustune::nn {
 
@@ -189,14 +190,7 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
       (has_bias && overlap(sc, span(a.bias, View{1, a.n, a.n}, DType::F32))))
     bad("the output C overlaps an input range");
 
-  struct Push {
-    uint32_t m, n, k;
-    uint32_t lda, ldb, ldc;
-    uint32_t a_first, b_first, c_first, bias_first;
-    uint32_t relu, has_bias, accumulate;
-    uint32_t tiles_m, tiles_n;
-  };
-  static_assert(sizeof(Push) == 15 * 4, "matches the shader's push-constant block");
+  using Push = push_constants::GemmPush;
   const uint32_t sg = ctx.info().subgroup_size;
   const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.m, subgroup ? sg * t.tile_m : t.block_m));
   const uint32_t tiles_n = static_cast<uint32_t>(ceil_div(a.n, subgroup ? t.tile_n : t.block_n));

@@ -73,7 +73,7 @@ struct GemmTiling {
 bool gemm_subgroup_applies(const gpu::Context& ctx, const GemmArgs& args);
 
 // The tiling gemm() picks for this shape on this device (within 128 invocations and 16 KiB of
-// shared memory, DESIGN.md section 5).
+// shared memory, docs/portability.md).
 GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& args);
 
 // Records the product on `s`. Throws Error(InvalidArgument) for an empty shape, a stride below the

@@ -4,6 +4,7 @@
 
 #include "common/error.h"
 #include "gpu/context.h"
+#include "push_constants/image_warp.h"
 
 namespace focustune::nn {
 
@@ -18,13 +19,7 @@ gpu::Buffer upload_image(gpu::Context& ctx, const image::RgbaImage& img) {
 void warp_to_gray(gpu::Stream& s, const gpu::Buffer& rgba, const image::WarpPlan& plan,
                   const image::GrayConversion& conv, double mean_gray, gpu::BufferRange gray,
                   gpu::BufferRange mask) {
-  struct Push {
-    uint32_t src_w, src_h, out_w, out_h;
-    float a00, a01, a10, a11, b0, b1;
-    float radius, brightness, contrast, pivot, out_offset, out_scale;
-    uint32_t luma;
-  };
-  static_assert(sizeof(Push) == 68, "matches shaders/image_warp.comp");
+  using Push = push_constants::ImageWarpPush;
   const uint64_t src_bytes = uint64_t(plan.src_width) * plan.src_height * 4;
   if (rgba.size() < src_bytes) fail(ErrorCode::InvalidArgument, "warp: the image buffer is smaller than the plan's source");
   const uint64_t out_bytes = uint64_t(plan.width) * plan.height * 4;

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers every op uses to size its launch from the device limits (DESIGN.md section 5:
+// Helpers every op uses to size its launch from the device limits (docs/portability.md:
 // at most 128 invocations and 16 KiB of shared memory unless the device says more).
 #include <algorithm>
 #include <cstdint>

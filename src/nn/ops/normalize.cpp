@@ -7,6 +7,8 @@
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
 #include "nn/ops/reduction_plan.h"
+#include "push_constants/instance_norm_apply.h"
+#include "push_constants/instance_norm_stats.h"
 
 namespace focustune::nn {
 
@@ -18,14 +20,8 @@ struct Moments {
 };
 static_assert(sizeof(Moments) == 16, "must match the shader's Moments stride");
 
-struct StatsPush {
-  uint32_t rows, cols, chunks, per_group, in_base;
-};
-struct ApplyPush {
-  uint32_t total, plane_size;
-  float eps;
-  uint32_t in_base, out_base;
-};
+using StatsPush = push_constants::InstanceNormStatsPush;
+using ApplyPush = push_constants::InstanceNormApplyPush;
 }  // namespace
 
 VkDeviceSize instance_norm_scratch_bytes(const gpu::Context& ctx, uint32_t planes, uint32_t plane_size) {

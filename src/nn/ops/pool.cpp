@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
+#include "push_constants/avgpool.h"
 
 namespace focustune::nn {
 
@@ -27,15 +28,12 @@ void avg_pool2d(gpu::Stream& s, gpu::BufferRange in, gpu::BufferRange out, uint3
   gpu::Context& ctx = s.context();
   const ElementBinding bin = checked_tensor(ctx, in, n_in, in_type, op, "input");
   const ElementBinding bout = checked_tensor(ctx, out, n_out, out_type, op, "output");
-  struct Push {
-    uint32_t planes, in_h, in_w, out_h, out_w, kernel, stride;
-    float inv_area;
-    uint32_t in_base, out_base;
-  } push{uint32_t(planes), height,    width, out_h, out_w, kernel, stride, float(1.0 / (double(kernel) * kernel)),
-         bin.first,        bout.first};
+  const push_constants::AvgpoolPush push{
+      uint32_t(planes), height, width, out_h, out_w, kernel, stride, float(1.0 / (double(kernel) * kernel)),
+      bin.first,        bout.first};
   const uint32_t local = local_size_1d(ctx);
   const gpu::Pipeline& p =
-      ctx.pipeline({io_variant("avgpool", in_type, out_type), {local, 1, 1}, {}, 0, 2, sizeof(Push)});
+      ctx.pipeline({io_variant("avgpool", in_type, out_type), {local, 1, 1}, {}, 0, 2, sizeof(push)});
   s.dispatch(p, {gpu::in(bin.range), gpu::out(bout.range)}, push, gpu::fold_groups(ceil_div(n_out, local), ctx));
 }
 

@@ -6,15 +6,12 @@
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
 #include "nn/ops/reduction_plan.h"
+#include "push_constants/reduce_sum.h"
 
 namespace focustune::nn {
 
 namespace {
-struct Push {
-  uint32_t rows, cols, chunks, per_group;
-  float scale;
-  uint32_t in_base, out_base;
-};
+using Push = push_constants::ReduceSumPush;
 }  // namespace
 
 VkDeviceSize reduce_sum_scratch_bytes(const gpu::Context& ctx, uint32_t rows, uint32_t cols) {

@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
+#include "push_constants/resize_bilinear.h"
 
 namespace focustune::nn {
 
@@ -22,11 +23,7 @@ void resize_bilinear(gpu::Stream& s, gpu::BufferRange in, gpu::BufferRange out, 
   gpu::Context& ctx = s.context();
   const ElementBinding bin = checked_tensor(ctx, in, n_in, in_type, op, "input");
   const ElementBinding bout = checked_tensor(ctx, out, n_out, out_type, op, "output");
-  struct Push {
-    uint32_t planes, in_h, in_w, out_h, out_w;
-    float scale_y, scale_x;
-    uint32_t in_base, out_base;
-  };
+  using Push = push_constants::ResizeBilinearPush;
   // fp32 scales, as PyTorch computes them for fp32 tensors, so sample positions agree bit for bit.
   const Push push{uint32_t(planes), height, width, out_height, out_width, float(height) / float(out_height),
                   float(width) / float(out_width), bin.first, bout.first};

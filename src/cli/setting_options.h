@@ -1,0 +1,64 @@
+#pragma once
+// A job's settings table (common/settings.h) as a subcommand's options: one CLI11 option per
+// setting (positionals required), the help with the default printed from a default-constructed
+// options struct, values parsed and range-checked by the table (a bad value is a command-line
+// error, exit 2, naming the flag), and the `needs` between them.
+#include <CLI/CLI.hpp>
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "common/error.h"
+#include "common/settings.h"
+
+namespace focustune::cli {
+
+template <class Options>
+std::string setting_help(const settings::Setting<Options>& s) {
+  const std::string d = s.text(Options{});
+  if (s.kind == settings::Kind::Flag || s.positional || d.empty()) return s.help;
+  return s.help + " (default " + d + ")";
+}
+
+template <class Options>
+std::string setting_type(const settings::Setting<Options>& s) {
+  switch (s.kind) {
+    case settings::Kind::Count: return "UINT";
+    case settings::Kind::Number: return "FLOAT";
+    case settings::Kind::Choice: {
+      std::string t;
+      for (const std::string& c : s.choices) t += (t.empty() ? "" : "|") + c;
+      return t;
+    }
+    default: return "TEXT";
+  }
+}
+
+// `options` and `table` must outlive the parse (the options are written as they are parsed).
+template <class Options>
+void add_setting_options(CLI::App* cmd, const std::vector<settings::Setting<Options>>& table, Options& options) {
+  std::map<std::string, CLI::Option*> made;
+  for (const settings::Setting<Options>& s : table) {
+    if (!s.on_command_line) continue;
+    const auto parse = [&s, &options](const std::string& word) {
+      try {
+        s.parse(options, word);
+      } catch (const Error& e) {
+        throw CLI::ValidationError(e.what());
+      }
+    };
+    CLI::Option* opt = nullptr;
+    if (s.kind == settings::Kind::Flag)
+      opt = cmd->add_flag_callback(s.flag(), [parse] { parse("true"); }, setting_help(s));
+    else
+      opt = cmd->add_option_function<std::string>(s.positional ? s.name : s.flag(), parse, setting_help(s))
+                ->type_name(setting_type(s));
+    if (s.positional) opt->required();
+    made[s.name] = opt;
+  }
+  for (const settings::Setting<Options>& s : table)
+    if (!s.needs.empty() && made.count(s.name) && made.count(s.needs)) made[s.name]->needs(made[s.needs]);
+}
+
+}  // namespace focustune::cli

@@ -1,0 +1,2 @@
+# ACE's accuracy metrics.
+focustune_layer(eval DEPENDS common geometry)

@@ -1,0 +1,39 @@
+#pragma once
+// Mapping's fill step, as ACE's: the frames in a new seeded order each pass, one augmented visit
+// per frame (warp, backbone, focus mask, cell sampling) into the training buffer of the frame's
+// cluster, until every buffer is full or the passes run out.
+#include <cstdint>
+#include <vector>
+
+#include "backbone/backbone.h"
+#include "gpu/context.h"
+#include "mapping/focus_mask.h"
+#include "mapping/map_inputs.h"
+#include "mapping/map_monitor.h"
+#include "mapping/map_options.h"
+#include "mapping/training_buffer.h"
+
+namespace focustune::mapping {
+
+// What the fill reads besides its options.
+struct FillSources {
+  const MapInputs& inputs;
+  backbone::Backbone& net;
+  const FocusSeeds* seeds = nullptr;  // focus sampling only
+};
+
+struct FillStats {
+  uint64_t visits = 0, passes = 0;
+  uint64_t cells = 0, allowed_cells = 0;  // over all visits
+  // The median wall seconds of one visit, image decode to committed samples (with pictures left
+  // out): what a visit costs once the pipelines exist, unlike the fill's seconds / visits.
+  double median_visit_seconds = 0;
+};
+
+// With debug.dir set, the first debug.visits visits are pictured (debug/map_pictures.h).
+// Error(Interrupted) when the monitor says stop; the loaders' errors for a frame that fails.
+FillStats fill_buffers(gpu::Context& ctx, const FillSources& sources, const FillOptions& fill,
+                       const SamplingOptions& sampling, uint64_t seed, const DebugOptions& debug,
+                       const MapMonitor& monitor, TrainingBuffers& buffers);
+
+}  // namespace focustune::mapping

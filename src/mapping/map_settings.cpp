@@ -1,0 +1,197 @@
+#include "mapping/map_settings.h"
+
+#include <limits>
+
+#include "backbone/backbone.h"
+#include "common/error.h"
+
+namespace focustune::mapping {
+
+namespace {
+
+using namespace settings;
+
+constexpr uint64_t kNoMax = std::numeric_limits<uint64_t>::max();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr unsigned kRun = kCheckpoint | kStatsJson;  // shapes the map, but the map records it itself
+
+bool focus(const MapOptions& o) { return o.sampling.mode == SamplingMode::Focus; }
+
+std::vector<std::pair<std::string, std::string>> backbone_words() {
+  std::vector<std::pair<std::string, std::string>> w;
+  for (const std::string& n : backbone::backbone_names()) w.push_back({n, n});
+  return w;
+}
+
+// What to map and where it goes.
+void describe_inputs(std::vector<MapSetting>& s) {
+  s.push_back(text<MapOptions>("scene", FT_SETTING_FIELD(input.scene),
+                               "Mapping split in the ACE layout (SCENE/train: rgb/, poses/, calibration/)", kStatsJson)
+                  .as_positional());
+  s.push_back(text<MapOptions>("map", FT_SETTING_FIELD(out), "Output map file", kStatsJson).as_positional());
+  s.push_back(text<MapOptions>("sfm", FT_SETTING_FIELD(input.sfm),
+                               "COLMAP model folder of the scene (needed for --sampling focus)", kNowhere));
+  s.push_back(count<MapOptions>("max_frames", FT_SETTING_FIELD(input.max_frames), 0, kNoMax,
+                                "Map only the first N frames by name; 0: all (quick looks)", kStatsJson));
+}
+
+// FocusTune's sampling.
+void describe_sampling(std::vector<MapSetting>& s) {
+  s.push_back(choice<MapOptions>("sampling", FT_SETTING_FIELD(sampling.mode),
+                                 std::vector<std::pair<std::string, SamplingMode>>{{"focus", SamplingMode::Focus},
+                                                                                   {"uniform", SamplingMode::Uniform}},
+                                 "focus: cells near the SfM points an image observes (FocusTune); uniform: every "
+                                 "valid cell (plain ACE)",
+                                 kEverywhere));
+  s.push_back(choice<MapOptions>("seeds", FT_SETTING_FIELD(sampling.seeds),
+                                 std::vector<std::pair<std::string, SeedMode>>{{"observed", SeedMode::Observed},
+                                                                               {"all-visible", SeedMode::AllVisible}},
+                                 "Focus seeds: the points each image observes, or every point in front of it",
+                                 kEverywhere)
+                  .applying_if(focus));
+  s.push_back(number<MapOptions>("radius", FT_SETTING_FIELD(sampling.radius), 0, 1e7, true,
+                                 "Focus radius in pixels of the mapping images", kEverywhere)
+                  .applying_if(focus));
+  s.push_back(count<MapOptions>("samples_per_image", FT_SETTING_FIELD(sampling.samples_per_image), 1, 1u << 24,
+                                "Cells sampled per visit", kEverywhere));
+}
+
+// The buffer fill.
+void describe_fill(std::vector<MapSetting>& s) {
+  s.push_back(count<MapOptions>("buffer", FT_SETTING_FIELD(fill.buffer), 1, kNoMax,
+                                "Training buffer instances per head (the map records the number allocated)",
+                                kEverywhere));
+  s.push_back(flag<MapOptions>("fit_buffer", FT_SETTING_FIELD(fill.fit_buffer),
+                               "When --buffer does not fit in GPU memory, use as many instances as fit (default: "
+                               "stop and say how many fit)",
+                               kStatsJson));
+  s.push_back(count<MapOptions>("height", FT_SETTING_FIELD(fill.height), 8, 8192, "Rows of the mapping images", kRun));
+  s.push_back(number<MapOptions>("scale_min", FT_SETTING_FIELD(fill.augmentation.scale_min), 0, 16, true,
+                                 "Augmentation: smallest extra scale of a visit", kRun));
+  s.push_back(number<MapOptions>("scale_max", FT_SETTING_FIELD(fill.augmentation.scale_max), 0, 16, true,
+                                 "Augmentation: largest extra scale of a visit", kRun));
+  s.push_back(number<MapOptions>("angle_max", FT_SETTING_FIELD(fill.augmentation.angle_max_deg), 0, 180, false,
+                                 "Augmentation: largest in-plane rotation in degrees, either way", kRun));
+  s.push_back(number<MapOptions>("brightness", FT_SETTING_FIELD(fill.augmentation.brightness), 0, 1, false,
+                                 "Augmentation: brightness factor drawn from [1 - b, 1 + b]", kRun));
+  s.push_back(number<MapOptions>("contrast", FT_SETTING_FIELD(fill.augmentation.contrast), 0, 1, false,
+                                 "Augmentation: contrast factor drawn from [1 - c, 1 + c]", kRun));
+  s.push_back(count<MapOptions>("max_passes", FT_SETTING_FIELD(fill.max_passes), 1, kNoMax,
+                                "Stop the fill after this many passes over the frames (tiny scenes)", kRun));
+}
+
+// The heads and their training.
+void describe_training(std::vector<MapSetting>& s) {
+  s.push_back(count<MapOptions>("clusters", FT_SETTING_FIELD(clusters), 1, 1024,
+                                "Heads, one per cluster of mapping cameras (hierarchical k-means)", kEverywhere));
+  s.push_back(count<MapOptions>("head_width", FT_SETTING_FIELD(training.head_width), 8, 4096,
+                                "Channels of the head's hidden layers", kRun));
+  s.push_back(count<MapOptions>("epochs", FT_SETTING_FIELD(training.epochs), 1, 1u << 20, "Passes over the buffer",
+                                kEverywhere));
+  s.push_back(count<MapOptions>("batch", FT_SETTING_FIELD(training.batch), 1, 65536,
+                                "Instances per iteration (the map records the batch used, at most the buffer)",
+                                kEverywhere));
+  s.push_back(number<MapOptions>("max_lr", FT_SETTING_FIELD(training.max_lr), 0, kInf, true,
+                                 "Peak learning rate of the one-cycle schedule", kEverywhere));
+  s.push_back(count<MapOptions>("seed", FT_SETTING_FIELD(seed), 0, kNoMax, "Seed of every random choice", kEverywhere));
+}
+
+void describe_backbone(std::vector<MapSetting>& s) {
+  s.push_back(choice<MapOptions>("backbone", FT_SETTING_FIELD(backbone.name), backbone_words(),
+                                 "xfeat, xfeat-multiscale (XFeat's three scales concatenated, 192-d) or ace "
+                                 "(ACE's encoder)",
+                                 kRun));
+  s.push_back(text<MapOptions>("weights", FT_SETTING_FIELD(backbone.weights),
+                               "Backbone weights (xfeat: <shared>/weights/xfeat/xfeat.onnx unless given; ace: "
+                               "ACE's ace_encoder_pretrained.pt)",
+                               kNowhere));
+  s.push_back(choice<MapOptions>("precision", FT_SETTING_FIELD(backbone.precision), nn::precision_words(),
+                                 nn::precision_help(), kRun));
+}
+
+// Long runs and pictures.
+void describe_outputs(std::vector<MapSetting>& s) {
+  s.push_back(text<MapOptions>("checkpoint", FT_SETTING_FIELD(checkpoint.file),
+                               "Keep the training's progress in this file (every --checkpoint-every seconds and on "
+                               "Ctrl-C/SIGTERM); when it exists, go on from it: the same command resumes an "
+                               "interrupted run and writes the same map. Removed once the map is written",
+                               kNowhere));
+  s.push_back(number<MapOptions>("checkpoint_every", FT_SETTING_FIELD(checkpoint.every_seconds), 0, kInf, false,
+                                 "With --checkpoint: seconds of training between checkpoints (0: every iteration)",
+                                 kNowhere)
+                  .needing("checkpoint"));
+  s.push_back(text<MapOptions>("debug_dir", FT_SETTING_FIELD(debug.dir),
+                               "Write pictures here: focus masks and sampled cells of the first --debug-visits "
+                               "visits (masks/*.png), the training curve (training.svg, training.tsv), the learnt "
+                               "point cloud (points.ply)",
+                               kNowhere));
+  s.push_back(count<MapOptions>("debug_visits", FT_SETTING_FIELD(debug.visits), 0, kNoMax,
+                                "With --debug-dir: mask pictures of this many visits", kNowhere)
+                  .needing("debug_dir"));
+  s.push_back(flag<MapOptions>("debug_buffer", FT_SETTING_FIELD(debug.buffer),
+                               "With --debug-dir: also each head's training buffer as NumPy arrays "
+                               "(buffer0_features.npy, _pixels, _visits, _visit_table; 4 x (C + 3) bytes per "
+                               "instance)",
+                               kNowhere)
+                  .needing("debug_dir"));
+}
+
+std::vector<MapSetting> describe() {
+  std::vector<MapSetting> s;
+  describe_inputs(s);
+  describe_sampling(s);
+  describe_fill(s);
+  describe_training(s);
+  describe_backbone(s);
+  describe_outputs(s);
+  return s;
+}
+
+}  // namespace
+
+const std::vector<MapSetting>& map_settings() {
+  static const std::vector<MapSetting> table = describe();
+  return table;
+}
+
+void check_map_options(const MapOptions& o) {
+  const auto required = [](const std::string& v, const char* what) {
+    if (v.empty()) fail(ErrorCode::InvalidArgument, std::string("map: no ") + what + " given");
+  };
+  required(o.input.scene, "scene folder");
+  required(o.out, "output map file");
+  required(o.backbone.weights, "backbone weights");
+  for (const MapSetting& s : map_settings()) {
+    try {
+      s.check(o);
+    } catch (const Error& e) {
+      fail(ErrorCode::InvalidArgument, std::string("map: ") + e.what());
+    }
+  }
+  if (focus(o) && o.input.sfm.empty())
+    fail(ErrorCode::InvalidArgument, "map: --sampling focus needs an SfM model (--sfm)");
+  if (o.fill.augmentation.scale_max < o.fill.augmentation.scale_min)
+    fail(ErrorCode::InvalidArgument, "map: --scale-max must be at least --scale-min");
+}
+
+std::map<std::string, std::string> recorded_settings(const MapOptions& o, settings::Record where) {
+  std::map<std::string, std::string> out;
+  for (const MapSetting& s : map_settings()) {
+    if (!(s.records & where) || !s.applies(o)) continue;
+    out[s.name] = where == kCheckpoint ? s.exact(o) : where == kStatsJson ? s.json(o) : s.text(o);
+  }
+  return out;
+}
+
+std::string setting_text(const MapOptions& o, const std::string& name) {
+  for (const MapSetting& s : map_settings())
+    if (s.name == name) return s.text(o);
+  fail(ErrorCode::Internal, "map: no setting named '" + name + "'");
+}
+
+void add_settings_json(const MapOptions& o, JsonObject& j) {
+  for (const MapSetting& s : map_settings())
+    if ((s.records & kStatsJson) && s.applies(o)) j.json(s.name.c_str(), s.json(o));
+}
+
+}  // namespace focustune::mapping

@@ -1,0 +1,33 @@
+#include "mapping/scene_map.h"
+
+#include <filesystem>
+
+#include "common/number_text.h"
+#include "map/map_file.h"
+#include "mapping/map_settings.h"
+
+namespace focustune::mapping {
+
+uint64_t write_scene_map(const MapOptions& o, const backbone::Backbone& net, const TrainedHeads& trained,
+                         const MapStats& stats) {
+  map::Map m;
+  for (const TrainedHead& h : trained.heads) m.clusters.push_back(h.params);
+  m.backbone = net.name();
+  m.backbone_hash = net.weights_hash();
+  m.image_height = o.fill.height;
+  m.gray_mode = net.gray_conversion().mode == image::GrayMode::Luma ? "luma" : "mean";
+  MapOptions took_effect = o;
+  took_effect.fill.buffer = stats.buffer_capacity;
+  took_effect.training.batch = trained.heads.back().batch;
+  m.metadata = recorded_settings(took_effect, settings::kMapMetadata);
+  m.metadata["images"] = std::to_string(stats.images);
+  m.metadata["visits"] = std::to_string(stats.visits);
+  m.metadata["instances"] = std::to_string(stats.instances);
+  m.metadata["iterations"] = std::to_string(stats.iterations);
+  m.metadata["allowed_cells"] = number_text(stats.allowed_cell_fraction);
+  m.metadata["final_loss"] = number_text(stats.final_loss);
+  map::write_map(o.out, m);
+  return std::filesystem::file_size(o.out);
+}
+
+}  // namespace focustune::mapping

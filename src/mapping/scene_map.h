@@ -1,0 +1,20 @@
+#pragma once
+// Mapping's last step: the trained heads into the map file (map/map_file.h), with the backbone's
+// identity and what made the map, only what the inputs and seed determine, so the same settings
+// give a bit-identical file.
+#include <cstdint>
+
+#include "backbone/backbone.h"
+#include "mapping/map_options.h"
+#include "mapping/map_scene.h"
+#include "mapping/train_heads.h"
+
+namespace focustune::mapping {
+
+// The metadata holds the settings map_settings.h marks for it as they took effect (the buffer
+// allocated, the batch used) and the fill's and training's results. Returns the file's size.
+// Error(Io) naming the file.
+uint64_t write_scene_map(const MapOptions& options, const backbone::Backbone& net, const TrainedHeads& trained,
+                         const MapStats& stats);
+
+}  // namespace focustune::mapping
