@@ -62,6 +62,9 @@ bool is_xfeat(const std::string& name);
 // XFeat backbones), or empty when it has none (ACE's encoder must be given).
 std::string shared_weights_file(const std::string& name);
 
+// The help of every --weights option: where each backbone's weights come from when not given.
+const std::string& weights_help();
+
 // Loads the weights (Error(Io/Format) naming the file and what differs from the architecture) and
 // uploads them. Error(Unsupported) for fp16 precision on a device without 16-bit storage.
 std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& options);

@@ -14,6 +14,12 @@ bool is_xfeat(const std::string& name) { return name == "xfeat" || name == "xfea
 
 std::string shared_weights_file(const std::string& name) { return is_xfeat(name) ? "weights/xfeat/xfeat.onnx" : ""; }
 
+const std::string& weights_help() {
+  static const std::string help = "Backbone weights (xfeat: <shared>/" + shared_weights_file("xfeat") +
+                                  " unless given; ace: ACE's ace_encoder_pretrained.pt, required)";
+  return help;
+}
+
 std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& o) {
   if (o.weights.empty()) fail(ErrorCode::InvalidArgument, "backbone '" + o.name + "': no weights file given");
   const nn::DType activations = nn::storage_type(o.precision, ctx);

@@ -54,7 +54,7 @@ void add_import_command(CLI::App& app, const GlobalOptions& g, int& code) {
   cmd->add_option("map", o->out, "Output map file")->required();
   cmd->add_option("--backbone", o->backbone.name, with_default("The backbone the head was trained on", o->backbone.name))
       ->check(CLI::IsMember(backbone::backbone_names()));
-  cmd->add_option("--weights", o->backbone.weights, "Its weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx)");
+  cmd->add_option("--weights", o->backbone.weights, backbone::weights_help());
   cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_import_ace(g, *o); }); });
 }
 

@@ -43,7 +43,7 @@ struct GlobalOptions {
 
 struct FeaturesOptions {
   std::string image, out;
-  backbone::BackboneOptions backbone;  // weights default for xfeat: <shared>/weights/xfeat/xfeat.onnx
+  backbone::BackboneOptions backbone;  // empty weights: the backbone's default (backbone::weights_help)
   uint32_t height = 480;
   bool normalize = false;
 };

@@ -10,8 +10,7 @@ void add_head_source_options(CLI::App* cmd, HeadSourceArgs& a) {
   cmd->add_option("--ace-head", a.ace_head, "ACE's head file (head.pt) instead of a map");
   cmd->add_option("--backbone", a.backbone, "xfeat, xfeat-multiscale or ace (default: the map's; xfeat for --ace-head)")
       ->check(CLI::IsMember(backbone::backbone_names()));
-  cmd->add_option("--weights", a.weights,
-                  "Backbone weights (xfeat default: <shared>/weights/xfeat/xfeat.onnx; ace: ACE's encoder .pt)");
+  cmd->add_option("--weights", a.weights, backbone::weights_help());
   cmd->add_option("--gray", a.gray, "Grayscale conversion: luma (default for --ace-head) or mean (default: the map's)")
       ->check(CLI::IsMember({"luma", "mean"}));
   add_precision_option(cmd, a.precision);

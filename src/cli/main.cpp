@@ -46,8 +46,7 @@ int main(int argc, char** argv) {
   features->add_option("-o,--out", fo.out, "Output .npy file")->required();
   features->add_option("--backbone", fo.backbone.name, with_default("xfeat, xfeat-multiscale or ace", fo.backbone.name))
       ->check(CLI::IsMember(focustune::backbone::backbone_names()));
-  features->add_option("--weights", fo.backbone.weights,
-                       "Weights file (xfeat: .onnx, default <shared>/weights/xfeat/xfeat.onnx; ace: .pt)");
+  features->add_option("--weights", fo.backbone.weights, focustune::backbone::weights_help());
   features->add_option("--height", fo.height, with_default("Resize to this many rows first", fo.height))
       ->check(CLI::Range(8u, 8192u));
   features->add_flag("--normalize", fo.normalize, "L2-normalise each descriptor (as XFeat does for matching)");

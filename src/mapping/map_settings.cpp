@@ -101,10 +101,7 @@ void describe_backbone(std::vector<MapSetting>& s) {
                                  "xfeat, xfeat-multiscale (XFeat's three scales concatenated, 192-d) or ace "
                                  "(ACE's encoder)",
                                  kRun));
-  s.push_back(text<MapOptions>("weights", FT_SETTING_FIELD(backbone.weights),
-                               "Backbone weights (xfeat: <shared>/weights/xfeat/xfeat.onnx unless given; ace: "
-                               "ACE's ace_encoder_pretrained.pt)",
-                               kNowhere));
+  s.push_back(text<MapOptions>("weights", FT_SETTING_FIELD(backbone.weights), backbone::weights_help(), kNowhere));
   s.push_back(choice<MapOptions>("precision", FT_SETTING_FIELD(backbone.precision), nn::precision_words(),
                                  nn::precision_help(), kRun));
 }
