@@ -10,12 +10,16 @@ target_include_directories(focustune_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMA
 target_link_libraries(focustune_tests PRIVATE focustune focustune_c ${OpenCV_LIBS} GTest::gtest_main GTest::gmock)
 target_include_directories(focustune_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_options(focustune_tests PRIVATE ${FOCUSTUNE_WARNINGS})
+# The compiler and flags the maps of this build are made with (the recorded-hash check keys on it).
+string(STRIP "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS}"
+       FOCUSTUNE_BUILD_FINGERPRINT)
 target_compile_definitions(focustune_tests PRIVATE
   FOCUSTUNE_TEST_SHARED="${CMAKE_SOURCE_DIR}/../shared"
   FOCUSTUNE_CLI_PATH="$<TARGET_FILE:focustune_cli>"
   FOCUSTUNE_EXAMPLE_PATH="$<TARGET_FILE:localize_ppm>"
   FOCUSTUNE_BINARY_DIR="${CMAKE_BINARY_DIR}"
-  FOCUSTUNE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  FOCUSTUNE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  FOCUSTUNE_BUILD_FINGERPRINT="${FOCUSTUNE_BUILD_FINGERPRINT}")
 add_dependencies(focustune_tests focustune_cli localize_ppm)
 
 # Tests run on lavapipe (Mesa's Vulkan-on-CPU) with the Khronos validation layer and
@@ -31,16 +35,23 @@ gtest_discover_tests(focustune_tests
 # failure is the layering's and not the probe's.
 get_target_property(FOCUSTUNE_EIGEN_INCLUDES Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 function(focustune_include_probe layer header allowed)
+  foreach(h ${header} ${allowed})
+    if(NOT EXISTS ${CMAKE_SOURCE_DIR}/src/${h})
+      message(FATAL_ERROR "layering probe: src/${h} does not exist (renamed?), so the probe would prove nothing")
+    endif()
+  endforeach()
   focustune_layer_includes(${layer} root)
   string(REGEX REPLACE "[^A-Za-z0-9]+" "_" tag "${header}")
   string(REGEX REPLACE "[^A-Za-z0-9]+" "_" allowed_tag "${allowed}")
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/layering)
   file(WRITE ${dir}/${layer}_forbidden_${tag}.cpp "#include \"${header}\"\n")
   file(WRITE ${dir}/${layer}_allowed_${allowed_tag}.cpp "#include \"${allowed}\"\n")
-  set(compile ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -I${root} -isystem ${FOCUSTUNE_EIGEN_INCLUDES})
+  set(compile ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -I${root} -isystem ${FOCUSTUNE_EIGEN_INCLUDES}
+              -idirafter ${Vulkan_INCLUDE_DIRS})
   add_test(NAME Layering.${layer}_cannot_include_${tag} COMMAND ${compile} ${dir}/${layer}_forbidden_${tag}.cpp)
+  # gcc: "HEADER: No such file or directory"; clang: "'HEADER' file not found".
   set_tests_properties(Layering.${layer}_cannot_include_${tag} PROPERTIES
-    PASS_REGULAR_EXPRESSION "${header}: No such file or directory")
+    PASS_REGULAR_EXPRESSION "${header}'?(: No such file or directory| file not found)")
   if(NOT TEST Layering.${layer}_can_include_${allowed_tag})
     add_test(NAME Layering.${layer}_can_include_${allowed_tag} COMMAND ${compile} ${dir}/${layer}_allowed_${allowed_tag}.cpp)
   endif()

@@ -1,5 +1,5 @@
 #pragma once
-// Plain C++ forward passes of both backbones, composed from the nn::ref kernels: the independent
+// Plain C++ forward passes of both backbones, composed from the cpu_reference kernels: the independent
 // reference the GPU backbones are tested against.
 #include <cstdint>
 #include <vector>

@@ -11,6 +11,7 @@
 #include "cli_runner.h"
 #include "common/version.h"
 #include "expect_error.h"
+#include "map/map_file.h"
 #include "mapping/checkpoint.h"
 #include "tiny_map.h"
 
@@ -22,20 +23,22 @@ namespace fs = std::filesystem;
 class MapCheckpointTest : public TinyMapTest {
  protected:
   // The map an uninterrupted run writes with these options, as bytes.
-  std::string uninterrupted(mapping::MapOptions o) {
+  std::string uninterrupted(mapping::MapOptions o) { return uninterrupted(ctx(), o); }
+  std::string uninterrupted(gpu::Context& c, mapping::MapOptions o) {
     o.out = scene_.root + "/uninterrupted.map";
     if (!o.debug.dir.empty()) o.debug.dir += "-uninterrupted";
-    mapping::map_scene(ctx(), o);
+    mapping::map_scene(c, o);
     return read_bytes(o.out);
   }
   // Runs `o` until `stop_at` training iterations (over all heads) are done; expects the stop.
-  void run_until(mapping::MapOptions o, uint64_t stop_at) {
+  void run_until(mapping::MapOptions o, uint64_t stop_at) { run_until(ctx(), o, stop_at); }
+  void run_until(gpu::Context& c, mapping::MapOptions o, uint64_t stop_at) {
     uint64_t done = 0;
     o.progress = [&](const mapping::MapProgress& p) {
       if (p.phase == mapping::MapProgress::Phase::Train) done = p.done;
     };
     o.stop_requested = [&] { return done >= stop_at; };
-    const std::string e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::Interrupted);
+    const std::string e = error_of([&] { mapping::map_scene(c, o); }, ErrorCode::Interrupted);
     EXPECT_NE(e.find("the progress is kept in " + o.checkpoint.file), std::string::npos) << e;
     EXPECT_FALSE(fs::exists(o.out)) << "an interrupted run wrote its map";
     EXPECT_TRUE(fs::exists(o.checkpoint.file));
@@ -73,6 +76,35 @@ TEST_F(MapCheckpointTest, ResumedTrainingWritesTheUninterruptedMap) {
   EXPECT_FALSE(fs::exists(o.checkpoint.file)) << "the checkpoint outlived the map";
   // The training table holds every iteration, the resumed ones from the checkpoint.
   EXPECT_EQ(read_bytes(o.debug.dir + "/training.tsv"), read_bytes(o.debug.dir + "-uninterrupted/training.tsv"));
+}
+
+// --fit-buffer under a memory limit: the resume, on a context with more memory free, keeps the
+// capacity the run trained on (from the checkpoint) instead of fitting anew, so its buffer
+// refills as before and the map is the uninterrupted one. Refitting would allocate more
+// instances and the checkpoint would be refused over buffer_capacity.
+TEST_F(MapCheckpointTest, FitBufferResumeKeepsTheCapacityItTrainedOn) {
+  mapping::MapOptions o = tiny_map_options(scene_, weights_);
+  o.fill.buffer = 1000000;
+  o.fill.fit_buffer = true;
+  o.fill.max_passes = 2;  // the fill stops long before the fitted capacity: seconds
+  gpu::ContextOptions small_options, large_options;
+  small_options.memory_limit = 48ull << 20;
+  large_options.memory_limit = 64ull << 20;
+  gpu::Context small(small_options);
+  const std::string expected = uninterrupted(small, o);
+  const uint64_t fitted = std::stoull(map::read_map(scene_.root + "/uninterrupted.map").metadata.at("buffer"));
+  ASSERT_LT(fitted, o.fill.buffer) << "48 MiB should not hold a million instances";
+
+  o.checkpoint.file = scene_.root + "/fit.ckpt";
+  o.checkpoint.every_seconds = 1e9;
+  run_until(small, o, 3);
+  EXPECT_EQ(mapping::read_checkpoint(o.checkpoint.file).settings.at("buffer_capacity"), std::to_string(fitted));
+  gpu::Context large(large_options);
+  const mapping::MapStats st = mapping::map_scene(large, o);
+  EXPECT_EQ(st.buffer_capacity, fitted);
+  EXPECT_EQ(st.resumed_iterations, 3u);
+  EXPECT_TRUE(read_bytes(o.out) == expected) << "the resumed map differs from the uninterrupted one";
+  EXPECT_EQ(small.validation_message_count() + large.validation_message_count(), 0u);
 }
 
 TEST_F(MapCheckpointTest, ClusteredMapResumesInItsSecondHead) {

@@ -5,6 +5,7 @@
 // exactly the settings the table marks for them.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cstddef>
 #include <filesystem>
 #include <map>
@@ -87,6 +88,17 @@ TEST(MapSettings, EveryMemberOfMapOptionsIsDescribedOnce) {
   EXPECT_EQ(member_count<mapping::DebugOptions>(), settings_under("debug"));
 }
 
+// Runs of white space as one blank: help formatters wrap long descriptions.
+std::string fold_space(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    const bool space = std::isspace(static_cast<unsigned char>(c)) != 0;
+    if (!space) out += c;
+    else if (!out.empty() && out.back() != ' ') out += ' ';
+  }
+  return out;
+}
+
 // The command's options are the table's, each with its default as the value prints it.
 TEST(MapSettings, TheCommandOffersEverySettingWithItsDefault) {
   const CliRun r = run_cli("map --help");
@@ -99,7 +111,7 @@ TEST(MapSettings, TheCommandOffersEverySettingWithItsDefault) {
     const size_t at = r.output.find("  " + shown + " ");
     ASSERT_NE(at, std::string::npos) << shown << " is not in `map --help`:\n" << r.output;
     const size_t end = r.output.find("\n  -", at + 1);
-    const std::string entry = r.output.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    const std::string entry = fold_space(r.output.substr(at, end == std::string::npos ? std::string::npos : end - at));
     const std::string value = s.text(defaults);
     if (s.kind != settings::Kind::Flag && !s.positional && !value.empty()) {
       EXPECT_NE(entry.find("(default " + value + ")"), std::string::npos) << entry;
@@ -176,12 +188,21 @@ std::set<std::string> keys(const Map& m) {
   return k;
 }
 
+// The records, against lists written out here (not derived from the table, which they check).
 TEST(MapSettings, CheckpointsKeepTheTablesSettingsExactly) {
   MapOptions o;
   mapping::RunFacts facts;
-  const std::set<std::string> fact_keys = {"focustune",       "backbone_hash", "device", "driver", "buffer_features",
-                                           "buffer_capacity", "images",        "cluster_means"};
-  std::set<std::string> want = table_names(settings::kCheckpoint, o);
+  const std::set<std::string> fact_keys = {"focustune",       "backbone_hash", "device",        "driver",
+                                           "activations",     "buffer_features", "buffer_capacity", "images",
+                                           "cluster_means"};
+  const std::set<std::string> setting_keys = {
+      "sampling",  "seeds",     "radius",     "samples_per_image", "buffer",   "height",
+      "scale_min", "scale_max", "angle_max",  "brightness",        "contrast", "max_passes",
+      "clusters",  "head_width", "epochs",    "batch",             "max_lr",   "seed",
+      "backbone"};
+  EXPECT_EQ(table_names(settings::kCheckpoint, o), setting_keys);
+  for (const std::string& k : fact_keys) EXPECT_EQ(setting_keys.count(k), 0u) << k << " is both a setting and a fact";
+  std::set<std::string> want = setting_keys;
   want.insert(fact_keys.begin(), fact_keys.end());
   const auto focus = mapping::checkpoint_settings(o, facts);
   EXPECT_EQ(keys(focus), want);
@@ -207,12 +228,15 @@ TEST_F(MapSettingsRecords, TheMapAndTheStatsHoldWhatTheTableSays) {
   ASSERT_EQ(r.code, 0) << r.output;
   const map::Map m = map::read_map(map);
   MapOptions o;
-  std::set<std::string> want = table_names(settings::kMapMetadata, o);
-  want.insert({"images", "visits", "instances", "iterations", "allowed_cells", "final_loss"});
+  const std::set<std::string> want = {"sampling", "seeds",  "radius", "samples_per_image", "buffer",     "clusters",
+                                      "epochs",   "batch",  "max_lr", "seed",              "images",     "visits",
+                                      "instances", "iterations", "allowed_cells", "final_loss"};
   EXPECT_EQ(keys(m.metadata), want);
+  EXPECT_EQ(table_names(settings::kMapMetadata, o).size() + 6, want.size());
   EXPECT_EQ(m.metadata.at("max_lr"), "0.004");
   EXPECT_EQ(m.metadata.at("buffer"), "2000");
-  EXPECT_EQ(m.metadata.at("batch"), "2000") << "the batch used (capped at the buffer), not the one asked for";
+  EXPECT_EQ(m.metadata.at("batch"), m.metadata.at("instances"))
+      << "the batch used (capped at the buffer's instances), not the one asked for";
 
   const std::string stats = read_bytes(json);
   for (const std::string& name : table_names(settings::kStatsJson, o))

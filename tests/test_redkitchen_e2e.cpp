@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -39,8 +40,9 @@ std::string read_text(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-// What a map's bits depend on besides its inputs and settings: the Vulkan device and driver, and
-// the CPU (lavapipe's LLVM compiles every kernel for the host CPU it runs on).
+// What a map's bits depend on besides its inputs and settings: the Vulkan device and driver, the
+// CPU (lavapipe's LLVM compiles every kernel for the host CPU it runs on), and the compiler and
+// flags of this build (host arithmetic, e.g. FMA contraction, feeds the GPU's inputs).
 std::string arithmetic_fingerprint() {
   const gpu::DeviceInfo& d = shared_context().info();
   std::map<std::string, std::string> cpu;
@@ -53,7 +55,7 @@ std::string arithmetic_fingerprint() {
     cpu.emplace(key, colon + 2 <= line.size() ? line.substr(colon + 2) : "");
   }
   return d.name + " | " + d.driver_info + " | " + cpu["model name"] + " family " + cpu["cpu family"] + " model " +
-         cpu["model"] + " stepping " + cpu["stepping"];
+         cpu["model"] + " stepping " + cpu["stepping"] + " | " + FOCUSTUNE_BUILD_FINGERPRINT;
 }
 
 // tests/recorded/ci_map.sha256: "SHA256  FINGERPRINT" lines; the hash recorded for this
@@ -156,6 +158,9 @@ TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
   ASSERT_EQ(sha.code, 0) << sha.output;
   const std::string fingerprint = arithmetic_fingerprint(), recorded = recorded_ci_map_hash(fingerprint);
   if (recorded.empty()) {
+    // FOCUSTUNE_REQUIRE_MAP_HASH=1 makes a missing record a failure (for a machine that must hold it).
+    const char* require = std::getenv("FOCUSTUNE_REQUIRE_MAP_HASH");
+    if (require && std::string(require) == "1") ADD_FAILURE() << "no recorded ci map hash for " << fingerprint;
     std::printf("NO RECORDED CI MAP HASH for '%s' (tests/recorded/ci_map.sha256): this build's map is %s\n",
                 fingerprint.c_str(), sha.output.substr(0, 64).c_str());
   } else {

@@ -11,6 +11,9 @@ Checks, each a failure with the file and line:
     these too: each layer compiles against an include root of only those layers);
   - no include climbs out of its folder with "..", which would get around that include root;
   - only layers declared PUSH_CONSTANTS include the push-constant structs of the shaders;
+  - the plain C++ layers (NO_GPU below) have no GPU layer below them;
+  - no layer widens its include path with target_include_directories (only the C API's public
+    include/ folder is added, to capi);
   - each layer declares exactly the layers it includes directly, so the graph the README draws is
     the one the code has.
 """
@@ -28,6 +31,10 @@ PUBLIC_INCLUDE_PREFIXES = ("focustune/",)
 # The push-constant structs shared with the shaders, for the layers declared PUSH_CONSTANTS.
 PUSH_CONSTANTS_PREFIX = "push_constants/"
 PUSH_CONSTANT_LAYERS = set()
+# Layers that must never reach the GPU: the file formats (fuzzed and sanitised on their own), the
+# host-side geometry and estimation, and the pictures, which are drawn from plain data.
+NO_GPU = ("common", "geometry", "image", "io", "eval", "pose", "debug")
+GPU_LAYERS = ("gpu",)
 
 
 def declared_layers():
@@ -76,9 +83,13 @@ def includes(layer):
                 continue
             path = os.path.join(dirpath, f)
             for i, line in enumerate(open(path, encoding="utf-8"), 1):
-                m = re.match(r'\s*#\s*include\s+"([^"]+)"', line)
+                m = re.match(r'\s*#\s*include\s+[<"]([^">]+)[">]', line)
                 if m:
                     yield os.path.relpath(path, ROOT), i, m.group(1)
+
+
+def line_is_system(path, line):
+    return re.search(r"#\s*include\s*<", open(os.path.join(ROOT, path), encoding="utf-8").read().split("\n")[line - 1]) is not None
 
 
 def check(layers):
@@ -100,6 +111,8 @@ def check(layers):
             if inc.startswith(PUBLIC_INCLUDE_PREFIXES) or "/" not in inc:
                 continue
             target = inc.split("/")[0]
+            if target not in layers and line_is_system(path, line):
+                continue  # <Eigen/Core>, <vulkan/vulkan.h>: a library, not a layer
             if target == name:
                 continue
             if target not in layers:
@@ -109,6 +122,15 @@ def check(layers):
             if target not in visible[name]:
                 errors.append(f"{path}:{line}: layer '{name}' includes \"{inc}\", but '{target}' is not below it")
         rel = os.path.relpath(cmake, ROOT)
+        if name in NO_GPU:
+            for g in GPU_LAYERS:
+                if g in visible[name] or g == name:
+                    errors.append(f"{rel}: '{name}' is plain C++ but '{g}' is below it")
+        text = re.sub(r"#[^\n]*", "", open(cmake, encoding="utf-8").read())
+        for m in re.finditer(r"target_include_directories\(([^)]*)\)", text):
+            if name != "capi" or "include>" not in m.group(1) and "/include" not in m.group(1):
+                errors.append(f"{rel}: target_include_directories widens the layer's include path "
+                              f"(cmake/Layers.cmake gives each layer only its own and those below it)")
         for d in sorted(set(deps) - used):
             errors.append(f"{rel}: '{name}' declares a dependency on '{d}' but includes none of its headers")
         for d in sorted(used - set(deps)):

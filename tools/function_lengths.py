@@ -45,11 +45,23 @@ def functions(path):
     """(name, first line, length in lines) of each namespace-level function definition."""
     text = code_chars(open(path, encoding="utf-8").read())
     text = re.sub(r"(?m)^\s*#.*$", "", text)  # preprocessor lines end no statement
-    stack, found = [], []  # stack of ("ns" | "fn" | "other", start line, name)
+    stack, found = [], []  # stack of ("ns" | "fn" | "other" | "init", start line, name)
     statement, start, line = "", None, 1
     for ch in text:
         if ch == "\n":
             line += 1
+        # A brace inside parentheses (a default argument `= {}`) or right after a name in a
+        # constructor's member initialisers (`x_{v}`) is part of the header, not a body.
+        inside_parens = statement.count("(") > statement.count(")")
+        initialiser = re.search(r"\)\s*:\s*[^;{]*[\w>]\s*$", statement) is not None
+        if ch == "{" and (inside_parens or initialiser) and all(kind == "ns" for kind, _, _ in stack):
+            stack.append(("init", line, ""))
+            statement += ch
+            continue
+        if ch == "}" and stack and stack[-1][0] == "init":
+            stack.pop()
+            statement += ch
+            continue
         if ch == "{":
             head = " ".join(statement.split())
             if re.match(r"^(inline\s+)?namespace\b", head) or head.startswith('extern ""'):

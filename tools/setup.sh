@@ -8,7 +8,7 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   glslang-tools spirv-tools
   libeigen3-dev libopencv-dev libglm-dev
-  libcli11-dev libonnx-dev libprotobuf-dev libzip-dev
+  libcli11-dev libonnx-dev libprotobuf-dev libzip-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopenblas-dev
   python3-torch python3-onnx python3-numpy python3-pil
   clang-14 libclang-rt-14-dev

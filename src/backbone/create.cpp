@@ -2,6 +2,7 @@
 #include "backbone/backbone.h"
 #include "backbone/xfeat.h"
 #include "common/error.h"
+#include "common/word_list.h"
 
 namespace focustune::backbone {
 
@@ -26,7 +27,7 @@ std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptio
   if (is_xfeat(o.name))
     return create_xfeat(ctx, io::load_xfeat_onnx(o.weights), activations, o.name == "xfeat-multiscale");
   if (o.name == "ace") return create_ace_encoder(ctx, load_ace_encoder_weights(o.weights), activations);
-  fail(ErrorCode::InvalidArgument, "unknown backbone '" + o.name + "' (expected xfeat, xfeat-multiscale or ace)");
+  fail(ErrorCode::InvalidArgument, "unknown backbone '" + o.name + "' (expected " + or_list(backbone_names()) + ")");
 }
 
 }  // namespace focustune::backbone

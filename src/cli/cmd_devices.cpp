@@ -2,12 +2,17 @@
 // which one a run would use.
 #include <cstdio>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include "cli/common.h"
+#include "gpu/device_profile.h"
 
 namespace focustune::cli {
 
-static std::string bytes_text(uint64_t b) {
+namespace {
+
+std::string bytes_text(uint64_t b) {
   char buf[32];
   if (b >= (1ull << 30))
     std::snprintf(buf, sizeof(buf), "%.1f GiB", double(b) / (1ull << 30));
@@ -18,12 +23,63 @@ static std::string bytes_text(uint64_t b) {
   return buf;
 }
 
-int cmd_devices(const GlobalOptions& g) {
-  const auto devices = gpu::list_devices();
-  std::string selector = g.device;
-  if (selector.empty()) {
-    const char* env = std::getenv("FOCUSTUNE_DEVICE");
-    if (env) selector = env;
+std::string env_or(const std::string& value, const char* name) {
+  if (!value.empty()) return value;
+  const char* e = std::getenv(name);
+  return e ? e : "";
+}
+
+// Every limit and feature a profile may set, as the device presents it; what a profile set is
+// marked, with what the real device has.
+void print_limits(const gpu::DeviceInfo& effective, const gpu::DeviceInfo& real) {
+  std::printf("\nlimits of [%u] %s", effective.index, effective.name.c_str());
+  if (!effective.profile.empty())
+    std::printf(" as profile '%s'\n  (source: %s)", effective.profile.c_str(), effective.profile_source.c_str());
+  std::printf(":\n");
+  const auto now = gpu::device_limits(effective), was = gpu::device_limits(real);
+  for (size_t i = 0; i < now.size(); ++i) {
+    std::string mark;
+    if (now[i].second != was[i].second) mark = "   set by the profile (device: " + std::to_string(was[i].second) + ")";
+    std::printf("  %-38s %12llu%s\n", now[i].first.c_str(), (unsigned long long)now[i].second, mark.c_str());
+  }
+  const auto by_profile = [&](const char* what) {
+    for (const std::string& w : effective.limited_by_profile)
+      if (w == what) return "   set by the profile";
+    return "";
+  };
+  const auto yes = [](bool b) { return b ? "yes" : "no"; };
+  std::printf("  %-38s %12s%s\n", "deviceType", effective.type_name(), by_profile("deviceType"));
+  std::printf("  %-38s %12s%s\n", "storageBuffer16BitAccess", yes(effective.storage_16bit),
+              by_profile("storageBuffer16BitAccess"));
+  std::printf("  %-38s %12s%s\n", "shaderFloat16", yes(effective.float16_arithmetic), by_profile("shaderFloat16"));
+  std::printf("  %-38s %12s%s\n", "storageBuffer8BitAccess", yes(effective.storage_8bit),
+              by_profile("storageBuffer8BitAccess"));
+  std::printf("  %-38s %12s%s\n", "subgroupSizeControl", yes(effective.subgroup_size_control),
+              by_profile("subgroupSizeControl"));
+  std::printf("  %-38s %#12x%s\n", "subgroupSupportedOperations (compute)", effective.subgroup_operations,
+              by_profile("subgroupSupportedOperations"));
+  std::printf("  %-38s %12s%s\n", "timestamps", yes(effective.timestamps), by_profile("timestampComputeAndGraphics"));
+  if (!effective.profile.empty())
+    std::printf("  not emulated: the subgroup size stays %u, and the speed is this device's\n", real.subgroup_size);
+}
+
+}  // namespace
+
+int cmd_devices(const GlobalOptions& g, bool list_profiles) {
+  if (list_profiles) {
+    for (const std::string& name : gpu::shipped_profile_names()) {
+      const gpu::DeviceProfile p = gpu::load_device_profile(name);
+      std::printf("%-24s %s\n%-24s source: %s\n", name.c_str(), p.description.c_str(), "", p.source.c_str());
+    }
+    return kExitOk;
+  }
+  const std::string selector = env_or(g.device, "FOCUSTUNE_DEVICE");
+  const std::string profile_name = env_or(g.device_profile, "FOCUSTUNE_DEVICE_PROFILE");
+  std::vector<gpu::DeviceInfo> devices = gpu::list_devices();
+  const std::vector<gpu::DeviceInfo> real = devices;
+  if (!profile_name.empty()) {
+    const gpu::DeviceProfile profile = gpu::load_device_profile(profile_name);
+    for (gpu::DeviceInfo& d : devices) d = gpu::apply_device_profile(d, profile);
   }
   const gpu::DeviceInfo& chosen = gpu::select_device(devices, selector);
   for (const auto& d : devices) {
@@ -49,7 +105,9 @@ int cmd_devices(const GlobalOptions& g) {
                 d.float16_arithmetic ? "yes" : "no");
     std::printf("      timestamps         %s\n", d.timestamps ? "yes" : "no");
   }
-  std::printf("\nfocustune uses [%u] %s%s\n", chosen.index, chosen.name.c_str(),
+  if (!profile_name.empty() || g.verbose) print_limits(chosen, real[chosen.index]);
+  std::printf("\nfocustune uses [%u] %s%s%s\n", chosen.index, chosen.name.c_str(),
+              chosen.profile.empty() ? "" : (" as profile '" + chosen.profile + "'").c_str(),
               selector.empty() ? " (best by type; --device or FOCUSTUNE_DEVICE picks another)" : "");
   return kExitOk;
 }

@@ -10,6 +10,7 @@
 #include "cli/common.h"
 #include "cli/head_source_args.h"
 #include "cli/progress.h"
+#include "image/augment.h"
 #include "io/ace_dataset.h"
 #include "io/atomic_file.h"
 #include "io/pose_file.h"
@@ -22,7 +23,7 @@ namespace {
 struct EvalCliOptions {
   std::vector<std::string> inputs;  // [MAP] SPLIT
   HeadSourceArgs heads;
-  localize::EvaluateOptions eval;  // its height 0: the map's mapping height, 480 for ACE heads
+  localize::EvaluateOptions eval;  // its height 0: the map's mapping height (kAceHeadHeight for ACE heads)
   std::string out, json;
 };
 
@@ -90,8 +91,10 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code) {
       ->required();
   add_head_source_options(eval, o->heads);
   localize::EvaluateOptions& e = o->eval;
-  eval->add_option("--height", e.height, "Resize queries to this many rows (default: the map's, 480 for --ace-head)")
-      ->check(CLI::Range(8u, 8192u));
+  eval->add_option("--height", e.height,
+                   "Resize queries to this many rows (default: the map's, " + std::to_string(localize::kAceHeadHeight) +
+                       " for --ace-head)")
+      ->check(CLI::Range(image::kMinHeight, image::kMaxHeight));
   eval->add_option("--limit", e.limit, "Only the first N frames (sorted by name); 0: all");
   add_ransac_options(eval, e.ransac);
   eval->add_option("-o,--out", o->out, "Write the poses in ACE's format (name qw qx qy qz tx ty tz r_err t_err inliers)");

@@ -11,6 +11,8 @@
 #include "backbone/backbone.h"
 #include "cli/common.h"
 #include "head/ace_head_file.h"
+#include "image/gray_conversion.h"
+#include "localize/localizer.h"
 #include "map/map_file.h"
 
 namespace focustune::cli {
@@ -35,8 +37,8 @@ int cmd_import_ace(const GlobalOptions& g, const ImportOptions& o) {
                                          std::to_string(net->channels()));
   m.backbone = net->name();
   m.backbone_hash = net->weights_hash();
-  m.image_height = 480;
-  m.gray_mode = "luma";
+  m.image_height = localize::kAceHeadHeight;
+  m.gray_mode = image::gray_mode_name(image::GrayMode::Luma);
   m.metadata["imported_from"] = std::filesystem::path(o.head).filename().string();
   map::write_map(o.out, m);
   if (!g.quiet)

@@ -12,6 +12,7 @@
 #include "cli/common.h"
 #include "cli/head_source_args.h"
 #include "common/json_writer.h"
+#include "image/augment.h"
 #include "io/ace_dataset.h"
 #include "io/atomic_file.h"
 #include "io/image_file.h"
@@ -171,7 +172,7 @@ void add_localize_command(CLI::App& app, const GlobalOptions& g, int& code) {
       ->required();
   add_head_source_options(cmd, o->heads);
   cmd->add_option("--height", o->localizer.height, "Resize queries to this many rows (default: the map's)")
-      ->check(CLI::Range(8u, 8192u));
+      ->check(CLI::Range(image::kMinHeight, image::kMaxHeight));
   add_ransac_options(cmd, o->localizer.ransac);
   cmd->add_option("-o,--out", o->out, "Write the lines (name qw qx qy qz tx ty tz inliers, world-to-camera) here");
   cmd->add_option("--json", o->json, "Write a JSON array with camera-to-world matrices, inliers and timings");

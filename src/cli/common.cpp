@@ -33,6 +33,7 @@ gpu::ContextOptions context_options(const GlobalOptions& g) {
   o.device = g.device;
   o.validation = g.validation;
   o.profile = g.profile;
+  o.device_profile = g.device_profile;
   if (!g.memory_limit.empty()) o.memory_limit = parse_byte_size(g.memory_limit, "--memory-limit");
   return o;
 }

@@ -39,6 +39,7 @@ struct GlobalOptions {
   bool verbose = false;    // --verbose
   std::string shared;      // --shared: the data and weights folder
   std::string memory_limit;  // --memory-limit: GPU memory focustune may use ("2G"); empty = no limit
+  std::string device_profile;  // --device-profile: NAME or FILE.json (gpu/device_profile.h)
 };
 
 struct FeaturesOptions {
@@ -73,7 +74,7 @@ CLI::Option* add_precision_option(CLI::App* cmd, nn::Precision& value);
 // has no default (Error(InvalidArgument) asking for ACE's ace_encoder_pretrained.pt).
 std::string backbone_weights(const GlobalOptions& g, const std::string& backbone, const std::string& weights);
 
-int cmd_devices(const GlobalOptions& g);
+int cmd_devices(const GlobalOptions& g, bool list_profiles);
 int cmd_features(const GlobalOptions& g, const FeaturesOptions& o);
 int cmd_info(const GlobalOptions& g, const std::string& map_path);
 // Subcommands that register their own options.

@@ -3,16 +3,22 @@
 #include <CLI/CLI.hpp>
 
 #include "backbone/backbone.h"
+#include "common/word_list.h"
+#include "image/gray_conversion.h"
 
 namespace focustune::cli {
 
 void add_head_source_options(CLI::App* cmd, HeadSourceArgs& a) {
   cmd->add_option("--ace-head", a.ace_head, "ACE's head file (head.pt) instead of a map");
-  cmd->add_option("--backbone", a.backbone, "xfeat, xfeat-multiscale or ace (default: the map's; xfeat for --ace-head)")
+  cmd->add_option("--backbone", a.backbone,
+                  or_list(backbone::backbone_names()) + " (default: the map's; for --ace-head " +
+                      backbone::BackboneOptions{}.name + ")")
       ->check(CLI::IsMember(backbone::backbone_names()));
   cmd->add_option("--weights", a.weights, backbone::weights_help());
-  cmd->add_option("--gray", a.gray, "Grayscale conversion: luma (default for --ace-head) or mean (default: the map's)")
-      ->check(CLI::IsMember({"luma", "mean"}));
+  cmd->add_option("--gray", a.gray,
+                  "Grayscale conversion: " + or_list(image::gray_mode_names()) +
+                      " (default: the map's; for --ace-head " + image::gray_mode_name(image::GrayMode::Luma) + ")")
+      ->check(CLI::IsMember(image::gray_mode_names()));
   add_precision_option(cmd, a.precision);
 }
 
@@ -27,15 +33,14 @@ void add_ransac_options(CLI::App* cmd, pose::RansacOptions& r) {
 localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourceArgs& a) {
   localize::HeadSource s;
   if (!a.ace_head.empty()) {
-    s = localize::head_source_from_ace_head(a.ace_head, a.backbone.empty() ? "xfeat" : a.backbone);
+    s = localize::head_source_from_ace_head(a.ace_head, a.backbone.empty() ? backbone::BackboneOptions{}.name : a.backbone);
   } else {
     s = localize::head_source_from_map(a.map);
     if (!a.backbone.empty() && a.backbone != s.backbone.name)
       fail(ErrorCode::InvalidArgument, a.map + " was made with the " + s.backbone.name + " backbone, not " +
                                            a.backbone + " (leave out --backbone)");
   }
-  if (a.gray == "luma") s.gray = image::GrayMode::Luma;
-  if (a.gray == "mean") s.gray = image::GrayMode::MeanRgb;
+  if (!a.gray.empty()) s.gray = image::gray_mode_from_name(a.gray);
   s.backbone.weights = backbone_weights(g, s.backbone.name, a.weights);
   s.backbone.precision = a.precision;
   return s;

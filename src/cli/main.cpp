@@ -6,6 +6,8 @@
 #include "backbone/backbone.h"
 #include "cli/common.h"
 #include "common/version.h"
+#include "common/word_list.h"
+#include "image/augment.h"
 
 using namespace focustune::cli;
 
@@ -32,11 +34,17 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", g.verbose, "Print more detail");
   app.add_option("--memory-limit", g.memory_limit,
                  "GPU memory focustune may use, e.g. 512M or 2G (default: the device's; also $FOCUSTUNE_MEMORY_LIMIT)");
+  app.add_option("--device-profile", g.device_profile,
+                 "Present the device as a profile says (stricter limits and features; a GPU type): a shipped "
+                 "profile's name (`focustune devices --profiles`) or a profile JSON file; also $FOCUSTUNE_DEVICE_PROFILE");
   app.add_option("--shared", g.shared, "Folder with the shared weights and data (default: $FOCUSTUNE_SHARED, else ../shared)");
 
   int code = kExitOk;
-  app.add_subcommand("devices", "List Vulkan devices, their limits, and the one focustune would use")
-      ->callback([&] { code = run_guarded([&] { return cmd_devices(g); }); });
+  bool list_profiles = false;
+  CLI::App* devices = app.add_subcommand(
+      "devices", "List Vulkan devices, their limits (all of them with -v or a device profile), and the one focustune would use");
+  devices->add_flag("--profiles", list_profiles, "List the shipped device profiles and their sources instead");
+  devices->callback([&] { code = run_guarded([&] { return cmd_devices(g, list_profiles); }); });
   app.add_subcommand("selfcheck", "Run every GPU kernel once against its CPU reference")
       ->callback([&] { code = run_guarded([&] { return cmd_selfcheck(g); }); });
 
@@ -44,11 +52,12 @@ int main(int argc, char** argv) {
   CLI::App* features = app.add_subcommand("features", "Write one image's descriptor map as a .npy (C x H x W, float32)");
   features->add_option("image", fo.image, "Image file (anything OpenCV decodes)")->required();
   features->add_option("-o,--out", fo.out, "Output .npy file")->required();
-  features->add_option("--backbone", fo.backbone.name, with_default("xfeat, xfeat-multiscale or ace", fo.backbone.name))
+  features->add_option("--backbone", fo.backbone.name,
+                       with_default(focustune::or_list(focustune::backbone::backbone_names()), fo.backbone.name))
       ->check(CLI::IsMember(focustune::backbone::backbone_names()));
   features->add_option("--weights", fo.backbone.weights, focustune::backbone::weights_help());
   features->add_option("--height", fo.height, with_default("Resize to this many rows first", fo.height))
-      ->check(CLI::Range(8u, 8192u));
+      ->check(CLI::Range(focustune::image::kMinHeight, focustune::image::kMaxHeight));
   features->add_flag("--normalize", fo.normalize, "L2-normalise each descriptor (as XFeat does for matching)");
   add_precision_option(features, fo.backbone.precision);
   features->callback([&] { code = run_guarded([&] { return cmd_features(g, fo); }); });

@@ -44,7 +44,7 @@ void add_setting_options(CLI::App* cmd, const std::vector<settings::Setting<Opti
     const auto parse = [&s, &options](const std::string& word) {
       try {
         s.parse(options, word);
-      } catch (const Error& e) {
+      } catch (const std::exception& e) {  // the table's Error, or anything else: a usage error
         throw CLI::ValidationError(e.what());
       }
     };

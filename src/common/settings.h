@@ -7,6 +7,7 @@
 //
 //   count<MapOptions>("batch", FT_SETTING_FIELD(training.batch), 1, 65536, "Instances per iteration",
 //                     kMapMetadata | kCheckpoint | kStatsJson)
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -21,6 +22,7 @@
 #include "common/error.h"
 #include "common/json_writer.h"
 #include "common/number_text.h"
+#include "common/word_list.h"
 
 namespace focustune::settings {
 
@@ -92,8 +94,9 @@ namespace detail {
 
 inline std::string range_text(double lo, double hi, bool above_lo, bool integer) {
   const auto num = [&](double v) { return integer ? std::to_string(uint64_t(v)) : number_text(v, 6); };
-  if (hi == std::numeric_limits<double>::infinity() || hi >= 1.8e19)
-    return (above_lo ? "above " : "at least ") + num(lo);
+  const bool unbounded = hi == std::numeric_limits<double>::infinity() || hi >= 1.8e19;
+  if (above_lo) return "above " + num(lo) + (unbounded ? "" : " and at most " + num(hi));
+  if (unbounded) return "at least " + num(lo);
   return "in " + num(lo) + ".." + num(hi);
 }
 
@@ -115,12 +118,15 @@ Setting<Options> count(std::string name, std::string field, Member member, uint6
     const uint64_t v = member(o);
     if (v < min || v > max) fail(ErrorCode::InvalidArgument, flag + " must be " + range + ", not " + std::to_string(v));
   };
-  s.parse = [member, flag, check = s.check](Options& o, const std::string& word) {
+  s.parse = [member, flag, range, check = s.check](Options& o, const std::string& word) {
     char* end = nullptr;
     errno = 0;
     const unsigned long long v = std::strtoull(word.c_str(), &end, 10);
-    if (word.empty() || word[0] == '-' || *end != '\0' || errno == ERANGE || v > std::numeric_limits<T>::max())
+    // Decimal digits only: strtoull alone would skip blanks and take a sign ("-5" wraps around).
+    if (word.empty() || word[0] < '0' || word[0] > '9' || *end != '\0')
       fail(ErrorCode::InvalidArgument, flag + " takes a whole number, not '" + word + "'");
+    if (errno == ERANGE || v > std::numeric_limits<T>::max())
+      fail(ErrorCode::InvalidArgument, flag + " must be " + range + ", not " + word);
     member(o) = T(v);
     check(o);
   };
@@ -147,7 +153,8 @@ Setting<Options> number(std::string name, std::string field, Member member, doub
   s.parse = [member, flag, check = s.check](Options& o, const std::string& word) {
     char* end = nullptr;
     const double v = std::strtod(word.c_str(), &end);
-    if (word.empty() || *end != '\0') fail(ErrorCode::InvalidArgument, flag + " takes a number, not '" + word + "'");
+    if (word.empty() || std::isspace(static_cast<unsigned char>(word[0])) || *end != '\0')
+      fail(ErrorCode::InvalidArgument, flag + " takes a number, not '" + word + "'");
     member(o) = v;
     check(o);
   };
@@ -160,7 +167,11 @@ Setting<Options> flag(std::string name, std::string field, Member member, std::s
   Setting<Options> s{std::move(name), std::move(field), std::move(help), Kind::Flag, records};
   s.text = s.exact = s.json = [member](const Options& o) { return std::string(member(o) ? "true" : "false"); };
   s.check = [](const Options&) {};
-  s.parse = [member](Options& o, const std::string& word) { member(o) = word != "false"; };
+  const std::string flag_name = s.flag();
+  s.parse = [member, flag_name](Options& o, const std::string& word) {
+    if (word != "true" && word != "false") fail(ErrorCode::InvalidArgument, flag_name + " is on or off, not '" + word + "'");
+    member(o) = word == "true";
+  };
   return s;
 }
 
@@ -182,9 +193,7 @@ Setting<Options> choice(std::string name, std::string field, Member member, std:
                         std::string help, unsigned records) {
   Setting<Options> s{std::move(name), std::move(field), std::move(help), Kind::Choice, records};
   for (const auto& w : words) s.choices.push_back(w.first);
-  std::string listed;
-  for (size_t i = 0; i < s.choices.size(); ++i)
-    listed += (i == 0 ? "" : i + 1 == s.choices.size() ? " or " : ", ") + s.choices[i];
+  const std::string listed = or_list(s.choices);
   const std::string flag = s.flag();
   s.text = s.exact = [member, words](const Options& o) {
     for (const auto& w : words)

@@ -7,6 +7,7 @@
 
 #include "common/byte_size.h"
 #include "common/error.h"
+#include "gpu/device_profile.h"
 #include "gpu/stream.h"
 #include "gpu/vk_check.h"
 
@@ -151,6 +152,7 @@ Context::Context(const ContextOptions& options) : options_(options) {
   if (!options_.memory_limit && !env("FOCUSTUNE_MEMORY_LIMIT").empty())
     options_.memory_limit = parse_byte_size(env("FOCUSTUNE_MEMORY_LIMIT"), "FOCUSTUNE_MEMORY_LIMIT");
   if (options_.disable_features.empty()) options_.disable_features = env("FOCUSTUNE_DISABLE_FEATURES");
+  if (options_.device_profile.empty()) options_.device_profile = env("FOCUSTUNE_DEVICE_PROFILE");
   if (!options_.inject_device_lost_at_submit && !env("FOCUSTUNE_INJECT_DEVICE_LOST").empty())
     options_.inject_device_lost_at_submit = uint32_t(std::strtoul(env("FOCUSTUNE_INJECT_DEVICE_LOST").c_str(), nullptr, 10));
   validation_ = options_.validation;
@@ -173,6 +175,10 @@ Context::Context(const ContextOptions& options) : options_(options) {
 
     const auto devices = query_devices(instance_);
     info_ = select_device(devices, options_.device);
+    // Before the device is created, like the features below: what a profile takes away is never
+    // enabled, so a kernel that used it anyway would be reported by the validation layer.
+    if (!options_.device_profile.empty())
+      info_ = apply_device_profile(info_, load_device_profile(options_.device_profile));
     disable_features(info_, options_.disable_features);
     uint32_t n = 0;
     FT_VK(vkEnumeratePhysicalDevices(instance_, &n, nullptr));

@@ -39,6 +39,9 @@ struct ContextOptions {
   // Leaves room for the renderer of an embedding app, and makes out-of-memory paths testable on
   // any machine. Also $FOCUSTUNE_MEMORY_LIMIT ("512M", "2G").
   uint64_t memory_limit = 0;
+  // A device profile (device_profile.h) to present the device as: a shipped profile's name or the
+  // path of a profile JSON file; empty = $FOCUSTUNE_DEVICE_PROFILE, else none.
+  std::string device_profile;
   // Device features to treat as absent although the driver has them, comma-separated:
   // "storage16" (16-bit storage buffers), "float16" (fp16 arithmetic), "subgroups", "texels"
   // (uniform texel buffers of R32F, R16F, RGBA32F and RGBA16F). Runs the

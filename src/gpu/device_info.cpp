@@ -87,6 +87,14 @@ static DeviceInfo read_device(VkPhysicalDevice dev, uint32_t index) {
   info.max_memory_allocation_count = lim.maxMemoryAllocationCount;
   info.max_push_constants_size = lim.maxPushConstantsSize;
   info.max_bound_descriptor_sets = lim.maxBoundDescriptorSets;
+  info.max_per_stage_storage_buffers = lim.maxPerStageDescriptorStorageBuffers;
+  info.max_per_stage_uniform_buffers = lim.maxPerStageDescriptorUniformBuffers;
+  info.max_per_stage_sampled_images = lim.maxPerStageDescriptorSampledImages;
+  info.max_per_stage_resources = lim.maxPerStageResources;
+  info.max_descriptor_set_storage_buffers = lim.maxDescriptorSetStorageBuffers;
+  info.max_descriptor_set_sampled_images = lim.maxDescriptorSetSampledImages;
+  info.max_uniform_buffer_range = lim.maxUniformBufferRange;
+  info.min_uniform_buffer_offset_alignment = lim.minUniformBufferOffsetAlignment;
   info.min_storage_buffer_offset_alignment = lim.minStorageBufferOffsetAlignment;
   info.max_texel_buffer_elements = lim.maxTexelBufferElements;
   info.min_texel_buffer_offset_alignment = lim.minTexelBufferOffsetAlignment;

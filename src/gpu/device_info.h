@@ -28,6 +28,16 @@ struct DeviceInfo {
   uint32_t max_memory_allocation_count = 0;
   uint32_t max_push_constants_size = 0;
   uint32_t max_bound_descriptor_sets = 0;
+  // Descriptors a compute stage (and one set) may use: a kernel's storage buffers, and its uniform
+  // texel buffers, which count as sampled images. Vulkan's minimum for storage buffers is 4.
+  uint32_t max_per_stage_storage_buffers = 0;
+  uint32_t max_per_stage_uniform_buffers = 0;
+  uint32_t max_per_stage_sampled_images = 0;
+  uint32_t max_per_stage_resources = 0;
+  uint32_t max_descriptor_set_storage_buffers = 0;
+  uint32_t max_descriptor_set_sampled_images = 0;
+  uint64_t max_uniform_buffer_range = 0;
+  uint64_t min_uniform_buffer_offset_alignment = 0;
   uint64_t min_storage_buffer_offset_alignment = 0;
   uint32_t max_texel_buffer_elements = 0;
   uint64_t min_texel_buffer_offset_alignment = 0;
@@ -50,6 +60,15 @@ struct DeviceInfo {
   float timestamp_period_ns = 0.0f;
   uint32_t timestamp_valid_bits = 0;
   uint32_t compute_queue_family = 0;
+
+  // Set when a device profile (device_profile.h) presents this device as another: its name, its
+  // source, and the limits and features it made stricter than the real device's.
+  std::string profile;
+  std::string profile_source;
+  std::vector<std::string> limited_by_profile;
+
+  // The name, and the profile it is presented as: for messages about a limit.
+  std::string display_name() const { return profile.empty() ? name : name + " as profile '" + profile + "'"; }
 
   // Lower is preferred: discrete > integrated > virtual > CPU > other.
   int type_rank() const;

@@ -38,6 +38,24 @@ static std::string cache_key(const PipelineDesc& d) {
   return key;
 }
 
+// The device's descriptor limits, which the validation layer checks only against the real device,
+// never against a profile: a kernel binding more storage buffers than a phone allows must fail
+// here, loudly, on any machine.
+void PipelineCache::check_descriptor_limits(const std::string& n, const ShaderInterface& iface) const {
+  const uint32_t storage = uint32_t(iface.storage_buffer_bindings.size());
+  const uint32_t texels = uint32_t(iface.texel_buffer_bindings.size());
+  const auto over = [&](uint32_t used, const char* what, const char* limit, uint32_t allowed) {
+    if (used > allowed)
+      fail(ErrorCode::Unsupported, "kernel '" + n + "' binds " + std::to_string(used) + " " + what + ", more than the " +
+                                       limit + " of " + std::to_string(allowed) + " on " + info_.display_name());
+  };
+  over(storage, "storage buffers", "maxPerStageDescriptorStorageBuffers", info_.max_per_stage_storage_buffers);
+  over(storage, "storage buffers", "maxDescriptorSetStorageBuffers", info_.max_descriptor_set_storage_buffers);
+  over(texels, "uniform texel buffers", "maxPerStageDescriptorSampledImages", info_.max_per_stage_sampled_images);
+  over(texels, "uniform texel buffers", "maxDescriptorSetSampledImages", info_.max_descriptor_set_sampled_images);
+  over(storage + texels, "descriptors", "maxPerStageResources", info_.max_per_stage_resources);
+}
+
 void PipelineCache::validate(const PipelineDesc& desc, const ShaderInterface& iface) const {
   const std::string& n = desc.shader;
   const uint64_t invocations = uint64_t(desc.local_size[0]) * desc.local_size[1] * desc.local_size[2];
@@ -55,6 +73,8 @@ void PipelineCache::validate(const PipelineDesc& desc, const ShaderInterface& if
                                      std::to_string(info_.max_shared_memory) + ")");
   if (desc.push_constant_bytes > 128 || desc.push_constant_bytes > info_.max_push_constants_size)
     fail(ErrorCode::Unsupported, "kernel '" + n + "': push constants larger than 128 bytes");
+
+  check_descriptor_limits(n, iface);
 
   std::vector<uint32_t> expected(desc.bindings), declared = iface.storage_buffer_bindings;
   for (uint32_t i = 0; i < desc.bindings; ++i) expected[i] = i;

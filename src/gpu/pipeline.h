@@ -55,6 +55,7 @@ class PipelineCache {
 
  private:
   void validate(const PipelineDesc& desc, const ShaderInterface& iface) const;
+  void check_descriptor_limits(const std::string& name, const ShaderInterface& iface) const;
 
   VkDevice device_;
   const DeviceInfo& info_;

@@ -18,6 +18,9 @@ struct Augmentation {
   double contrast = 1.0;
 };
 
+// The rows a warp may resize an image to: mapping heights and query heights alike.
+constexpr uint32_t kMinHeight = 8, kMaxHeight = 8192;
+
 struct AugmentationRanges {
   double scale_min = 2.0 / 3.0, scale_max = 1.5;
   double angle_max_deg = 15.0;

@@ -23,7 +23,7 @@ HeadSource head_source_from_map(const std::string& map_path) {
   s.heads = std::move(m.clusters);
   s.backbone.name = m.backbone;
   s.backbone_hash = m.backbone_hash;
-  s.gray = m.gray_mode == "luma" ? image::GrayMode::Luma : image::GrayMode::MeanRgb;
+  s.gray = image::gray_mode_from_name(m.gray_mode).value_or(image::GrayMode::MeanRgb);
   s.height = m.image_height;
   s.origin = map_path;
   return s;
@@ -35,7 +35,7 @@ HeadSource head_source_from_ace_head(const std::string& head_path, const std::st
   s.backbone.name = backbone_name;
   // ACE's loader converts to gray with luma weights before its encoder (or XFeat).
   s.gray = image::GrayMode::Luma;
-  s.height = 480;
+  s.height = kAceHeadHeight;
   s.origin = head_path;
   return s;
 }

@@ -38,7 +38,11 @@ struct HeadSource {
 
 // A focustune map: its heads, backbone name and hash, gray conversion and mapping height.
 HeadSource head_source_from_map(const std::string& map_path);
-// ACE's head.pt (a single head), trained at 480 rows on luma gray; the backbone is the caller's.
+// The rows ACE's code maps and queries at (its image_height), so the rows its heads expect.
+constexpr uint32_t kAceHeadHeight = 480;
+
+// ACE's head.pt (a single head), trained at kAceHeadHeight rows on luma gray; the backbone is the
+// caller's.
 HeadSource head_source_from_ace_head(const std::string& head_path, const std::string& backbone_name);
 
 struct LocalizerOptions {

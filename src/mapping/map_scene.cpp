@@ -30,14 +30,14 @@ namespace {
 // The training buffers' layout and capacity: `fill.buffer` instances each when they fit next to
 // the training's working set, else as many as fit with --fit-buffer (a resume keeps the capacity
 // it trained on, not what happens to be free now).
-TrainingBufferOptions plan_buffers(gpu::Context& ctx, const MapOptions& o, uint32_t channels,
-                                   const std::optional<MapCheckpoint>& resumed) {
+TrainingBufferOptions plan_buffers(gpu::Context& ctx, const FillOptions& fill, const TrainingOptions& training,
+                                   uint32_t clusters, uint32_t channels, const std::optional<MapCheckpoint>& resumed) {
   TrainingBufferOptions b;
   b.channels = channels;
   b.feature_type = ctx.info().storage_16bit ? nn::DType::F16 : nn::DType::F32;
-  BufferBudgetRequest r{o.fill.buffer, o.fill.fit_buffer, o.clusters, channels, b.feature_type, o.training};
-  const uint64_t saved = resumed && o.fill.fit_buffer ? checkpoint_buffer_capacity(*resumed) : 0;
-  if (saved > 0 && saved <= o.fill.buffer) {
+  BufferBudgetRequest r{fill.buffer, fill.fit_buffer, clusters, channels, b.feature_type, training};
+  const uint64_t saved = resumed && fill.fit_buffer ? checkpoint_buffer_capacity(*resumed) : 0;
+  if (saved > 0 && saved <= fill.buffer) {
     r.instances = saved;
     r.allow_fewer = false;
   }
@@ -51,8 +51,8 @@ std::map<std::string, std::string> resume_settings(gpu::Context& ctx, const MapO
                                                    const backbone::Backbone& net, const TrainingBufferOptions& b,
                                                    const std::optional<MapCheckpoint>& resumed) {
   if (o.checkpoint.file.empty()) return {};
-  const RunFacts facts{net.weights_hash(), ctx.info().name, ctx.info().driver_info, b.capacity, b.feature_type,
-                       uint32_t(in.frames.frames.size()), in.clustering.means};
+  const RunFacts facts{net.weights_hash(), net.feature_dtype(), ctx.info().name, ctx.info().driver_info, b.capacity,
+                       b.feature_type, uint32_t(in.frames.frames.size()), in.clustering.means};
   std::map<std::string, std::string> settings = checkpoint_settings(o, facts);
   if (resumed) {
     check_resume(o.checkpoint.file, *resumed, settings, o.clusters);
@@ -125,7 +125,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   std::optional<FocusSeeds> seeds;
   if (in.model) seeds.emplace(ctx, *in.model);
   const std::optional<MapCheckpoint> resumed = read_resume_checkpoint(o.checkpoint);
-  const TrainingBufferOptions layout = plan_buffers(ctx, o, net->channels(), resumed);
+  const TrainingBufferOptions layout = plan_buffers(ctx, o.fill, o.training, o.clusters, net->channels(), resumed);
   st.buffer_capacity = layout.capacity;
   std::map<std::string, std::string> settings = resume_settings(ctx, o, in, *net, layout, resumed);
 

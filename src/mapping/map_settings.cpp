@@ -4,6 +4,7 @@
 
 #include "backbone/backbone.h"
 #include "common/error.h"
+#include "train/head_trainer.h"
 
 namespace focustune::mapping {
 
@@ -49,7 +50,7 @@ void describe_sampling(std::vector<MapSetting>& s) {
                                  "Focus seeds: the points each image observes, or every point in front of it",
                                  kEverywhere)
                   .applying_if(focus));
-  s.push_back(number<MapOptions>("radius", FT_SETTING_FIELD(sampling.radius), 0, 1e7, true,
+  s.push_back(number<MapOptions>("radius", FT_SETTING_FIELD(sampling.radius), 0, kInf, true,
                                  "Focus radius in pixels of the mapping images", kEverywhere)
                   .applying_if(focus));
   s.push_back(count<MapOptions>("samples_per_image", FT_SETTING_FIELD(sampling.samples_per_image), 1, 1u << 24,
@@ -65,7 +66,8 @@ void describe_fill(std::vector<MapSetting>& s) {
                                "When --buffer does not fit in GPU memory, use as many instances as fit (default: "
                                "stop and say how many fit)",
                                kStatsJson));
-  s.push_back(count<MapOptions>("height", FT_SETTING_FIELD(fill.height), 8, 8192, "Rows of the mapping images", kRun));
+  s.push_back(count<MapOptions>("height", FT_SETTING_FIELD(fill.height), image::kMinHeight, image::kMaxHeight,
+                                "Rows of the mapping images", kRun));
   s.push_back(number<MapOptions>("scale_min", FT_SETTING_FIELD(fill.augmentation.scale_min), 0, 16, true,
                                  "Augmentation: smallest extra scale of a visit", kRun));
   s.push_back(number<MapOptions>("scale_max", FT_SETTING_FIELD(fill.augmentation.scale_max), 0, 16, true,
@@ -88,7 +90,7 @@ void describe_training(std::vector<MapSetting>& s) {
                                 "Channels of the head's hidden layers", kRun));
   s.push_back(count<MapOptions>("epochs", FT_SETTING_FIELD(training.epochs), 1, 1u << 20, "Passes over the buffer",
                                 kEverywhere));
-  s.push_back(count<MapOptions>("batch", FT_SETTING_FIELD(training.batch), 1, 65536,
+  s.push_back(count<MapOptions>("batch", FT_SETTING_FIELD(training.batch), 1, train::kMaxBatch,
                                 "Instances per iteration (the map records the batch used, at most the buffer)",
                                 kEverywhere));
   s.push_back(number<MapOptions>("max_lr", FT_SETTING_FIELD(training.max_lr), 0, kInf, true,
@@ -98,12 +100,13 @@ void describe_training(std::vector<MapSetting>& s) {
 
 void describe_backbone(std::vector<MapSetting>& s) {
   s.push_back(choice<MapOptions>("backbone", FT_SETTING_FIELD(backbone.name), backbone_words(),
-                                 "xfeat, xfeat-multiscale (XFeat's three scales concatenated, 192-d) or ace "
-                                 "(ACE's encoder)",
+                                 "The frozen feature extractor (docs/backbones.md: xfeat-multiscale is XFeat's three "
+                                 "scales concatenated, 192-d; ace is ACE's encoder)",
                                  kRun));
   s.push_back(text<MapOptions>("weights", FT_SETTING_FIELD(backbone.weights), backbone::weights_help(), kNowhere));
+  // The checkpoint keeps the storage type it resolved to (resume.h), not the word asked for.
   s.push_back(choice<MapOptions>("precision", FT_SETTING_FIELD(backbone.precision), nn::precision_words(),
-                                 nn::precision_help(), kRun));
+                                 nn::precision_help(), kStatsJson));
 }
 
 // Long runs and pictures.

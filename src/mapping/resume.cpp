@@ -16,6 +16,7 @@ std::map<std::string, std::string> checkpoint_settings(const MapOptions& o, cons
   k["backbone_hash"] = std::to_string(f.backbone_hash);
   k["device"] = f.device;
   k["driver"] = f.driver;
+  k["activations"] = nn::dtype_suffix(f.activations);
   k["buffer_features"] = nn::dtype_suffix(f.buffer_type);
   k["buffer_capacity"] = std::to_string(f.buffer_capacity);
   k["images"] = std::to_string(f.frames);

@@ -19,6 +19,7 @@ namespace focustune::mapping {
 // Facts of this run that the options alone do not give.
 struct RunFacts {
   uint64_t backbone_hash = 0;    // Backbone::weights_hash()
+  nn::DType activations = nn::DType::F32;  // Backbone::feature_dtype(): what --precision resolved to
   std::string device, driver;    // gpu::DeviceInfo name and driver_info
   uint64_t buffer_capacity = 0;  // per cluster, after --fit-buffer
   nn::DType buffer_type = nn::DType::F16;

@@ -15,7 +15,7 @@ uint64_t write_scene_map(const MapOptions& o, const backbone::Backbone& net, con
   m.backbone = net.name();
   m.backbone_hash = net.weights_hash();
   m.image_height = o.fill.height;
-  m.gray_mode = net.gray_conversion().mode == image::GrayMode::Luma ? "luma" : "mean";
+  m.gray_mode = image::gray_mode_name(net.gray_conversion().mode);
   MapOptions took_effect = o;
   took_effect.fill.buffer = stats.buffer_capacity;
   took_effect.training.batch = trained.heads.back().batch;

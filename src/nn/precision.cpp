@@ -1,6 +1,7 @@
 #include "nn/precision.h"
 
 #include "common/error.h"
+#include "common/word_list.h"
 
 namespace focustune::nn {
 
@@ -11,7 +12,12 @@ const std::vector<std::pair<std::string, Precision>>& precision_words() {
 }
 
 const char* precision_help() {
-  return "Backbone activation storage: fp32, fp16, or auto (fp16 where the device has 16-bit storage)";
+  static const std::string help = [] {
+    std::vector<std::string> words;
+    for (const auto& [w, p] : precision_words()) words.push_back(w);
+    return "Backbone activation storage: " + or_list(words) + " (auto: fp16 where the device has 16-bit storage)";
+  }();
+  return help.c_str();
 }
 
 DType storage_type(Precision precision, const gpu::Context& ctx) {

@@ -24,7 +24,7 @@ const std::string kOp = "head_trainer";
 // Column sums: work groups of kColsX columns x kColsY row lanes, each summing kChunkRows rows.
 // Two passes cover up to kChunkRows^2 rows, the batch limit.
 constexpr uint32_t kColsX = 32, kColsY = 4, kChunkRows = 256;
-constexpr uint32_t kMaxBatch = kChunkRows * kChunkRows;
+static_assert(kMaxBatch == kChunkRows * kChunkRows, "two column-sum passes cover the largest batch");
 
 gpu::BufferRange whole(const gpu::Buffer& b, uint64_t floats) { return {&b, 0, floats * sizeof(float)}; }
 

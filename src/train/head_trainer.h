@@ -52,8 +52,11 @@ struct GatherArgs {
 };
 void gather_batch(gpu::Stream& s, const GatherArgs& args);
 
+// The largest batch a step takes (two passes of the gradient's column sums cover it).
+constexpr uint32_t kMaxBatch = 65536;
+
 struct HeadTrainerOptions {
-  uint32_t max_batch = 5120;  // activations are allocated for this many instances
+  uint32_t max_batch = 0;  // activations are allocated for this many instances, 1..kMaxBatch
   OneCycle lr;
   AdamWOptions adamw;  // its lr is ignored: the one-cycle schedule sets it
   LossConstants loss;
