@@ -48,11 +48,11 @@ void ours(benchmark::State& state) {
   o.max_batch = kBatch;
   train::HeadTrainer trainer(ctx, init, o);
   gpu::Buffer features = nn::upload_floats(ctx, random_vector(size_t(kBatch) * kIn, 2), nn::DType::F16, "features");
-  std::vector<float> pixels = random_vector(size_t(kBatch) * 2, 3, 0, 480);
-  gpu::Buffer gpixels = nn::upload_floats(ctx, pixels, nn::DType::F32, "pixels");
-  std::vector<uint32_t> visits(kBatch, 0);
-  gpu::Buffer gvisits = ctx.create_buffer(kBatch * 4, "visits");
-  ctx.upload(gvisits, visits.data(), kBatch * 4);
+  // Targets: a pixel (x, y as fp32) and visit row 0 per instance.
+  const std::vector<float> pixels = random_vector(size_t(kBatch) * 2, 3, 0, 480);
+  std::vector<float> targets;
+  for (size_t i = 0; i < kBatch; ++i) targets.insert(targets.end(), {pixels[2 * i], pixels[2 * i + 1], 0.0f});
+  gpu::Buffer gtargets = nn::upload_floats(ctx, targets, nn::DType::F32, "targets");  // 0.0f is visit 0's bits
   mapping::VisitRecord r{{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 2}, {500, 500, 320, 240}};
   gpu::Buffer table = ctx.create_buffer(sizeof r, "visit table");
   ctx.upload(table, &r, sizeof r);
@@ -60,8 +60,7 @@ void ours(benchmark::State& state) {
   b.size = kBatch;
   b.features = {&features};
   b.feature_type = nn::DType::F16;
-  b.pixels = {&gpixels};
-  b.visits = {&gvisits};
+  b.targets = {&gtargets};
   b.visit_table = {&table};
   b.visit_count = 1;
   uint64_t it = 0;

@@ -5,21 +5,19 @@
 //   c = R x + t;  p = K c, p_z clamped to >= depth_min;  e = |p_xy / p_z - target|_1
 //   valid (depth_min <= c_z <= depth_max, e <= max_error):  w tanh(e / w)
 //   invalid:  |c - depth_target K^-1 [target, 1]|_1
-// d_raw is d (batch loss) / d raw, i.e. already divided by the batch size. stats[i] is the
-// instance's loss and stats[batch + i] 1 when valid, else 0 (summed afterwards for the stats).
+// Outputs, in one binding (4 storage buffers in all: what every device allows): d_raw, d (batch
+// loss) / d raw, i.e. already divided by the batch size; the scene coordinates; stats, the
+// instance's loss at i and 1 when valid, else 0, at batch + i (summed afterwards for the stats).
 // The formulas and branch conditions follow src/cpu_reference/reprojection_loss.cpp and
 // src/head/dehomogenise.cpp line by line, so the two agree up to fp32 rounding.
 //! variant head_loss:
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
-layout(std430, binding = 0) readonly buffer Raw { float raw[]; };        // batch x outs
-layout(std430, binding = 1) readonly buffer Pixels { float pixels[]; };  // batch x 2
-layout(std430, binding = 2) readonly buffer Visits { uint visits[]; };   // batch
-layout(std430, binding = 3) readonly buffer Table { float table[]; };    // rows of 16 floats
-layout(std430, binding = 4) writeonly buffer DRaw { float d_raw[]; };    // batch x outs
-layout(std430, binding = 5) writeonly buffer Scene { float scene[]; };   // batch x 3
-layout(std430, binding = 6) writeonly buffer Stats { float stats[]; };   // 2 x batch
+layout(std430, binding = 0) readonly buffer Raw { float raw[]; };          // batch x outs
+layout(std430, binding = 1) readonly buffer Targets { uint targets[]; };   // batch x (x, y fp32 bits, visit)
+layout(std430, binding = 2) readonly buffer Table { float table[]; };      // rows of 16 floats
+layout(std430, binding = 3) writeonly buffer Out { float out_[]; };        // d_raw, scene, stats
 #include "push_constants/head_loss.h"
 
 float sgn(float v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
@@ -50,14 +48,15 @@ void main() {
   }
   const vec3 x = o * inv_h + mean;
 
-  const uint row = p.table_first + 16u * min(visits[p.visits_first + i], p.visit_count - 1u);
+  const uint ti = p.targets_first + 3u * i;
+  const uint row = p.table_first + 16u * min(targets[ti + 2u], p.visit_count - 1u);
   // R rows and t from the row-major 3x4 camera-from-world.
   const vec3 r0 = vec3(table[row], table[row + 1u], table[row + 2u]);
   const vec3 r1 = vec3(table[row + 4u], table[row + 5u], table[row + 6u]);
   const vec3 r2 = vec3(table[row + 8u], table[row + 9u], table[row + 10u]);
   const vec3 t = vec3(table[row + 3u], table[row + 7u], table[row + 11u]);
   const float fx = table[row + 12u], fy = table[row + 13u], cx = table[row + 14u], cy = table[row + 15u];
-  const vec2 target = vec2(pixels[p.pixels_first + 2u * i], pixels[p.pixels_first + 2u * i + 1u]);
+  const vec2 target = vec2(uintBitsToFloat(targets[ti]), uintBitsToFloat(targets[ti + 1u]));
 
   const vec3 c = vec3(dot(r0, x), dot(r1, x), dot(r2, x)) + t;
   const vec3 pc = vec3(fx * c.x + cx * c.z, fy * c.y + cy * c.z, c.z);
@@ -85,13 +84,14 @@ void main() {
   }
   const vec3 dx = (dc.x * r0 + dc.y * r1 + dc.z * r2) * p.inv_batch;  // R^T dc, per batch
 
-  d_raw[i * outs] = dx.x * inv_h;
-  d_raw[i * outs + 1u] = dx.y * inv_h;
-  d_raw[i * outs + 2u] = dx.z * inv_h;
-  if (p.homogeneous != 0u) d_raw[i * 4u + 3u] = dot(dx, dx_do3);
-  scene[3u * i] = x.x;
-  scene[3u * i + 1u] = x.y;
-  scene[3u * i + 2u] = x.z;
-  stats[i] = loss;
-  stats[p.batch + i] = valid ? 1.0 : 0.0;
+  const uint dr = p.d_raw_first + i * outs, sc = p.scene_first + 3u * i;
+  out_[dr] = dx.x * inv_h;
+  out_[dr + 1u] = dx.y * inv_h;
+  out_[dr + 2u] = dx.z * inv_h;
+  if (p.homogeneous != 0u) out_[dr + 3u] = dot(dx, dx_do3);
+  out_[sc] = x.x;
+  out_[sc + 1u] = x.y;
+  out_[sc + 2u] = x.z;
+  out_[p.stats_first + i] = loss;
+  out_[p.stats_first + p.batch + i] = valid ? 1.0 : 0.0;
 }

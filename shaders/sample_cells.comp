@@ -8,7 +8,8 @@
 // (uniform draw mod n); none when no cell is allowed. Every draw is a function of
 // (seed, stream, sample index) only (shaders/include/random.glsl), so the result is
 // deterministic and src/cpu_reference/sample_cells.cpp reproduces it exactly.
-// counts = {allowed cells, samples written}: the host reads them back after the submit.
+// draws = {allowed cells, samples written, then the sampled cells}: the host reads the two counts
+// back after the submit; one binding for both keeps the kernel within 4 storage buffers.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 #include "random.glsl"
@@ -17,8 +18,7 @@ layout(std430, binding = 0) readonly buffer Mask { uint mask[]; };  // 1 = allow
 // Written and then read by other invocations of the group: coherent, ordered by
 // memoryBarrierBuffer() + barrier().
 layout(std430, binding = 1) coherent buffer List { uint list[]; };
-layout(std430, binding = 2) writeonly buffer Sampled { uint sampled[]; };
-layout(std430, binding = 3) writeonly buffer Counts { uint counts[]; };
+layout(std430, binding = 2) writeonly buffer Draws { uint draws[]; };
 #include "push_constants/sample_cells.h"
 
 shared uint partial[gl_WorkGroupSize.x];
@@ -47,12 +47,12 @@ void main() {
 
   const uint written = n == 0u ? 0u : p.samples;
   if (lid == 0u) {
-    counts[p.counts_first] = n;
-    counts[p.counts_first + 1u] = written;
+    draws[p.draws_first] = n;
+    draws[p.draws_first + 1u] = written;
   }
   const uint key = rng32_key(p.seed, p.stream);
   for (uint s = lid; s < written; s += L) {
     const uint j = n >= p.samples ? rng32_permute(key, s, n) : rng32_draw(key, s) % n;
-    sampled[p.sampled_first + s] = list[p.list_first + j];
+    draws[p.draws_first + 2u + s] = list[p.list_first + j];
   }
 }

@@ -174,9 +174,21 @@ head::HeadParams make_head(const Case& c, uint64_t seed) {
 
 // GPU copies of a HostBatch; each array starts `offset` elements into its buffer.
 struct DeviceBatch {
-  gpu::Buffer features, pixels, visits, table;
+  gpu::Buffer features, targets, table;
   train::HeadBatch batch;
 };
+
+// Targets as the training buffer stores them: per instance the pixel (x, y as fp32 bits), then
+// the visit row.
+std::vector<uint32_t> pack_targets(const std::vector<float>& pixels, const std::vector<uint32_t>& visits) {
+  std::vector<uint32_t> w;
+  for (size_t i = 0; i < visits.size(); ++i) {
+    uint32_t xy[2];
+    std::memcpy(xy, &pixels[2 * i], 8);
+    w.insert(w.end(), {xy[0], xy[1], visits[i]});
+  }
+  return w;
+}
 
 template <class T>
 std::vector<T> padded(const std::vector<T>& v, uint32_t offset) {
@@ -189,17 +201,15 @@ DeviceBatch upload_batch(gpu::Context& ctx, const HostBatch& h, const Case& c) {
   DeviceBatch d;
   const size_t es = nn::dtype_bytes(c.features);
   d.features = nn::upload_floats(ctx, padded(h.features, c.offset), c.features, "features");
-  d.pixels = nn::upload_floats(ctx, padded(h.pixels, c.offset), DType::F32, "pixels");
-  const std::vector<uint32_t> visits = padded(h.visits, c.offset);
-  d.visits = ctx.create_buffer(visits.size() * 4, "visits");
-  ctx.upload(d.visits, visits.data(), visits.size() * 4);
+  const std::vector<uint32_t> targets = padded(pack_targets(h.pixels, h.visits), c.offset);
+  d.targets = ctx.create_buffer(targets.size() * 4, "targets");
+  ctx.upload(d.targets, targets.data(), targets.size() * 4);
   d.table = ctx.create_buffer(h.table.size() * sizeof(mapping::VisitRecord), "visit table");
   ctx.upload(d.table, h.table.data(), h.table.size() * sizeof(mapping::VisitRecord));
   d.batch.size = c.batch;
   d.batch.features = {&d.features, c.offset * es, VK_WHOLE_SIZE};
   d.batch.feature_type = c.features;
-  d.batch.pixels = {&d.pixels, c.offset * 4ull, VK_WHOLE_SIZE};
-  d.batch.visits = {&d.visits, c.offset * 4ull, VK_WHOLE_SIZE};
+  d.batch.targets = {&d.targets, c.offset * 4ull, VK_WHOLE_SIZE};
   d.batch.visit_table = {&d.table};
   d.batch.visit_count = uint32_t(h.table.size());
   return d;
@@ -353,8 +363,10 @@ TEST_F(HeadTrainingDeterminism, SameInputsGiveBitIdenticalParameters) {
   const HostBatch h = make_batch(c, 23);
   DeviceBatch d = upload_batch(ctx(), h, c);
   std::vector<head::HeadParams> results;
+  train::HeadTrainerOptions o;
+  o.max_batch = c.batch;
   for (int run = 0; run < 2; ++run) {
-    train::HeadTrainer trainer(ctx(), head);
+    train::HeadTrainer trainer(ctx(), head, o);
     for (uint64_t it = 0; it < 2; ++it) {
       gpu::Stream s(ctx());
       trainer.step(s, d.batch, it, 5);
@@ -414,7 +426,7 @@ TEST_F(HeadTrainingDeterminism, LossFallsOnAFixedBatch) {
 
 class GatherBatchTest : public GpuTest, public ::testing::WithParamInterface<DType> {};
 
-TEST_P(GatherBatchTest, CopiesRowsPixelsAndVisitsExactly) {
+TEST_P(GatherBatchTest, CopiesRowsAndTargetsExactly) {
   const DType t = GetParam();
   if (t == DType::F16) skip_without_fp16();
   const uint32_t capacity = 50, channels = 13, slots = 30, off = 3;
@@ -433,32 +445,29 @@ TEST_P(GatherBatchTest, CopiesRowsPixelsAndVisitsExactly) {
     ctx().upload(b, w.data(), w.size() * 4);
     return b;
   };
-  gpu::Buffer sf = upload(padded(features, off), t), sp = upload(padded(pixels, off)), sv = words(visits),
-              pr = words(pairs);
-  const std::vector<float> sentinel_f(size_t(slots) * channels + off, -7.0f), sentinel_p(slots * 2 + off, -7.0f);
-  gpu::Buffer df = upload(sentinel_f, t), dp = upload(sentinel_p), dv = words(std::vector<uint32_t>(slots, 0xdeadu));
+  const std::vector<uint32_t> targets = pack_targets(pixels, visits);
+  gpu::Buffer sf = upload(padded(features, off), t), st = words(targets), pr = words(pairs);
+  const std::vector<float> sentinel_f(size_t(slots) * channels + off, -7.0f);
+  gpu::Buffer df = upload(sentinel_f, t), dt = words(std::vector<uint32_t>(slots * 3, 0xdeadu));
   const size_t es = nn::dtype_bytes(t);
   gpu::Stream s(ctx());
-  train::gather_batch(s, {count, channels, t, capacity, {&sf, off * es}, {&sp, off * 4}, {&sv, off * 4},
-                          {&pr, off * 4}, slots, {&df, off * es}, {&dp, off * 4}, {&dv, off * 4}});
+  train::gather_batch(s, {count, channels, t, capacity, {&sf, off * es}, {&st, off * 4}, {&pr, off * 4}, slots,
+                          {&df, off * es}, {&dt, off * 4}});
   s.submit();
 
-  std::vector<float> want_f(sentinel_f.begin() + off, sentinel_f.end()), want_p(sentinel_p.begin() + off, sentinel_p.end());
-  std::vector<uint32_t> want_v(slots, 0xdeadu);
+  std::vector<float> want_f(sentinel_f.begin() + off, sentinel_f.end());
+  std::vector<uint32_t> want_t(slots * 3, 0xdeadu);
   for (uint32_t k = 0; k < count; ++k) {
     const uint32_t src = std::min(pairs[2 * k], capacity - 1), dst = pairs[2 * k + 1];
     if (dst >= slots) continue;
     for (uint32_t c = 0; c < channels; ++c) want_f[dst * channels + c] = features[src * channels + c];
-    want_p[2 * dst] = pixels[2 * src];
-    want_p[2 * dst + 1] = pixels[2 * src + 1];
-    want_v[dst] = visits[src];
+    for (uint32_t w = 0; w < 3; ++w) want_t[3 * dst + w] = targets[3 * src + w];
   }
-  std::vector<float> got_f = download(df, sentinel_f.size(), t), got_p = download(dp, sentinel_p.size());
-  std::vector<uint32_t> got_v(slots + off);
-  ctx().download(dv, got_v.data(), got_v.size() * 4);
+  std::vector<float> got_f = download(df, sentinel_f.size(), t);
+  std::vector<uint32_t> got_t(slots * 3 + off);
+  ctx().download(dt, got_t.data(), got_t.size() * 4);
   EXPECT_EQ(std::vector<float>(got_f.begin() + off, got_f.end()), want_f);
-  EXPECT_EQ(std::vector<float>(got_p.begin() + off, got_p.end()), want_p);
-  EXPECT_EQ(std::vector<uint32_t>(got_v.begin() + off, got_v.end()), want_v);
+  EXPECT_EQ(std::vector<uint32_t>(got_t.begin() + off, got_t.end()), want_t);
   EXPECT_EQ(got_f[0], -7.0f);  // nothing before the destination's offset
 }
 

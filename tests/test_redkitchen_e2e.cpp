@@ -40,8 +40,8 @@ std::string read_text(const std::string& path) {
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
-// What a map's bits depend on besides its inputs and settings: the Vulkan device and driver, the
-// CPU (lavapipe's LLVM compiles every kernel for the host CPU it runs on), and the compiler and
+// What a map's bits depend on besides its inputs and settings: the Vulkan device and driver (and
+// the device profile it is presented as, which picks kernels and the feature type), the CPU (lavapipe's LLVM compiles every kernel for the host CPU it runs on), and the compiler and
 // flags of this build (host arithmetic, e.g. FMA contraction, feeds the GPU's inputs).
 std::string arithmetic_fingerprint() {
   const gpu::DeviceInfo& d = shared_context().info();
@@ -54,7 +54,7 @@ std::string arithmetic_fingerprint() {
     key.erase(key.find_last_not_of(" \t") + 1);
     cpu.emplace(key, colon + 2 <= line.size() ? line.substr(colon + 2) : "");
   }
-  return d.name + " | " + d.driver_info + " | " + cpu["model name"] + " family " + cpu["cpu family"] + " model " +
+  return d.display_name() + " | " + d.driver_info + " | " + cpu["model name"] + " family " + cpu["cpu family"] + " model " +
          cpu["model"] + " stepping " + cpu["stepping"] + " | " + FOCUSTUNE_BUILD_FINGERPRINT;
 }
 
@@ -136,6 +136,9 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
 // queries), FocusTune sampling: measured 45.7% within 5cm/5deg, 69.3% within 10cm/5deg, median
 // 1.38 deg / 5.5 cm, about a minute of mapping on lavapipe (uniform sampling: 22.0% / 66.0%);
 // seeds 2090 and 2091 gave 30.7% / 65.0% and 44.3% / 65.3%: the floors below hold for all three.
+// Under device profiles (tools/test.sh runs this case under two): nvidia-desktop's GPU kernels
+// give this map byte for byte; android-baseline-2022 (no fp16 storage, so fp32 features) gives
+// 42.3% / 65.0%, median 1.55 deg / 6.1 cm, within the seed spread above.
 TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
   const std::string scene = shared_root() + "/data/7scenes_redkitchen";
   if (shared_path("data/7scenes_redkitchen/sfm/images.bin").empty() ||

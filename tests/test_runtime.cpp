@@ -2,6 +2,8 @@
 // tracking, bounded submits, transfers, profiling, and that validation messages are caught.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "common/error.h"
 #include "cpu_reference/elementwise.h"
 #include "gpu/device_info.h"
@@ -10,6 +12,7 @@
 #include "gpu/spirv_reflect.h"
 #include "gpu_test.h"
 #include "nn/ops/elementwise.h"
+#include "nn/ops/gemm.h"
 
 namespace focustune::test {
 
@@ -339,6 +342,44 @@ TEST(Runtime, ProfilerRecordsKernelTimes) {
   ASSERT_EQ(entries.count("add_q4_f32"), 1u);
   EXPECT_EQ(entries.at("add_q4_f32").count, 2u);
   EXPECT_GT(entries.at("add_q4_f32").total_ms, 0.0);
+  // The roofline counts: n additions a call; 3 x n floats bound (two reads and a write).
+  EXPECT_EQ(entries.at("add_q4_f32").flops, 2.0 * n);
+  EXPECT_EQ(entries.at("add_q4_f32").bytes, 2.0 * 3 * 4 * n);
+  EXPECT_EQ(ctx.validation_message_count(), 0u);
+}
+
+// --profile's roofline columns from the shapes: a GEMM's 2mnk FLOPs and its operands' bytes, and a
+// gather's bytes counted from the rows it copies, not from the chunk it binds.
+TEST(Runtime, ProfilerCountsFlopsAndBytesFromTheShapes) {
+  gpu::ContextOptions o;
+  o.profile = true;
+  o.validation = true;
+  gpu::Context ctx(o);
+  if (!ctx.info().timestamps) GTEST_SKIP() << "no timestamps on this device";
+  const uint32_t m = 37, n = 24, k = 19;
+  gpu::Buffer a = nn::upload_floats(ctx, random_vector(m * k, 2), DType::F32, "a");
+  gpu::Buffer b = nn::upload_floats(ctx, random_vector(k * n, 3), DType::F32, "b");
+  gpu::Buffer c = ctx.create_buffer(m * n * 4, "c");
+  nn::GemmArgs g;
+  g.m = m;
+  g.n = n;
+  g.k = k;
+  g.a = {&a};
+  g.b = {&b};
+  g.c = {&c};
+  gpu::Stream s(ctx);
+  nn::gemm(s, g);
+  s.submit();
+  ASSERT_EQ(ctx.profiler().entries().size(), 1u);
+  const gpu::Profiler::Entry& e = ctx.profiler().entries().begin()->second;
+  EXPECT_EQ(e.flops, 2.0 * m * n * k);
+  // A and B (rounded up to whole quads where the shader reads quads), the bias binding, C.
+  EXPECT_GE(e.bytes, 4.0 * (m * k + k * n + m * n));
+  EXPECT_LE(e.bytes, 4.0 * (m * k + k * n + m * n) + 4096);
+  std::ostringstream table;
+  ctx.profiler().print(table);
+  EXPECT_NE(table.str().find("GFLOP/s"), std::string::npos) << table.str();
+  EXPECT_NE(table.str().find(ctx.profiler().entries().begin()->first), std::string::npos);
   EXPECT_EQ(ctx.validation_message_count(), 0u);
 }
 

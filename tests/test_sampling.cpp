@@ -84,20 +84,19 @@ class SamplingTest : public GpuTest {
     gpu::Buffer m = ctx().create_buffer(mask.size() * 4, "mask");
     ctx().upload(m, mask.data(), mask.size() * 4);
     gpu::Buffer list = ctx().create_buffer(mask.size() * 4, "list");
-    gpu::Buffer sampled = ctx().create_buffer(size_t(samples) * 4, "sampled");
-    gpu::Buffer counts = ctx().create_buffer(8, "counts");
-    std::vector<uint32_t> poison(samples, 0xffffffffu);
-    ctx().upload(sampled, poison.data(), poison.size() * 4);
+    const uint64_t words = mapping::draws_words(samples);
+    gpu::Buffer draws = ctx().create_buffer(words * 4, "draws");
+    std::vector<uint32_t> poison(words, 0xffffffffu);
+    ctx().upload(draws, poison.data(), poison.size() * 4);
     gpu::Stream s(ctx());
-    mapping::sample_cells(s, {uint32_t(mask.size()), samples, key, {&m}, {&list}, {&sampled}, {&counts}});
+    mapping::sample_cells(s, {uint32_t(mask.size()), samples, key, {&m}, {&list}, {&draws}});
     s.submit();
+    std::vector<uint32_t> d(words);
+    ctx().download(draws, d.data(), d.size() * 4);
     Result r;
-    uint32_t c[2];
-    ctx().download(counts, c, 8);
-    r.allowed = c[0];
-    r.written = c[1];
-    r.sampled.resize(r.written);
-    if (r.written) ctx().download(sampled, r.sampled.data(), r.written * 4);
+    r.allowed = d[0];
+    r.written = d[1];
+    r.sampled.assign(d.begin() + 2, d.begin() + 2 + r.written);
     return r;
   }
   static std::vector<uint32_t> random_mask(uint32_t cells, double share, uint32_t seed) {
@@ -264,12 +263,15 @@ TEST_F(SamplingTest, TrainingBufferAcrossChunksMatchesReference) {
     std::vector<uint16_t> h(size_t(ch.capacity) * C);
     ctx().download(ch.buffer, h.data(), h.size() * 2, ch.features_offset);
     for (uint16_t x : h) got_feat.push_back(half_to_float(x));
-    std::vector<float> p(size_t(ch.capacity) * 2);
-    ctx().download(ch.buffer, p.data(), p.size() * 4, ch.pixels_offset);
-    got_pix.insert(got_pix.end(), p.begin(), p.end());
-    std::vector<uint32_t> vi(ch.capacity);
-    ctx().download(ch.buffer, vi.data(), vi.size() * 4, ch.visits_offset);
-    got_vis.insert(got_vis.end(), vi.begin(), vi.end());
+    // Targets: 3 words an instance, pixel x and y as fp32 bits, then the visit.
+    std::vector<uint32_t> t(size_t(ch.capacity) * mapping::kTargetWords);
+    ctx().download(ch.buffer, t.data(), t.size() * 4, ch.targets_offset);
+    for (uint32_t i = 0; i < ch.capacity; ++i) {
+      float xy[2];
+      std::memcpy(xy, &t[i * mapping::kTargetWords], 8);
+      got_pix.insert(got_pix.end(), xy, xy + 2);
+      got_vis.push_back(t[i * mapping::kTargetWords + 2]);
+    }
   }
   // Features were fp16-representable, so both the fp16 copy and the fp32 -> fp16 conversion are exact.
   EXPECT_EQ(got_feat, want_feat);
@@ -302,13 +304,13 @@ TEST_F(SamplingTest, ChunkSizeFollowsTheDeviceBindingLimit) {
   mapping::TrainingBuffer buf(ctx(), o);
   // The features section (the largest) of a chunk fits one binding; a multiple of 64 instances.
   const uint64_t by_range = ctx().info().max_storage_buffer_range / (512 * 2) / 64 * 64;
-  EXPECT_EQ(buf.chunk_capacity(), std::min<uint64_t>(by_range, (ctx().info().max_memory_allocation_size - 768) / (1024 + 12) / 64 * 64));
+  EXPECT_EQ(buf.chunk_capacity(), std::min<uint64_t>(by_range, (ctx().info().max_memory_allocation_size - 512) / (1024 + 12) / 64 * 64));
   EXPECT_LE(buf.chunk_capacity() * 512 * 2, ctx().info().max_storage_buffer_range);
   EXPECT_EQ(buf.chunks(), 1u);
   EXPECT_EQ(buf.chunk(0).capacity, 1000u);
   EXPECT_EQ(buf.chunk(0).features_bytes, 1000u * 1024);
-  EXPECT_EQ(buf.chunk(0).pixels_offset % 256, 0u);
-  EXPECT_EQ(buf.chunk(0).visits_offset % 256, 0u);
+  EXPECT_EQ(buf.chunk(0).targets_offset % 256, 0u);
+  EXPECT_GE(buf.chunk(0).targets_offset, buf.chunk(0).features_bytes);
 }
 
 // The buffer fill of one real frame, end to end: warp with augmentation, XFeat, focus mask from
@@ -385,8 +387,10 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
   const std::vector<float> feat = download(features, size_t(C) * cells, act);
   const mapping::BufferChunk& ch = buf.chunk(0);
   const std::vector<float> got = download(ch.buffer, size_t(st.written) * C, act);  // features come first
+  std::vector<uint32_t> t(size_t(st.written) * mapping::kTargetWords);
+  ctx().download(ch.buffer, t.data(), t.size() * 4, ch.targets_offset);
   std::vector<float> pix(size_t(st.written) * 2);
-  ctx().download(ch.buffer, pix.data(), pix.size() * 4, ch.pixels_offset);
+  for (size_t i = 0; i < st.written; ++i) std::memcpy(&pix[2 * i], &t[i * mapping::kTargetWords], 8);
   for (size_t i = 0; i < drawn.size(); ++i) {
     const uint32_t cell = drawn[i];
     ASSERT_EQ(pix[2 * i], float(8 * (cell % view.cells_x()) + 4));

@@ -9,7 +9,7 @@ namespace focustune::cli {
 
 int cmd_selfcheck(const GlobalOptions& g) {
   gpu::Context ctx(context_options(g));
-  if (!g.quiet) std::printf("self-check on %s\n", ctx.info().name.c_str());
+  if (!g.quiet) std::printf("self-check on %s\n", ctx.info().display_name().c_str());
   const auto results = selfcheck::run_all(ctx);
   int failed = 0;
   for (const auto& r : results) {
@@ -25,6 +25,9 @@ int cmd_selfcheck(const GlobalOptions& g) {
   }
   std::printf("%zu kernels checked: %zu passed, %d failed\n", results.size(), results.size() - (failed - (messages ? 1 : 0)),
               failed);
+  // Say what was not run, so a short count on a mobile profile is not mistaken for coverage.
+  if (!ctx.info().storage_16bit)
+    std::printf("fp16 variants not run: the device has no 16-bit storage (storageBuffer16BitAccess)\n");
   print_profile(ctx, g);
   return failed ? kExitFailed : kExitOk;
 }

@@ -1,5 +1,6 @@
 #pragma once
-// Per-kernel GPU time from timestamp queries, accumulated by label (the kernel variant name).
+// Per-kernel GPU time from timestamp queries, with the work each call did (gpu::Work),
+// accumulated by label (the kernel variant name).
 #include <cstdint>
 #include <map>
 #include <ostream>
@@ -12,16 +13,21 @@ class Profiler {
   struct Entry {
     uint64_t count = 0;
     double total_ms = 0.0;
+    double flops = 0.0, bytes = 0.0;  // summed over the calls (gpu::Work)
   };
-  void add(const std::string& label, double ms) {
+  void add(const std::string& label, double ms, double flops = 0, double bytes = 0) {
     Entry& e = entries_[label];
     e.count++;
     e.total_ms += ms;
+    e.flops += flops;
+    e.bytes += bytes;
   }
   const std::map<std::string, Entry>& entries() const { return entries_; }
   void clear() { entries_.clear(); }
   double total_ms() const;
-  // A table: kernel, calls, total ms, mean ms, share; sorted by total time.
+  // A table sorted by total time: kernel, calls, total ms, mean ms, share, then the roofline
+  // columns: MFLOP and MB per call and the achieved GFLOP/s and GB/s ("-" where a kernel counts
+  // no FLOPs). Measured against the device's peaks they say how far each kernel is from them.
   void print(std::ostream& os) const;
 
  private:

@@ -142,7 +142,7 @@ void Stream::order(const std::vector<Resolved>& accesses) {
 }
 
 void Stream::dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args, const void* push,
-                      uint32_t push_bytes, GroupCount groups) {
+                      uint32_t push_bytes, GroupCount groups, Work work) {
   if (args.size() != pipeline.bindings)
     fail(ErrorCode::Internal, "kernel '" + pipeline.name + "' takes " + std::to_string(pipeline.bindings) +
                                   " buffers, " + std::to_string(args.size()) + " given");
@@ -221,7 +221,11 @@ void Stream::dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args,
   vkCmdDispatch(cb_, groups.x, groups.y, groups.z);
   if (queries_) {
     vkCmdWriteTimestamp(cb_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 2 * dispatches_ + 1);
-    query_labels_.push_back(pipeline.name);
+    if (work.bytes < 0) {
+      work.bytes = 0;
+      for (const Resolved& r : accesses) work.bytes += double(r.size) * (r.access == Access::ReadWrite ? 2 : 1);
+    }
+    timed_.push_back({pipeline.name, work});
   }
   dispatches_++;
 }
@@ -313,18 +317,19 @@ std::vector<double> Stream::take_mark_intervals_ms() {
 }
 
 void Stream::flush_timestamps() {
-  if (!queries_ || query_labels_.empty()) return;
-  std::vector<uint64_t> stamps(2 * query_labels_.size());
+  if (!queries_ || timed_.empty()) return;
+  std::vector<uint64_t> stamps(2 * timed_.size());
   FT_VK(vkGetQueryPoolResults(ctx_.device(), queries_, 0, static_cast<uint32_t>(stamps.size()),
                               stamps.size() * sizeof(uint64_t), stamps.data(), sizeof(uint64_t),
                               VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
   const uint32_t bits = ctx_.info().timestamp_valid_bits;
   const uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
-  for (size_t i = 0; i < query_labels_.size(); ++i) {
+  for (size_t i = 0; i < timed_.size(); ++i) {
     const uint64_t ticks = (stamps[2 * i + 1] - stamps[2 * i]) & mask;
-    ctx_.profiler().add(query_labels_[i], double(ticks) * ctx_.info().timestamp_period_ns * 1e-6);
+    const Work& w = timed_[i].work;
+    ctx_.profiler().add(timed_[i].label, double(ticks) * ctx_.info().timestamp_period_ns * 1e-6, w.flops, w.bytes);
   }
-  query_labels_.clear();
+  timed_.clear();
 }
 
 }  // namespace focustune::gpu

@@ -53,6 +53,16 @@ struct GroupCount {
 };
 GroupCount fold_groups(uint64_t groups, const Context& ctx);
 
+// What one dispatch does, for the roofline figures of --profile (achieved GFLOP/s and GB/s per
+// kernel): its floating-point operations (a multiply-add counts 2) and the bytes it must move at
+// the least. bytes < 0: the bound ranges' sizes, read ranges plus written ones (read-write ones
+// twice), right for kernels that touch each bound byte once; kernels that gather from a larger
+// binding, or that compute, say so.
+struct Work {
+  double flops = 0;
+  double bytes = -1;
+};
+
 class Stream {
  public:
   explicit Stream(Context& ctx);
@@ -61,12 +71,13 @@ class Stream {
   Stream& operator=(const Stream&) = delete;
 
   void dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args, const void* push, uint32_t push_bytes,
-                GroupCount groups);
+                GroupCount groups, Work work = {});
   template <class Push>
-  void dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args, const Push& push, GroupCount groups) {
+  void dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args, const Push& push, GroupCount groups,
+                Work work = {}) {
     static_assert(sizeof(Push) <= 128, "push constants are limited to 128 bytes");
     static_assert(sizeof(Push) % 4 == 0, "push constants are 32-bit scalars");
-    dispatch(pipeline, args, &push, sizeof(Push), groups);
+    dispatch(pipeline, args, &push, sizeof(Push), groups, work);
   }
   void copy(BufferRange src, BufferRange dst);
   void fill(BufferRange dst, uint32_t value);
@@ -107,7 +118,11 @@ class Stream {
   std::vector<VkBufferView> views_;  // of the texel buffers bound since the last submit
   uint32_t sets_in_pool_ = 0;
   VkQueryPool queries_ = VK_NULL_HANDLE;
-  std::vector<std::string> query_labels_;
+  struct Timed {
+    std::string label;
+    Work work;
+  };
+  std::vector<Timed> timed_;  // the dispatches whose timestamps the pending submit writes
   VkQueryPool marks_ = VK_NULL_HANDLE;
   uint32_t marks_written_ = 0;       // since the last take_mark_intervals_ms()
   std::vector<uint64_t> mark_ticks_;  // read back by submit()

@@ -24,9 +24,13 @@ struct SampleCellsArgs {
   SamplingKey key;
   gpu::BufferRange mask;     // cells uint32, 1 = allowed (focus_mask's output)
   gpu::BufferRange list;     // scratch: cells uint32
-  gpu::BufferRange sampled;  // out: samples uint32 cell indices (y * cells_x + x)
-  gpu::BufferRange counts;   // out: 2 uint32: {allowed cells, samples written (0 or samples)}
+  // out: 2 + samples uint32: {allowed cells, samples written (0 or samples)}, then the sampled
+  // cell indices (y * cells_x + x). One range, so the kernels stay within 4 storage buffers.
+  gpu::BufferRange draws;
 };
+
+// The uint32 words a visit's draws take (SampleCellsArgs::draws).
+inline uint64_t draws_words(uint32_t samples) { return 2 + uint64_t(samples); }
 
 // One work group: compaction of the allowed cells, then the draws. Error(InvalidArgument) on an
 // empty shape or short buffers.
@@ -36,15 +40,14 @@ struct GatherArgs {
   uint32_t channels = 0, cells_x = 0, cells = 0;  // the backbone's C x cells feature map
   nn::DType feature_type = nn::DType::F32, out_type = nn::DType::F16;
   gpu::BufferRange features;
-  gpu::BufferRange sampled, counts;  // sample_cells' outputs
+  gpu::BufferRange draws;                // sample_cells' output
   uint32_t first_sample = 0, count = 0;  // the samples this call copies
   uint32_t visit = 0;                    // written to every instance
   gpu::BufferRange out_features;         // count x channels
-  gpu::BufferRange out_pixels;           // count x 2 fp32
-  gpu::BufferRange out_visits;           // count uint32
+  gpu::BufferRange out_targets;          // count x 3 words: pixel x, y (fp32), visit (uint32)
 };
 
-// Samples at or past counts[1] are skipped, so this can be recorded before the count is known.
+// Samples at or past draws[1] are skipped, so this can be recorded before the count is known.
 void gather_samples(gpu::Stream& s, const GatherArgs& args);
 
 }  // namespace focustune::mapping

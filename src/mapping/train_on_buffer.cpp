@@ -22,12 +22,12 @@ namespace {
 // The contiguous batch one iteration gathers from the buffer's chunks, and the (index in its
 // chunk, slot) pairs that tell each chunk's gather what to copy.
 struct BatchTensors {
-  gpu::Buffer table, features, pixels, visits, pairs;
+  gpu::Buffer table, features, targets, pairs;
   uint32_t size = 0, visit_count = 0;
   nn::DType feature_type = nn::DType::F16;
 
   train::HeadBatch batch() const {
-    return {size, {&features}, feature_type, {&pixels}, {&visits}, {&table}, visit_count};
+    return {size, {&features}, feature_type, {&targets}, {&table}, visit_count};
   }
 };
 
@@ -37,8 +37,7 @@ BatchTensors batch_tensors(gpu::Context& ctx, const TrainingBuffer& buffer, uint
   t.table = buffer.upload_visit_table();
   t.features =
       ctx.create_buffer(VkDeviceSize(batch) * buffer.channels() * nn::dtype_bytes(type), "training: batch features");
-  t.pixels = ctx.create_buffer(VkDeviceSize(batch) * 8, "training: batch pixels");
-  t.visits = ctx.create_buffer(VkDeviceSize(batch) * 4, "training: batch visits");
+  t.targets = ctx.create_buffer(VkDeviceSize(batch) * kTargetWords * 4, "training: batch targets");
   t.pairs = ctx.create_buffer(VkDeviceSize(batch) * 8, "training: batch pairs");
   t.size = batch;
   t.visit_count = static_cast<uint32_t>(buffer.visits().size());
@@ -77,13 +76,11 @@ void record_gathers(gpu::Stream& s, const TrainingBuffer& buffer, const BatchTen
     ga.feature_type = buffer.feature_type();
     ga.capacity = ch.capacity;
     ga.src_features = ch.features();
-    ga.src_pixels = ch.pixels();
-    ga.src_visits = ch.visits();
+    ga.src_targets = ch.targets();
     ga.pairs = {&t.pairs, VkDeviceSize(per_chunk[c]) * 8, VkDeviceSize(count) * 8};
     ga.slots = batch.size;
     ga.dst_features = batch.features;
-    ga.dst_pixels = batch.pixels;
-    ga.dst_visits = batch.visits;
+    ga.dst_targets = batch.targets;
     train::gather_batch(s, ga);
   }
 }

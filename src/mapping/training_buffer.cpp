@@ -1,6 +1,7 @@
 #include "mapping/training_buffer.h"
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 #include <utility>
 
@@ -39,7 +40,9 @@ TrainingBuffer::TrainingBuffer(gpu::Context& ctx, const TrainingBufferOptions& o
   // maxStorageBufferRange; the whole chunk is one allocation, bounded by maxMemoryAllocationSize.
   const uint64_t range = ctx.info().max_storage_buffer_range;
   const uint64_t alloc = ctx.info().max_memory_allocation_size ? ctx.info().max_memory_allocation_size : range;
-  uint64_t cap = std::min(range / std::max<uint64_t>(feature_bytes, 8), (alloc - 3 * kSectionAlign) / (feature_bytes + 12));
+  const uint64_t target_bytes = kTargetWords * 4;
+  uint64_t cap = std::min(range / std::max<uint64_t>(feature_bytes, target_bytes),
+                          (alloc - 2 * kSectionAlign) / (feature_bytes + target_bytes));
   cap = std::min<uint64_t>(cap, 0xffffffffull / options.channels);  // 32-bit element indices
   if (options.max_chunk_instances) cap = std::min(cap, options.max_chunk_instances);
   if (cap > 64) cap = cap / 64 * 64;
@@ -51,13 +54,11 @@ TrainingBuffer::TrainingBuffer(gpu::Context& ctx, const TrainingBufferOptions& o
     c.capacity = uint32_t(std::min(cap, capacity_ - first));
     c.features_offset = 0;
     c.features_bytes = uint64_t(c.capacity) * feature_bytes;
-    c.pixels_offset = align_up(c.features_bytes);
-    c.visits_offset = align_up(c.pixels_offset + uint64_t(c.capacity) * 8);
-    const VkDeviceSize bytes = c.visits_offset + uint64_t(c.capacity) * 4;
+    c.targets_offset = align_up(c.features_bytes);
+    const VkDeviceSize bytes = c.targets_offset + uint64_t(c.capacity) * target_bytes;
     c.buffer = ctx.create_buffer(bytes, "training buffer chunk " + std::to_string(chunks_.size()));
     chunks_.push_back(std::move(c));
   }
-  counts_ = ctx.create_buffer(8, "sampling counts");
 }
 
 void TrainingBuffer::ensure_scratch(uint32_t cells, uint32_t samples) {
@@ -65,9 +66,9 @@ void TrainingBuffer::ensure_scratch(uint32_t cells, uint32_t samples) {
     list_ = ctx_.create_buffer(uint64_t(cells) * 4, "sampling cell list");
     list_cells_ = cells;
   }
-  if (samples > sampled_capacity_) {
-    sampled_ = ctx_.create_buffer(uint64_t(samples) * 4, "sampled cells");
-    sampled_capacity_ = samples;
+  if (samples > draws_samples_ || !draws_.valid()) {
+    draws_ = ctx_.create_buffer(draws_words(samples) * 4, "sampled cells");
+    draws_samples_ = samples;
   }
 }
 
@@ -83,7 +84,7 @@ void TrainingBuffer::record_visit(gpu::Stream& s, const VisitInput& v) {
   pending_record_ = visit_record(v.view);
   if (reserved == 0) return;
   ensure_scratch(cells, reserved);
-  sample_cells(s, {cells, reserved, v.key, v.mask, {&list_}, {&sampled_}, {&counts_}});
+  sample_cells(s, {cells, reserved, v.key, v.mask, {&list_}, {&draws_}});
   const uint32_t visit = nn::checked_count(visits_.size(), op, "visits");
   // The reserved slots may straddle chunks: one gather per piece.
   uint32_t done = 0;
@@ -100,14 +101,13 @@ void TrainingBuffer::record_visit(gpu::Stream& s, const VisitInput& v) {
     g.feature_type = v.feature_type;
     g.out_type = options_.feature_type;
     g.features = v.features;
-    g.sampled = {&sampled_};
-    g.counts = {&counts_};
+    g.draws = {&draws_};
     g.first_sample = done;
     g.count = n;
     g.visit = visit;
     g.out_features = {&c.buffer, c.features_offset + local * fb, n * fb};
-    g.out_pixels = {&c.buffer, c.pixels_offset + VkDeviceSize(local) * 8, VkDeviceSize(n) * 8};
-    g.out_visits = {&c.buffer, c.visits_offset + VkDeviceSize(local) * 4, VkDeviceSize(n) * 4};
+    const VkDeviceSize tb = kTargetWords * 4;
+    g.out_targets = {&c.buffer, c.targets_offset + local * tb, n * tb};
     gather_samples(s, g);
     done += n;
   }
@@ -119,7 +119,7 @@ VisitStats TrainingBuffer::commit_visit() {
   VisitStats st;
   if (pending_reserved_ == 0) return st;
   uint32_t counts[2] = {0, 0};
-  ctx_.download(counts_, counts, sizeof(counts));
+  ctx_.download(draws_, counts, sizeof(counts));
   st.allowed = counts[0];
   st.written = counts[1];
   if (st.written > pending_reserved_)
@@ -134,12 +134,12 @@ VisitStats TrainingBuffer::commit_visit() {
 }
 
 std::vector<uint32_t> TrainingBuffer::download_sampled_cells(uint32_t written) const {
-  if (pending_ || written > sampled_capacity_)
+  if (pending_ || written > draws_samples_)
     fail(ErrorCode::InvalidArgument, "training buffer: " + std::to_string(written) + " sampled cells asked for, " +
-                                         std::to_string(sampled_capacity_) + " held" +
+                                         std::to_string(draws_samples_) + " held" +
                                          (pending_ ? " and a visit pending" : ""));
   std::vector<uint32_t> cells(written);
-  if (written > 0) ctx_.download(sampled_, cells.data(), VkDeviceSize(written) * 4);
+  if (written > 0) ctx_.download(draws_, cells.data(), VkDeviceSize(written) * 4, 8);  // after the two counts
   return cells;
 }
 
@@ -160,10 +160,18 @@ BufferContents TrainingBuffer::download() const {
     } else {
       ctx_.download(ch.buffer, out.features.data() + ch.first * C, n * C * 4, ch.features_offset);
     }
-    ctx_.download(ch.buffer, out.pixels.data() + ch.first * 2, n * 8, ch.pixels_offset);
-    ctx_.download(ch.buffer, out.visits.data() + ch.first, n * 4, ch.visits_offset);
+    download_targets(ch, n, out);
   }
   return out;
+}
+
+void TrainingBuffer::download_targets(const BufferChunk& ch, uint64_t n, BufferContents& out) const {
+  std::vector<uint32_t> words(n * kTargetWords);
+  ctx_.download(ch.buffer, words.data(), words.size() * 4, ch.targets_offset);
+  for (uint64_t i = 0; i < n; ++i) {
+    std::memcpy(&out.pixels[(ch.first + i) * 2], &words[i * kTargetWords], 8);
+    out.visits[ch.first + i] = words[i * kTargetWords + 2];
+  }
 }
 
 uint64_t TrainingBuffer::content_hash() const {
@@ -177,8 +185,7 @@ uint64_t TrainingBuffer::content_hash() const {
     const uint64_t n = std::min<uint64_t>(ch.capacity, size_ - ch.first);
     const VkDeviceSize features = n * options_.channels * nn::dtype_bytes(options_.feature_type);
     for (const auto& [offset, length] : {std::pair<VkDeviceSize, VkDeviceSize>{ch.features_offset, features},
-                                         {ch.pixels_offset, n * 8},
-                                         {ch.visits_offset, n * 4}})
+                                         {ch.targets_offset, n * kTargetWords * 4}})
       for (VkDeviceSize at = 0; at < length; at += kSlice) {
         const VkDeviceSize part = std::min(kSlice, length - at);
         bytes.resize(part);

@@ -6,10 +6,12 @@
 // (128 MiB on lavapipe and mobile GPUs; 8M x 64 fp16 features alone are 1 GiB), so the buffer is
 // a list of chunks, each small enough to bind whole.
 //
-// Per chunk, structure of arrays: features [capacity x C] (a plain row-major matrix the head's
-// first layer reads), pixels [capacity x 2] fp32, visits [capacity] uint32. The target pixel is
-// fp32: 8 bytes next to >= 128 bytes of features, exact at every image size (fp16 holds integers
-// exactly only up to 2048, and would make the loss kernel need 16-bit storage too).
+// Per chunk, two arrays: features [capacity x C] (a plain row-major matrix the head's first layer
+// reads) and targets [capacity x 3] 32-bit words, an instance's target pixel (x, y as fp32) and
+// its visit's row in the table (uint32). The target pixel is fp32: 8 bytes next to >= 128 bytes
+// of features, exact at every image size (fp16 holds integers exactly only up to 2048, and would
+// make the loss kernel need 16-bit storage too). Pixel and visit side by side make one binding,
+// so the kernels that read or write them stay within the 4 storage buffers every device allows.
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -37,15 +39,17 @@ struct TrainingBufferOptions {
   uint64_t max_chunk_instances = 0;
 };
 
+// The 32-bit words of one instance's target: pixel x, pixel y (fp32), visit row (uint32).
+constexpr uint32_t kTargetWords = 3;
+
 struct BufferChunk {
   gpu::Buffer buffer;
   uint64_t first = 0;     // index of its first instance in the whole buffer
   uint32_t capacity = 0;  // instances
-  VkDeviceSize features_offset = 0, pixels_offset = 0, visits_offset = 0;
+  VkDeviceSize features_offset = 0, targets_offset = 0;
   VkDeviceSize features_bytes = 0;
   gpu::BufferRange features() const { return {&buffer, features_offset, features_bytes}; }
-  gpu::BufferRange pixels() const { return {&buffer, pixels_offset, VkDeviceSize(capacity) * 8}; }
-  gpu::BufferRange visits() const { return {&buffer, visits_offset, VkDeviceSize(capacity) * 4}; }
+  gpu::BufferRange targets() const { return {&buffer, targets_offset, VkDeviceSize(capacity) * kTargetWords * 4}; }
 };
 
 // One visit as the buffer fill hands it over: the warped image's camera, its backbone features
@@ -117,14 +121,15 @@ class TrainingBuffer {
 
  private:
   void ensure_scratch(uint32_t cells, uint32_t samples);
+  void download_targets(const BufferChunk& chunk, uint64_t n, BufferContents& out) const;
 
   gpu::Context& ctx_;
   TrainingBufferOptions options_;
   uint64_t capacity_ = 0, size_ = 0, chunk_capacity_ = 0;
   std::vector<BufferChunk> chunks_;
   std::vector<VisitRecord> visits_;
-  gpu::Buffer list_, sampled_, counts_;
-  uint32_t list_cells_ = 0, sampled_capacity_ = 0;
+  gpu::Buffer list_, draws_;  // sample_cells' scratch and output (SampleCellsArgs::draws)
+  uint32_t list_cells_ = 0, draws_samples_ = 0;
   bool pending_ = false;
   uint32_t pending_reserved_ = 0;
   VisitRecord pending_record_{};

@@ -11,7 +11,7 @@
 #include "nn/ops/reduce.h"
 #include "push_constants/adamw.h"
 #include "push_constants/bias_grad.h"
-#include "push_constants/gather_batch.h"
+#include "push_constants/gather_rows.h"
 #include "push_constants/head_loss.h"
 #include "push_constants/relu_backward.h"
 
@@ -30,36 +30,40 @@ gpu::BufferRange whole(const gpu::Buffer& b, uint64_t floats) { return {&b, 0, f
 
 }  // namespace
 
+namespace {
+
+// One gather_rows dispatch: `width` elements per row, as 32-bit words or fp16 values.
+void gather_rows(gpu::Stream& s, const GatherArgs& a, gpu::BufferRange src, gpu::BufferRange dst, uint32_t width,
+                 nn::DType type, const nn::ElementBinding& pairs, const char* what) {
+  const std::string op = "gather_batch";
+  gpu::Context& ctx = s.context();
+  const nn::ElementBinding sb = nn::checked_tensor(ctx, src, uint64_t(a.capacity) * width, type, op, what);
+  const nn::ElementBinding db = nn::checked_tensor(ctx, dst, uint64_t(a.slots) * width, type, op, what);
+  const uint32_t n = nn::checked_count(uint64_t(a.count) * width, op, "pairs x row width");
+  const push_constants::GatherRowsPush push{a.count, width, a.capacity, a.slots, sb.first, pairs.first, db.first};
+  const uint32_t local = nn::local_size_1d(ctx);
+  const char* variant = type == nn::DType::F16 ? "gather_rows_f16" : "gather_rows_u32";
+  const gpu::Pipeline& p = ctx.pipeline({variant, {local, 1, 1}, {}, 0, 3, sizeof(push)});
+  // It reads only the batch's rows of the chunk it binds whole.
+  const gpu::Work work{0, double(n) * double(nn::dtype_bytes(type)) * 2 + double(a.count) * 8};
+  s.dispatch(p, {gpu::in(sb.range), gpu::in(pairs.range), gpu::out(db.range)}, push,
+             gpu::fold_groups(nn::ceil_div(n, local), ctx), work);
+}
+
+}  // namespace
+
 void gather_batch(gpu::Stream& s, const GatherArgs& a) {
   const std::string op = "gather_batch";
   if (a.count == 0) return;
   if (a.channels == 0 || a.capacity == 0 || a.slots == 0)
     fail(ErrorCode::InvalidArgument, op + ": zero channels, capacity or batch slots");
   gpu::Context& ctx = s.context();
-  const uint64_t cap = a.capacity, slots = a.slots;
-  const nn::ElementBinding sf = nn::checked_tensor(ctx, a.src_features, cap * a.channels, a.feature_type, op, "source features");
-  // Pixels (fp32), visits and pairs (uint32): 4-byte elements.
-  const auto words = [&](gpu::BufferRange r, uint64_t n, const char* what) {
-    nn::checked_count(n, op, what);
-    return nn::element_binding(ctx, nn::checked_range(r, n * 4, op, what), 4, op, what);
-  };
-  const nn::ElementBinding sp = words(a.src_pixels, cap * 2, "source pixels");
-  const nn::ElementBinding sv = words(a.src_visits, cap, "source visits");
-  const nn::ElementBinding pr = words(a.pairs, uint64_t(a.count) * 2, "pairs");
-  const nn::ElementBinding df = nn::checked_tensor(ctx, a.dst_features, slots * a.channels, a.feature_type, op, "batch features");
-  const nn::ElementBinding dp = words(a.dst_pixels, slots * 2, "batch pixels");
-  const nn::ElementBinding dv = words(a.dst_visits, slots, "batch visits");
-  const uint32_t n = nn::checked_count(uint64_t(a.count) * a.channels, op, "pairs x channels");
-  using Push = push_constants::GatherBatchPush;
-  const Push push{a.count,  a.channels, a.capacity, a.slots,    sf.first, sp.first,
-                  sv.first, pr.first,   df.first,   dp.first,   dv.first};
-  const uint32_t local = nn::local_size_1d(ctx);
-  const gpu::Pipeline& p = ctx.pipeline(
-      {std::string("gather_batch_") + nn::dtype_suffix(a.feature_type), {local, 1, 1}, {}, 0, 7, sizeof(Push)});
-  s.dispatch(p,
-             {gpu::in(sf.range), gpu::in(sp.range), gpu::in(sv.range), gpu::in(pr.range), gpu::out(df.range),
-              gpu::out(dp.range), gpu::out(dv.range)},
-             push, gpu::fold_groups(nn::ceil_div(n, local), ctx));
+  nn::checked_count(uint64_t(a.count) * 2, op, "pairs");
+  const nn::ElementBinding pairs =
+      nn::element_binding(ctx, nn::checked_range(a.pairs, uint64_t(a.count) * 8, op, "pairs"), 4, op, "pairs");
+  // fp32 features are copied as 32-bit words, like the targets (uint32 keeps every bit pattern).
+  gather_rows(s, a, a.src_features, a.dst_features, a.channels, a.feature_type, pairs, "features");
+  gather_rows(s, a, a.src_targets, a.dst_targets, 3, nn::DType::F32, pairs, "targets");
 }
 
 HeadTrainer::HeadTrainer(gpu::Context& ctx, const head::HeadParams& init, const HeadTrainerOptions& options)
@@ -103,9 +107,10 @@ HeadTrainer::HeadTrainer(gpu::Context& ctx, const head::HeadParams& init, const 
     outputs_.push_back(ctx.create_buffer(batch * l.out * sizeof(float), "head out " + l.name));
   for (uint32_t b = 0; b <= spec.blocks; ++b)
     residual_.push_back(ctx.create_buffer(batch * width * sizeof(float), "head residual " + std::to_string(b)));
-  d_raw_ = ctx.create_buffer(batch * 4 * sizeof(float), "head d raw");
-  scene_ = ctx.create_buffer(batch * 3 * sizeof(float), "head scene coordinates");
-  instance_stats_ = ctx.create_buffer(batch * 2 * sizeof(float), "head instance loss");
+  const auto aligned = [](VkDeviceSize b) { return (b + 255) / 256 * 256; };  // >= any offset alignment
+  scene_offset_ = aligned(batch * 4 * sizeof(float));
+  stats_offset_ = aligned(scene_offset_ + batch * 3 * sizeof(float));
+  loss_out_ = ctx.create_buffer(stats_offset_ + batch * 2 * sizeof(float), "head loss outputs");
   stats_ = ctx.create_buffer(2 * sizeof(float), "head step stats");
   reduce_scratch_ = ctx.create_buffer(nn::reduce_sum_scratch_bytes(ctx, 2, options.max_batch), "head stats scratch");
   t_ = ctx.create_buffer(batch * width * sizeof(float), "head backward t");
@@ -179,14 +184,16 @@ void HeadTrainer::column_sums(gpu::Stream& s, gpu::BufferRange in, uint32_t rows
   const nn::ElementBinding dst = nn::element_binding(ctx_, nn::checked_range(out, uint64_t(cols) * sizeof(float), kOp, "bias gradient"),
                                                      sizeof(float), kOp, "bias gradient");
   const gpu::GroupCount tiles{static_cast<uint32_t>(nn::ceil_div(cols, kColsX)), chunks, 1};
+  const gpu::Work work{double(rows) * cols};
   if (chunks == 1) {
-    s.dispatch(p, {gpu::in(src.range), gpu::out(dst.range)}, Push{rows, cols, kChunkRows, src.first, dst.first}, tiles);
+    s.dispatch(p, {gpu::in(src.range), gpu::out(dst.range)}, Push{rows, cols, kChunkRows, src.first, dst.first}, tiles,
+               work);
     return;
   }
   const gpu::BufferRange partial = whole(colsum_scratch_, uint64_t(chunks) * cols);
-  s.dispatch(p, {gpu::in(src.range), gpu::out(partial)}, Push{rows, cols, kChunkRows, src.first, 0}, tiles);
+  s.dispatch(p, {gpu::in(src.range), gpu::out(partial)}, Push{rows, cols, kChunkRows, src.first, 0}, tiles, work);
   s.dispatch(p, {gpu::in(partial), gpu::out(dst.range)}, Push{chunks, cols, kChunkRows, 0, dst.first},
-             gpu::GroupCount{tiles.x, 1, 1});
+             gpu::GroupCount{tiles.x, 1, 1}, gpu::Work{double(chunks) * cols});
 }
 
 void HeadTrainer::relu_backward(gpu::Stream& s, gpu::BufferRange a, nn::DType a_type, const gpu::Buffer* b,
@@ -246,10 +253,8 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
 
   // Loss and d loss / d raw output.
   using LossPush = push_constants::HeadLossPush;
-  const nn::ElementBinding pixels =
-      nn::element_binding(ctx_, nn::checked_range(batch.pixels, uint64_t(B) * 8, kOp, "pixels"), 4, kOp, "pixels");
-  const nn::ElementBinding visits =
-      nn::element_binding(ctx_, nn::checked_range(batch.visits, uint64_t(B) * 4, kOp, "visits"), 4, kOp, "visits");
+  const nn::ElementBinding targets =
+      nn::element_binding(ctx_, nn::checked_range(batch.targets, uint64_t(B) * 12, kOp, "targets"), 4, kOp, "targets");
   const nn::ElementBinding table = nn::element_binding(
       ctx_, nn::checked_range(batch.visit_table, uint64_t(batch.visit_count) * 64, kOp, "visit table"), 4, kOp,
       "visit table");
@@ -258,9 +263,11 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
   const LossPush lp{B,
                     spec.homogeneous ? 1u : 0u,
                     batch.visit_count,
-                    pixels.first,
-                    visits.first,
+                    targets.first,
                     table.first,
+                    0,  // d_raw at the start of loss_out_
+                    uint32_t(scene_offset_ / sizeof(float)),
+                    uint32_t(stats_offset_ / sizeof(float)),
                     float(spec.beta()),
                     float(1.0 / spec.max_scale),
                     float(1.0 / spec.min_scale),
@@ -274,20 +281,20 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
                     float(k.max_error),
                     float(k.depth_target)};
   const uint32_t local = nn::local_size_1d(ctx_);
-  const gpu::Pipeline& lossp = ctx_.pipeline({"head_loss", {local, 1, 1}, {}, 0, 7, sizeof(LossPush)});
+  const gpu::Pipeline& lossp = ctx_.pipeline({"head_loss", {local, 1, 1}, {}, 0, 4, sizeof(LossPush)});
+  const gpu::BufferRange loss_out{&loss_out_, 0, stats_offset_ + VkDeviceSize(B) * 2 * sizeof(float)};
   s.dispatch(lossp,
-             {gpu::in(whole(outputs_[L - 1], uint64_t(B) * outs)), gpu::in(pixels.range), gpu::in(visits.range),
-              gpu::in(table.range), gpu::out(whole(d_raw_, uint64_t(B) * outs)), gpu::out(whole(scene_, uint64_t(B) * 3)),
-              gpu::out(whole(instance_stats_, uint64_t(B) * 2))},
+             {gpu::in(whole(outputs_[L - 1], uint64_t(B) * outs)), gpu::in(targets.range), gpu::in(table.range),
+              gpu::out(loss_out)},
              lp, gpu::fold_groups(nn::ceil_div(B, local), ctx_));
   if (nn::reduce_sum_scratch_bytes(ctx_, 2, B) > reduce_scratch_.size())
     fail(ErrorCode::Internal, kOp + ": stats scratch sized for max_batch is too small for a smaller batch");
-  nn::reduce_sum_rows(s, whole(instance_stats_, uint64_t(B) * 2), whole(stats_, 2), {&reduce_scratch_}, 2, B,
+  nn::reduce_sum_rows(s, instance_stats(B), whole(stats_, 2), {&reduce_scratch_}, 2, B,
                       nn::DType::F32, float(1.0 / B));
   last_batch_ = B;
 
   // Backward. d_ holds d out of the layer at hand after its ReLU, t_ the d input a layer passes down.
-  linear_backward(s, L - 1, whole(d_raw_, uint64_t(B) * outs), whole(outputs_[L - 2], bw), nn::DType::F32, &t_, B);
+  linear_backward(s, L - 1, d_raw(B), whole(outputs_[L - 2], bw), nn::DType::F32, &t_, B);
   relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[L - 2], d_, uint32_t(bw));
   linear_backward(s, L - 2, whole(d_, bw), whole(outputs_[fc1], bw), nn::DType::F32, &t_, B);
   relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[fc1], d_, uint32_t(bw));
@@ -327,8 +334,9 @@ void HeadTrainer::record_update(gpu::Stream& s, uint64_t iteration, uint64_t tot
                   float(1 / std::sqrt(c2)), float(o.eps)};
   const uint32_t local = nn::local_size_1d(ctx_);
   const gpu::Pipeline& p = ctx_.pipeline({nn::quad_variant("adamw", q), {local, 1, 1}, {}, 0, 4, sizeof(Push)});
+  // 13 FLOPs a parameter: the two moments (7) and the decayed, normalised step (6, the sqrt as one).
   s.dispatch(p, {gpu::inout(params_), gpu::inout(m_), gpu::inout(v_), gpu::in(grads_)}, push,
-             gpu::fold_groups(nn::ceil_div(n, local), ctx_));
+             gpu::fold_groups(nn::ceil_div(n, local), ctx_), gpu::Work{13.0 * double(total_)});
 }
 
 void HeadTrainer::step(gpu::Stream& s, const HeadBatch& batch, uint64_t iteration, uint64_t total) {
@@ -369,15 +377,25 @@ std::vector<std::vector<float>> HeadTrainer::download_bias_gradients() const {
   return g;
 }
 
+gpu::BufferRange HeadTrainer::d_raw(uint32_t batch) const {
+  return {&loss_out_, 0, VkDeviceSize(batch) * init_.spec.outputs() * sizeof(float)};
+}
+gpu::BufferRange HeadTrainer::scene(uint32_t batch) const {
+  return {&loss_out_, scene_offset_, VkDeviceSize(batch) * 3 * sizeof(float)};
+}
+gpu::BufferRange HeadTrainer::instance_stats(uint32_t batch) const {
+  return {&loss_out_, stats_offset_, VkDeviceSize(batch) * 2 * sizeof(float)};
+}
+
 std::vector<float> HeadTrainer::download_scene_coordinates(uint32_t batch) const {
   std::vector<float> v(size_t(batch) * 3);
-  ctx_.download(scene_, v.data(), v.size() * sizeof(float));
+  ctx_.download(loss_out_, v.data(), v.size() * sizeof(float), scene_offset_);
   return v;
 }
 
 std::vector<float> HeadTrainer::download_instance_losses(uint32_t batch) const {
   std::vector<float> v(batch);
-  ctx_.download(instance_stats_, v.data(), v.size() * sizeof(float));
+  ctx_.download(loss_out_, v.data(), v.size() * sizeof(float), stats_offset_);
   return v;
 }
 

@@ -30,8 +30,8 @@ struct HeadBatch {
   uint32_t size = 0;              // instances
   gpu::BufferRange features;      // size x in_channels, of feature_type
   nn::DType feature_type = nn::DType::F16;
-  gpu::BufferRange pixels;        // size x 2 fp32: target pixel
-  gpu::BufferRange visits;        // size uint32: row in visit_table
+  // size x 3 32-bit words: the target pixel (x, y as fp32), then the row in visit_table (uint32)
+  gpu::BufferRange targets;
   gpu::BufferRange visit_table;   // visit_count mapping::VisitRecord rows (16 fp32 each)
   uint32_t visit_count = 0;       // indices >= visit_count read the last row
 };
@@ -40,15 +40,16 @@ struct HeadBatch {
 // uint32 (instance index in the chunk, slot in the batch). A batch drawn across chunks is one
 // call per chunk, into the same batch tensors. Source indices >= capacity read the chunk's last
 // instance; pairs with a slot >= slots are skipped. Slots must be distinct (two pairs writing one
-// slot race). Features keep their storage type.
+// slot race). Features and targets are copied as stored, bit for bit (a dispatch each, so every
+// kernel binds at most 3 buffers).
 struct GatherArgs {
   uint32_t count = 0, channels = 0;
   nn::DType feature_type = nn::DType::F16;
-  uint32_t capacity = 0;  // instances in the source chunk
-  gpu::BufferRange src_features, src_pixels, src_visits;  // capacity x channels, x 2 fp32, x 1 uint32
-  gpu::BufferRange pairs;                                 // count x 2 uint32
-  uint32_t slots = 0;                                     // instances the destination holds
-  gpu::BufferRange dst_features, dst_pixels, dst_visits;  // slots x channels, x 2, x 1
+  uint32_t capacity = 0;                       // instances in the source chunk
+  gpu::BufferRange src_features, src_targets;  // capacity x channels, capacity x 3 words
+  gpu::BufferRange pairs;                      // count x 2 uint32
+  uint32_t slots = 0;                          // instances the destination holds
+  gpu::BufferRange dst_features, dst_targets;  // slots x channels, slots x 3 words
 };
 void gather_batch(gpu::Stream& s, const GatherArgs& args);
 
@@ -123,7 +124,14 @@ class HeadTrainer {
   gpu::Buffer params_, grads_, m_, v_;
   std::vector<gpu::Buffer> outputs_;   // per layer: after its ReLU, max_batch x out
   std::vector<gpu::Buffer> residual_;  // 1 + blocks: the residual stream after res3 and each block
-  gpu::Buffer d_raw_, scene_, instance_stats_, stats_, reduce_scratch_;
+  // The loss kernel's outputs in one buffer (one binding): d loss / d raw at 0, the scene
+  // coordinates at scene_offset_, the per-instance loss and validity at stats_offset_.
+  gpu::Buffer loss_out_;
+  VkDeviceSize scene_offset_ = 0, stats_offset_ = 0;
+  gpu::BufferRange d_raw(uint32_t batch) const;
+  gpu::BufferRange scene(uint32_t batch) const;
+  gpu::BufferRange instance_stats(uint32_t batch) const;
+  gpu::Buffer stats_, reduce_scratch_;
   gpu::Buffer t_, d_, g_res_[2];       // backward scratch, max_batch x width each
   gpu::Buffer colsum_scratch_;
   uint32_t last_batch_ = 0;

@@ -9,8 +9,8 @@ FT_PUSH_CONSTANTS(GatherSamplesPush)
   // this dispatch copies samples first_sample .. first_sample + count - 1
   FT_UINT(first_sample) FT_UINT(count)
   FT_UINT(visit)
-  FT_UINT(features_first) FT_UINT(sampled_first) FT_UINT(counts_first)
-  FT_UINT(out_features_first) FT_UINT(out_pixels_first) FT_UINT(out_visits_first)
+  // element offsets inside the bound ranges
+  FT_UINT(features_first) FT_UINT(draws_first) FT_UINT(out_features_first) FT_UINT(out_targets_first)
 FT_END_PUSH_CONSTANTS(GatherSamplesPush)
 
 #endif

@@ -8,7 +8,10 @@ FT_PUSH_CONSTANTS(HeadLossPush)
   FT_UINT(batch)
   FT_UINT(homogeneous)
   FT_UINT(visit_count)  // rows in the table; indices beyond it are clamped (never read out of range)
-  FT_UINT(pixels_first) FT_UINT(visits_first) FT_UINT(table_first)
+  // element offsets inside the bound ranges: the batch's targets, the visit table, and the three
+  // outputs in the one output binding
+  FT_UINT(targets_first) FT_UINT(table_first)
+  FT_UINT(d_raw_first) FT_UINT(scene_first) FT_UINT(stats_first)
   FT_FLOAT(beta) FT_FLOAT(inv_max_scale) FT_FLOAT(inv_min_scale)
   FT_FLOAT(mean_x) FT_FLOAT(mean_y) FT_FLOAT(mean_z)
   FT_FLOAT(width)  // dyntanh w

@@ -7,7 +7,7 @@
 FT_PUSH_CONSTANTS(SampleCellsPush)
   FT_UINT(cells) FT_UINT(samples)
   FT_UINT(seed) FT_UINT(stream)
-  FT_UINT(mask_first) FT_UINT(list_first) FT_UINT(sampled_first) FT_UINT(counts_first)
+  FT_UINT(mask_first) FT_UINT(list_first) FT_UINT(draws_first)
 FT_END_PUSH_CONSTANTS(SampleCellsPush)
 
 #endif

@@ -42,6 +42,12 @@ void check_tiling(const gpu::Context& ctx, const Conv2dTiling& t) {
                                      info.name + "'s limits");
 }
 
+// Multiply-adds of the convolution, 2 FLOPs each; the bytes are the bound ranges' (each operand
+// read once: the ideal the tiles approach).
+gpu::Work conv_work(const Conv2dArgs& a) {
+  return {2.0 * a.batch * a.out_channels * a.out_height() * a.out_width() * a.in_channels * a.kernel_h * a.kernel_w};
+}
+
 void record_gemm(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, const gpu::BufferRange& input,
                  const gpu::BufferRange& weights, const gpu::BufferRange& bias, const gpu::BufferRange& output,
                  bool has_bias) {
@@ -60,7 +66,7 @@ void record_gemm(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, con
                                sizeof(Push)};
   const gpu::Pipeline& p = ctx.pipeline(desc);
   s.dispatch(p, {gpu::in(input), gpu::in(weights), gpu::in(bias), gpu::out(output)}, push,
-             gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
+             gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx), conv_work(a));
 }
 
 // The direct kernel reads the weights a quad of k per texel where each output channel's row of
@@ -91,7 +97,7 @@ void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, c
   s.dispatch(p,
              {gpu::in_texels(input, texel_format(a.dtype, false)),
               gpu::in_texels(weights, texel_format(DType::F32, weight_quads)), gpu::in(bias), gpu::out(output)},
-             push, gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx));
+             push, gpu::fold_groups(uint64_t(a.batch) * tiles_m * tiles_n, ctx), conv_work(a));
 }
 
 }  // namespace

@@ -22,7 +22,8 @@ void add(gpu::Stream& s, gpu::BufferRange a, gpu::BufferRange b, gpu::BufferRang
   require_dtype(ctx, dtype, "add");
   const gpu::Pipeline& p =
       ctx.pipeline({quad_variant("add", q, dtype_suffix(dtype)), {local, 1, 1}, {}, 0, 3, sizeof(push)});
-  s.dispatch(p, {gpu::in(a), gpu::in(b), gpu::out(c)}, push, gpu::fold_groups(ceil_div(push.n, local), ctx));
+  s.dispatch(p, {gpu::in(a), gpu::in(b), gpu::out(c)}, push, gpu::fold_groups(ceil_div(push.n, local), ctx),
+             gpu::Work{double(n)});
 }
 
 }  // namespace focustune::nn

@@ -164,6 +164,7 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
 
   const GemmTiling t = tiling ? *tiling : gemm_default_tiling(ctx, a);
   const bool subgroup = t.kernel == GemmKernel::Subgroup;
+  const gpu::Work work{2.0 * a.m * a.n * a.k};  // the bias and beta terms are O(mn): left out
   if (subgroup) {
     if (!gemm_subgroup_applies(ctx, a))
       fail(ErrorCode::Unsupported, "gemm: the subgroup kernel needs ballot subgroup operations at a fixed size, "
@@ -233,8 +234,7 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
     s.dispatch(p,
                {gpu::in_texels(ba.range, texel_format(a.a_dtype, true)),
                 gpu::in_texels(bb.range, texel_format(a.b_dtype, true)), gpu::in(bbias.range), c_arg},
-               push,
-               gpu::fold_groups(ceil_div(uint64_t(tiles_m) * tiles_n, t.subgroups), ctx));
+               push, gpu::fold_groups(ceil_div(uint64_t(tiles_m) * tiles_n, t.subgroups), ctx), work);
     return;
   }
   const gpu::PipelineDesc desc{
@@ -246,7 +246,7 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
       sizeof(Push)};
   const gpu::Pipeline& p = ctx.pipeline(desc);
   s.dispatch(p, {gpu::in(ba.range), gpu::in(bb.range), gpu::in(bbias.range), c_arg}, push,
-             gpu::fold_groups(uint64_t(tiles_m) * tiles_n, ctx));
+             gpu::fold_groups(uint64_t(tiles_m) * tiles_n, ctx), work);
 }
 
 }  // namespace focustune::nn

@@ -34,7 +34,8 @@ void avg_pool2d(gpu::Stream& s, gpu::BufferRange in, gpu::BufferRange out, uint3
   const uint32_t local = local_size_1d(ctx);
   const gpu::Pipeline& p =
       ctx.pipeline({io_variant("avgpool", in_type, out_type), {local, 1, 1}, {}, 0, 2, sizeof(push)});
-  s.dispatch(p, {gpu::in(bin.range), gpu::out(bout.range)}, push, gpu::fold_groups(ceil_div(n_out, local), ctx));
+  s.dispatch(p, {gpu::in(bin.range), gpu::out(bout.range)}, push, gpu::fold_groups(ceil_div(n_out, local), ctx),
+             gpu::Work{double(n_out) * kernel * kernel});
 }
 
 }  // namespace focustune::nn

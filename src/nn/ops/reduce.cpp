@@ -50,8 +50,11 @@ void reduce_sum_rows(gpu::Stream& s, gpu::BufferRange in, gpu::BufferRange out, 
     const ElementBinding dst =
         last ? final_dst : ElementBinding{plan_region(plan, scratch, pass, rows, sizeof(float)), 0};
     const Push push{rows, src_cols, plan.chunks[pass], plan.per_group, last ? scale : 1.0f, src.first, dst.first};
+    // The input binding may hold more than the rows: count what is summed and written.
+    const double values = double(rows) * src_cols;
+    const gpu::Work work{values, values * double(pass == 0 ? dtype_bytes(in_type) : 4) + 4.0 * rows * plan.chunks[pass]};
     s.dispatch(pass == 0 ? first : later, {gpu::in(src.range), gpu::out(dst.range)}, push,
-               gpu::fold_groups(uint64_t(rows) * plan.chunks[pass], ctx));
+               gpu::fold_groups(uint64_t(rows) * plan.chunks[pass], ctx), work);
     src = dst;
     src_cols = plan.chunks[pass];
   }
