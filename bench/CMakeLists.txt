@@ -9,7 +9,9 @@ endif()
 
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(focustune_bench ${BENCH_SOURCES})
-target_include_directories(focustune_bench PRIVATE ${CMAKE_SOURCE_DIR}/src ${OPENBLAS_INCLUDE_DIR})
+# shaders/include: the push-constant headers shared with the shaders (bench_peak.cpp).
+target_include_directories(focustune_bench PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/shaders/include
+                           ${OPENBLAS_INCLUDE_DIR})
 target_link_libraries(focustune_bench PRIVATE focustune benchmark::benchmark ${OPENBLAS_LIBRARY})
 target_compile_options(focustune_bench PRIVATE ${FOCUSTUNE_WARNINGS})
 target_compile_definitions(focustune_bench PRIVATE FOCUSTUNE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

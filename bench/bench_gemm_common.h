@@ -65,6 +65,7 @@ inline void time_gemm(benchmark::State& state, gpu::Context& ctx, const nn::Gemm
     s.submit();
   }
   state.counters["GFLOPS"] = flops_counter(double(g.flops()) * kGemmDispatches);
+  state.counters["calls"] = kGemmDispatches;  // per iteration: tools/gpu_check.sh reports ms per call
 }
 
 // cblas_sgemm with the same transposes and inputs, all cores.

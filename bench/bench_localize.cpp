@@ -34,6 +34,7 @@ void localize_frame(benchmark::State& state, uint32_t head_width) {
   localize::Localizer localizer(context(), source);
   const image::RgbaImage img = io::load_image(image);
   const geometry::Intrinsics K{525, 525, 320, 240};
+  localizer.localize(img, K);  // creates the pipelines (seconds on lavapipe): not a query's cost
   double bb = 0, hd = 0, rs = 0;
   for (auto _ : state) {
     const localize::Localization l = localizer.localize(img, K);

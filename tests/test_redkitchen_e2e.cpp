@@ -106,6 +106,13 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
   EXPECT_LE(json_number(st, "median_visit_seconds") * (json_number(st, "visits") / 2), json_number(st, "fill_seconds"));
   EXPECT_GT(json_number(st, "median_step_seconds"), 0.0);
   EXPECT_LE(json_number(st, "median_step_seconds") * (json_number(st, "iterations") / 2), json_number(st, "train_seconds"));
+  // The memory a run needed: at least the training buffer (100,000 x 64 fp16 features and
+  // 12-byte targets), within the CI budget's measured 256 MiB of reserved blocks; the process
+  // holds at least what it used of the device (lavapipe's device memory is host memory).
+  EXPECT_GE(json_number(st, "peak_device_used_bytes"), 100000.0 * (128 + 12));
+  EXPECT_GE(json_number(st, "peak_device_bytes"), json_number(st, "peak_device_used_bytes"));
+  EXPECT_LE(json_number(st, "peak_device_bytes"), 512.0 * (1 << 20));
+  EXPECT_GT(json_number(st, "peak_host_bytes"), 0.0);
 
   const std::string metrics = (dir / "eval.json").string();
   r = run_cli("eval " + map + " " + (dir / "test").string() + shared + " -v --json " + metrics);
@@ -115,6 +122,8 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
   EXPECT_EQ(json_number(m, "frames"), 12);
   EXPECT_GE(json_number(m, "pct_10cm_5deg"), 60.0) << m;
   EXPECT_LT(json_number(m, "median_translation_cm"), 15.0) << m;
+  EXPECT_GT(json_number(m, "peak_device_bytes"), 0.0);
+  EXPECT_LE(json_number(m, "peak_device_bytes"), 300.0 * (1 << 20)) << "localization within 300 MB";
 
   // The C API example on the first query (5 cm / 1.7 deg when measured).
   const std::string ppm = (dir / "query.ppm").string();

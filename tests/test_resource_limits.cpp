@@ -82,6 +82,28 @@ TEST(MemoryLimit, AllocationsBeyondItAreNamedErrorsAndFreedMemoryCounts) {
   EXPECT_EQ(ctx.validation_message_count(), 0u);
 }
 
+// The peaks `map --json` reports (peak_device_bytes): the most reserved and handed out at any
+// time, which freeing does not lower.
+TEST(MemoryLimit, PeaksOutliveTheBuffersThatMadeThem) {
+  gpu::Context ctx(validated(64ull << 20));
+  const gpu::MemoryStats before = ctx.memory().stats();
+  {
+    gpu::Buffer a = ctx.create_buffer(20ull << 20, "a");
+    gpu::Buffer b = ctx.create_buffer(12ull << 20, "b");
+    const gpu::MemoryStats during = ctx.memory().stats();
+    EXPECT_GE(during.used_bytes, before.used_bytes + (32ull << 20));
+    EXPECT_EQ(during.peak_used_bytes, during.used_bytes);
+    EXPECT_EQ(during.peak_reserved_bytes, during.reserved_bytes);
+  }
+  const gpu::MemoryStats after = ctx.memory().stats();
+  EXPECT_EQ(after.used_bytes, before.used_bytes);
+  EXPECT_GE(after.peak_used_bytes, before.used_bytes + (32ull << 20));
+  EXPECT_GE(after.peak_reserved_bytes, after.peak_used_bytes);
+  EXPECT_LE(after.peak_reserved_bytes, 64ull << 20) << "within the limit";
+  gpu::Buffer c = ctx.create_buffer(1ull << 20, "c");
+  EXPECT_EQ(ctx.memory().stats().peak_used_bytes, after.peak_used_bytes) << "a smaller use leaves the peak";
+}
+
 // 64-d fp16 features, batch 1024, a 128-wide head: the CI budget's shapes.
 mapping::BufferBudgetRequest ci_shapes(uint64_t instances, bool allow_fewer) {
   mapping::BufferBudgetRequest r;

@@ -87,6 +87,27 @@ TEST(SpirvReflection, TellsTexelBuffersFromStorageBuffers) {
   EXPECT_EQ(iface.push_constant_bytes, 60u);
 }
 
+// Shared memory is sized by the host (it depends on specialization constants), so a shader that
+// declares it must come with a size, or its limit could not be checked.
+TEST(SpirvReflection, SeesSharedMemoryAndPipelinesMustSizeIt) {
+  for (const char* with : {"reduce_sum_f32", "sample_cells", "bias_grad", "gemm_f32_f32", "conv2d_gemm_f32"}) {
+    const auto& s = gpu::find_shader(with);
+    EXPECT_TRUE(gpu::reflect_spirv(s.code, s.words, with).uses_shared_memory) << with;
+  }
+  for (const char* without : {"add_f32", "gemm_sg", "gather_rows_u32"}) {
+    const auto& s = gpu::find_shader(without);
+    EXPECT_FALSE(gpu::reflect_spirv(s.code, s.words, without).uses_shared_memory) << without;
+  }
+  gpu::Context& ctx = shared_context();
+  try {
+    ctx.pipeline({"reduce_sum_f32", {64, 1, 1}, {}, 0, 2, 28});
+    ADD_FAILURE() << "a shared-memory kernel without a size was created";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::Internal);
+    EXPECT_NE(std::string(e.what()).find("declares shared memory"), std::string::npos) << e.what();
+  }
+}
+
 class RuntimeTest : public GpuTest {};
 
 // A kernel's texel-buffer bindings take gpu::in_texels arguments and nothing else, at offsets and

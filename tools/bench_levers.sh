@@ -15,7 +15,9 @@ cd "$(dirname "$0")/.."
 source tools/redkitchen_common.sh
 OUT="$BUILD_DIR/bench_levers"
 
-CI="--height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5 --head-width 128"
+# shellcheck source=tools/redkitchen_budgets.sh
+source tools/redkitchen_budgets.sh
+CI=$(budget_map_args ci)
 # name | what the run changes in the ci budget
 RUNS=$(cat <<'LIST'
 ci|

@@ -31,13 +31,9 @@ TABLE_ONLY=$([[ "${3:-}" == table ]] && echo 1 || true)
 source tools/redkitchen_common.sh
 OUT="$BUILD_DIR/bench_redkitchen/$BUDGET"
 
-case "$BUDGET" in
-  reference) MAP="--height 480 --buffer 800000 --samples-per-image 1024 --batch 5120 --epochs 16 --radius 5" ;;
-  paper)     MAP="--height 480 --buffer 8000000 --samples-per-image 1024 --batch 5120 --epochs 16 --radius 5" ;;
-  fast)      MAP="--height 480 --radius 5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 20 --head-width 128 --max-lr 0.0025" ;;
-  ci)        MAP=${FOCUSTUNE_CI_MAP_ARGS:-"--height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5 --head-width 128"} ;;
-  *) echo "bench_redkitchen.sh: unknown budget '$BUDGET' (ci, fast, reference or paper)" >&2; exit 2 ;;
-esac
+# shellcheck source=tools/redkitchen_budgets.sh
+source tools/redkitchen_budgets.sh
+MAP=$(budget_map_args "$BUDGET") || { echo "bench_redkitchen.sh: unknown budget '$BUDGET' (ci, fast, reference or paper)" >&2; exit 2; }
 mkdir -p "$OUT"
 
 # Seed by seed, both samplings each: a benchmark stopped partway (the reference budget takes

@@ -20,8 +20,9 @@ source tools/redkitchen_common.sh
 OUT="$BUILD_DIR/bench_trainer"
 ARGS=("$@")
 if ((${#ARGS[@]} == 0)); then
-  ARGS=(--height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5 --head-width 128
-        --max-lr 0.01)
+  # shellcheck source=tools/redkitchen_budgets.sh
+  source tools/redkitchen_budgets.sh
+  read -ra ARGS <<<"$(budget_map_args ci) --max-lr 0.01"
 fi
 # The PyTorch trainer takes the training settings; the fill settings only matter to focustune.
 # XFeat backbones only (the map's gray conversion is XFeat's mean of RGB).

@@ -13,6 +13,7 @@
 #include "cli/progress.h"
 #include "cli/setting_options.h"
 #include "common/json_writer.h"
+#include "common/process_memory.h"
 #include "common/version.h"
 #include "io/atomic_file.h"
 #include "jobs/map_job.h"
@@ -28,7 +29,7 @@ struct MapCommandOptions {
   std::string json;  // --json: the stats file
 };
 
-std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st) {
+std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st, const gpu::MemoryStats& memory) {
   JsonObject j;
   j.text("focustune", version_string());  // the build that made the map
   mapping::add_settings_json(o, j);
@@ -59,6 +60,11 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.integers("cluster_images", images);
   j.integers("cluster_instances", instances);
   j.numbers("cluster_final_loss", losses, 6);
+  // Peaks over the whole run: the device memory reserved from the driver (what --memory-limit
+  // caps), the part of it handed to buffers, and the process's resident host memory.
+  j.integer("peak_device_bytes", memory.peak_reserved_bytes);
+  j.integer("peak_device_used_bytes", memory.peak_used_bytes);
+  j.integer("peak_host_bytes", peak_host_bytes());
   return j.str();
 }
 
@@ -124,7 +130,7 @@ int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
   }();
   progress->finish();
   const mapping::MapStats& st = job.mapping;
-  if (!json_path.empty()) io::write_file_atomically(json_path, stats_json(o, st));
+  if (!json_path.empty()) io::write_file_atomically(json_path, stats_json(o, st, ctx.memory().stats()));
   if (st.buffer_capacity < o.fill.buffer)  // a note even with --quiet: the map is not what was asked for
     std::fprintf(stderr, "focustune: note: --fit-buffer: %" PRIu64 " instances per head instead of %" PRIu64
                          " fitted in GPU memory\n", st.buffer_capacity, o.fill.buffer);

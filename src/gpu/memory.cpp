@@ -111,6 +111,7 @@ uint32_t MemoryAllocator::new_block(uint32_t type, VkDeviceSize size, bool dedic
   }
   stats_.device_memory_allocations++;
   stats_.reserved_bytes += size;
+  stats_.peak_reserved_bytes = std::max(stats_.peak_reserved_bytes, stats_.reserved_bytes);
   for (uint32_t i = 0; i < blocks_.size(); ++i)
     if (!blocks_[i]) {
       blocks_[i] = std::move(block);
@@ -193,6 +194,7 @@ Buffer MemoryAllocator::create_buffer(VkDeviceSize bytes, MemoryUsage usage, con
     out.block_bytes_ = need;
     out.name_ = name;
     stats_.used_bytes += need;
+    stats_.peak_used_bytes = std::max(stats_.peak_used_bytes, stats_.used_bytes);
     stats_.live_buffers++;
     return out;
   } catch (...) {

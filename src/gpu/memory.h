@@ -57,6 +57,10 @@ struct MemoryStats {
   uint64_t reserved_bytes = 0;             // bytes in those allocations
   uint64_t used_bytes = 0;                 // bytes handed out to live buffers
   uint64_t live_buffers = 0;
+  // The most reserved and used at any time since the allocator was made: what a run needed of
+  // the device (`map --json` peak_device_bytes; --memory-limit caps reserved_bytes).
+  uint64_t peak_reserved_bytes = 0;
+  uint64_t peak_used_bytes = 0;
 };
 
 class MemoryAllocator {

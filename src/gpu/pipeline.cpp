@@ -75,6 +75,9 @@ void PipelineCache::validate(const PipelineDesc& desc, const ShaderInterface& if
     fail(ErrorCode::Unsupported, "kernel '" + n + "': push constants larger than 128 bytes");
 
   check_descriptor_limits(n, iface);
+  if (iface.uses_shared_memory && desc.shared_bytes == 0)
+    fail(ErrorCode::Internal, "kernel '" + n + "' declares shared memory but its pipeline description gives no size, "
+                              "so maxComputeSharedMemorySize could not be checked");
 
   std::vector<uint32_t> expected(desc.bindings), declared = iface.storage_buffer_bindings;
   for (uint32_t i = 0; i < desc.bindings; ++i) expected[i] = i;

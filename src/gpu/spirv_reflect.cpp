@@ -14,7 +14,7 @@ enum : uint32_t {
   OpTypeStruct = 30, OpTypePointer = 32,
   OpVariable = 59, OpDecorate = 71, OpMemberDecorate = 72,
   DecorationSpecId = 1, DecorationBinding = 33, DecorationDescriptorSet = 34, DecorationOffset = 35,
-  StorageUniformConstant = 0, StorageUniform = 2, StoragePushConstant = 9, StorageStorageBuffer = 12,
+  StorageUniformConstant = 0, StorageUniform = 2, StorageWorkgroup = 4, StoragePushConstant = 9, StorageStorageBuffer = 12,
   DimBuffer = 5,
 };
 
@@ -89,6 +89,7 @@ ShaderInterface reflect_spirv(const uint32_t* code, size_t words, const std::str
   for (auto [ptr_type, id] : variables) {
     const Type& ptr = types[ptr_type];
     if (ptr.op != OpTypePointer) continue;
+    if (ptr.storage == StorageWorkgroup) out.uses_shared_memory = true;
     if (ptr.storage == StorageStorageBuffer || ptr.storage == StorageUniform) {
       if (!binding.count(id)) continue;
       if (set.count(id) && set[id] != 0)

@@ -18,6 +18,9 @@ struct ShaderInterface {
   uint32_t push_constant_bytes = 0;
   bool push_constants_are_32bit_scalars = true;
   std::vector<uint32_t> spec_ids;  // sorted
+  // Declares workgroup (shared) memory. Its size often depends on specialization constants, so
+  // the host states it (PipelineDesc::shared_bytes); this says that it must.
+  bool uses_shared_memory = false;
 };
 
 ShaderInterface reflect_spirv(const uint32_t* code, size_t words, const std::string& name);

@@ -7,6 +7,7 @@
 
 #include "common/error.h"
 #include "common/json_writer.h"
+#include "common/process_memory.h"
 #include "common/statistics.h"
 #include "common/stopwatch.h"
 #include "common/version.h"
@@ -104,6 +105,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
     return v.empty() ? 0.0 : s / double(v.size());
   };
   result.mean = {mean(load), mean(bb), mean(hd), mean(rs)};
+  result.peak_device_bytes = ctx.memory().stats().peak_reserved_bytes;
   return result;
 }
 
@@ -122,6 +124,8 @@ std::string metrics_json(const EvaluationResult& r) {
   j.number("ms_backbone", r.median.backbone_ms, 6);
   j.number("ms_head", r.median.head_ms, 6);
   j.number("ms_ransac", r.median.ransac_ms, 6);
+  j.integer("peak_device_bytes", r.peak_device_bytes);
+  j.integer("peak_host_bytes", peak_host_bytes());
   return j.str();
 }
 

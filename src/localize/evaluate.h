@@ -50,6 +50,7 @@ struct EvaluationResult {
   eval::Accuracy accuracy;
   FrameTimings median;  // per-stage medians over the frames
   FrameTimings mean;
+  uint64_t peak_device_bytes = 0;  // device memory reserved at the peak of the context's life
 };
 
 // Error(InvalidArgument) as the Localizer reports it, or when the dataset has no frames; image and
@@ -58,7 +59,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
                           const EvaluateOptions& options);
 
 // The metrics as a JSON object (frames, median_rotation_deg, median_translation_cm, pct_*,
-// ms_* medians per frame).
+// ms_* medians per frame, peak_device_bytes and the process's peak_host_bytes).
 std::string metrics_json(const EvaluationResult& result);
 
 }  // namespace focustune::localize
