@@ -23,10 +23,11 @@ TEST(Interrupt, SigintStopsMapQuicklyAndWritesNothing) {
   const fs::path dir = fs::temp_directory_path() / ("focustune_interrupt_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string map = (dir / "never.map").string();
-  // A budget that runs for minutes; the signal comes after 6 s, in the fill or the training.
+  // A budget that runs for minutes; the signal comes after 12 s, in the fill or the training (after
+  // the first visit, whose submit compiles the pipelines on a cold shader cache).
   const std::string cmd = std::string(FOCUSTUNE_CLI_PATH) + " --shared " + shared_root() + " map " + scene +
                           "/train " + map + " --sfm " + scene + "/sfm --height 240 --buffer 400000 --head-width 128";
-  const CliRun r = run_shell("( " + cmd + " & pid=$!; sleep 6; t0=$(date +%s.%N); kill -INT $pid; wait $pid; rc=$?; "
+  const CliRun r = run_shell("( " + cmd + " & pid=$!; sleep 12; t0=$(date +%s.%N); kill -INT $pid; wait $pid; rc=$?; "
                              "t1=$(date +%s.%N); echo \"rc=$rc stop_seconds=$(awk \"BEGIN { print $t1 - $t0 }\")\" )");
   std::printf("%s\n", r.output.substr(r.output.size() > 600 ? r.output.size() - 600 : 0).c_str());
   EXPECT_NE(r.output.find("rc=130"), std::string::npos) << r.output;

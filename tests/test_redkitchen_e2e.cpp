@@ -20,6 +20,7 @@
 #include "cli_runner.h"
 #include "eval/metrics.h"
 #include "example_output.h"
+#include "map/map_file.h"
 #include "gpu_test.h"
 #include "io/ace_dataset.h"
 #include "shared_data.h"
@@ -125,10 +126,15 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
   EXPECT_GT(json_number(m, "peak_device_bytes"), 0.0);
   EXPECT_LE(json_number(m, "peak_device_bytes"), 300.0 * (1 << 20)) << "localization within 300 MB";
 
-  // The C API example on the first query (5 cm / 1.7 deg when measured).
+  // The C API example on the first query (5 cm / 1.7 deg when measured), from the map alone: it
+  // carries the backbone (fp16, since the features were), and no shared folder is there to fall
+  // back on.
+  const map::Map written = map::read_map(map);
+  ASSERT_TRUE(written.embedded_backbone);
+  EXPECT_EQ(written.embedded_backbone->weights->layers.size(), 20u);  // XFeat's descriptor path
   const std::string ppm = (dir / "query.ppm").string();
   ASSERT_TRUE(cv::imwrite(ppm, cv::imread(scene + "/test/rgb/frame-000100.color.jpg", cv::IMREAD_COLOR)));
-  r = run_shell("FOCUSTUNE_SHARED=" + shared_root() + " " + FOCUSTUNE_EXAMPLE_PATH + " " + map + " " + ppm +
+  r = run_shell("FOCUSTUNE_SHARED=/nonexistent " + std::string(FOCUSTUNE_EXAMPLE_PATH) + " " + map + " " + ppm +
                 " 525 525 320 240");
   ASSERT_EQ(r.code, 0) << r.output;
   const std::optional<geometry::Pose> est = example_camera_to_world(r.output);
@@ -147,7 +153,9 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
 // seeds 2090 and 2091 gave 30.7% / 65.0% and 44.3% / 65.3%: the floors below hold for all three.
 // Under device profiles (tools/test.sh runs this case under two): nvidia-desktop's GPU kernels
 // give this map byte for byte; android-baseline-2022 (no fp16 storage, so fp32 features) gives
-// 42.3% / 65.0%, median 1.55 deg / 6.1 cm, within the seed spread above.
+// 42.3% / 65.0%, median 1.55 deg / 6.1 cm, within the seed spread above. Since maps carry their
+// backbone (fp16 here, the features' storage), queries use those rounded weights: 45.3% / 69.0%,
+// median 1.36 deg / 5.47 cm (2026-12-17).
 TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
   const std::string scene = shared_root() + "/data/7scenes_redkitchen";
   if (shared_path("data/7scenes_redkitchen/sfm/images.bin").empty() ||
@@ -165,8 +173,14 @@ TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
   ASSERT_EQ(r.code, 0) << r.output;
   // Byte for byte the map of the build before the refactor into layers (issue 21), where this
   // machine's arithmetic is the one recorded (the refactor changed no computation; a change
-  // that does must record the new hash, with the reason, in tests/recorded/ci_map.sha256).
-  const CliRun sha = run_shell("sha256sum " + map);
+  // that does must record the new hash, with the reason, in tests/recorded/ci_map.sha256). The
+  // record predates embedded backbones: it is of the map less that section.
+  map::Map trained = map::read_map(map);
+  ASSERT_TRUE(trained.embedded_backbone);
+  trained.embedded_backbone.reset();
+  const std::string heads_only = (dir / "ci.heads.map").string();
+  map::write_map(heads_only, trained);
+  const CliRun sha = run_shell("sha256sum " + heads_only);
   ASSERT_EQ(sha.code, 0) << sha.output;
   const std::string fingerprint = arithmetic_fingerprint(), recorded = recorded_ci_map_hash(fingerprint);
   if (recorded.empty()) {

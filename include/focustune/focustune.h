@@ -6,7 +6,7 @@
  *   ft_context* ctx; ft_map* map; ft_localizer* loc; ft_pose pose;
  *   ft_context_create(NULL, 0, &ctx);                   NULL: the best device; 0: no validation
  *   ft_map_load(ctx, "scene.map", &map);
- *   ft_localizer_create(ctx, map, NULL, &loc);          NULL: the default XFeat weights
+ *   ft_localizer_create(ctx, map, NULL, &loc);          NULL: the map's own backbone weights
  *   ft_localize(loc, &image, &intrinsics, &pose);       pose.camera_to_world, pose.inliers
  *   ft_localizer_destroy(loc); ft_map_destroy(map); ft_context_destroy(ctx);
  *
@@ -94,9 +94,10 @@ FT_API void ft_map_destroy(ft_map* map);
 FT_API uint32_t ft_map_heads(const ft_map* map);
 FT_API uint32_t ft_map_image_height(const ft_map* map);
 
-/* backbone_weights: the backbone's weights file, or NULL for XFeat's default location
- * ($FOCUSTUNE_SHARED/weights/xfeat/xfeat.onnx, else ../shared/...). The map stays owned by the
- * caller and may be destroyed after this call. */
+/* backbone_weights: the backbone's weights file, or NULL for the weights embedded in the map
+ * (maps carry them by default, so the map is the only file), else, for a map without them,
+ * XFeat's default location ($FOCUSTUNE_SHARED/weights/xfeat/xfeat.onnx, else ../shared/...).
+ * The map stays owned by the caller and may be destroyed after this call. */
 FT_API ft_status ft_localizer_create(ft_context* ctx, const ft_map* map, const char* backbone_weights,
                                      ft_localizer** out);
 FT_API void ft_localizer_destroy(ft_localizer* localizer);

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "backbone/backbone.h"
-#include "io/onnx_model.h"
+#include "io/conv_weights.h"
 
 namespace focustune::backbone {
 

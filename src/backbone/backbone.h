@@ -9,6 +9,7 @@
 
 #include "gpu/stream.h"
 #include "image/gray_conversion.h"
+#include "io/conv_weights.h"
 #include "nn/dtype.h"
 #include "nn/precision.h"
 
@@ -22,9 +23,11 @@ struct BackboneOptions {
   // "xfeat" or "xfeat-multiscale" (XFeat's ONNX weights, backbone/xfeat.h), or "ace" (ACE's
   // encoder .pt)
   std::string name = "xfeat";
-  std::string weights;         // path
+  std::string weights;         // path (with `in_memory`: what to call them in messages)
   // Storage of activations and features (nn/precision.h).
   nn::Precision precision = nn::Precision::Fp32;
+  // Set: build from these weights (a map's embedded copy) instead of reading `weights`.
+  std::shared_ptr<const io::BackboneWeights> in_memory;
 };
 
 class Backbone {
@@ -65,8 +68,16 @@ std::string shared_weights_file(const std::string& name);
 // The help of every --weights option: where each backbone's weights come from when not given.
 const std::string& weights_help();
 
-// Loads the weights (Error(Io/Format) naming the file and what differs from the architecture) and
-// uploads them. Error(Unsupported) for fp16 precision on a device without 16-bit storage.
+// What Backbone::weights_hash() reports for these weights, without a GPU.
+uint64_t weights_hash(const io::BackboneWeights& weights);
+
+// Reads options.weights as the named backbone's file (XFeat's ONNX, ACE's encoder .pt):
+// Error(Io/Format) naming the file and what differs from the architecture.
+std::shared_ptr<const io::BackboneWeights> load_backbone_weights(const BackboneOptions& options);
+
+// Uploads options.in_memory (checked against the architecture: Error(Format) naming
+// options.weights and the layer) or else the weights load_backbone_weights() reads.
+// Error(Unsupported) for fp16 precision on a device without 16-bit storage.
 std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& options);
 
 }  // namespace focustune::backbone

@@ -15,12 +15,8 @@ ConvStack::ConvStack(gpu::Context& ctx, const std::vector<io::ConvLayer>& layers
     : ctx_(ctx), dtype_(activations) {
   if (dtype_ == nn::DType::F16 && !ctx.info().storage_16bit)
     fail(ErrorCode::Unsupported, "fp16 activations need 16-bit storage, which " + ctx.info().name + " lacks");
-  hash_ = io::fnv1a64(nullptr, 0);
+  hash_ = layers_hash(layers);
   for (const io::ConvLayer& l : layers) {
-    hash_ = io::fnv1a64(l.name.data(), l.name.size(), hash_);
-    hash_ = io::fnv1a64(l.weight.shape.data(), l.weight.shape.size() * sizeof(int64_t), hash_);
-    hash_ = io::fnv1a64(l.weight.data.data(), l.weight.data.size() * sizeof(float), hash_);
-    hash_ = io::fnv1a64(l.bias.data.data(), l.bias.data.size() * sizeof(float), hash_);
     Layer gl;
     gl.spec.name = l.name;
     gl.spec.weight.shape = l.weight.shape;
@@ -31,6 +27,17 @@ ConvStack::ConvStack(gpu::Context& ctx, const std::vector<io::ConvLayer>& layers
     gl.bias = nn::upload_floats(ctx, l.bias.data, nn::DType::F32, l.name + ".bias");
     layers_.emplace(l.name, std::move(gl));
   }
+}
+
+uint64_t layers_hash(const std::vector<io::ConvLayer>& layers) {
+  uint64_t h = io::fnv1a64(nullptr, 0);
+  for (const io::ConvLayer& l : layers) {
+    h = io::fnv1a64(l.name.data(), l.name.size(), h);
+    h = io::fnv1a64(l.weight.shape.data(), l.weight.shape.size() * sizeof(int64_t), h);
+    h = io::fnv1a64(l.weight.data.data(), l.weight.data.size() * sizeof(float), h);
+    h = io::fnv1a64(l.bias.data.data(), l.bias.data.size() * sizeof(float), h);
+  }
+  return h;
 }
 
 const ConvStack::Layer& ConvStack::layer(const std::string& name) const {

@@ -7,7 +7,7 @@
 
 #include "gpu/context.h"
 #include "gpu/stream.h"
-#include "io/onnx_model.h"
+#include "io/conv_weights.h"
 #include "nn/dtype.h"
 
 namespace focustune::backbone {
@@ -18,6 +18,9 @@ struct Activation {
   uint32_t channels = 0, height = 0, width = 0;
   gpu::BufferRange range() const { return where; }
 };
+
+// FNV-1a 64 over every layer's name, shape and values.
+uint64_t layers_hash(const std::vector<io::ConvLayer>& layers);
 
 class ConvStack {
  public:

@@ -132,15 +132,13 @@ ft_status ft_localizer_create(ft_context* ctx, const ft_map* map, const char* ba
   if (map->context != ctx) return invalid("ft_localizer_create: the map was loaded with another context");
   return guarded([&] {
     focustune::localize::HeadSource source = map->source;
-    if (backbone_weights && *backbone_weights) {
-      source.backbone.weights = backbone_weights;
-    } else {
+    focustune::localize::choose_backbone_weights(source, backbone_weights ? backbone_weights : "", [&] {
       const std::string file = focustune::backbone::shared_weights_file(source.backbone.name);
       if (file.empty())
         focustune::fail(ErrorCode::InvalidArgument, "ft_localizer_create: the map's " + source.backbone.name +
                                                         " backbone has no default weights; pass backbone_weights");
-      source.backbone.weights = focustune::find_shared_file(file, "");
-    }
+      return focustune::find_shared_file(file, "");
+    });
     auto l = std::make_unique<ft_localizer>();
     l->context = ctx;
     l->localizer = std::make_unique<focustune::localize::Localizer>(*ctx->ctx, source);

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,7 @@ namespace {
 struct ImportOptions {
   std::string head, out;
   backbone::BackboneOptions backbone;  // weights: the default for the backbone when empty
+  map::BackboneEmbedding embed = map::BackboneEmbedding::Auto;
 };
 
 int cmd_import_ace(const GlobalOptions& g, const ImportOptions& o) {
@@ -29,6 +31,7 @@ int cmd_import_ace(const GlobalOptions& g, const ImportOptions& o) {
   m.clusters.push_back(head::load_ace_head(o.head));
   backbone::BackboneOptions bo = o.backbone;
   bo.weights = backbone_weights(g, bo.name, bo.weights);
+  bo.in_memory = backbone::load_backbone_weights(bo);
   gpu::Context ctx(context_options(g));
   const auto net = backbone::create_backbone(ctx, bo);
   if (net->channels() != m.clusters[0].spec.in_channels)
@@ -40,6 +43,10 @@ int cmd_import_ace(const GlobalOptions& g, const ImportOptions& o) {
   m.image_height = localize::kAceHeadHeight;
   m.gray_mode = image::gray_mode_name(image::GrayMode::Luma);
   m.metadata["imported_from"] = std::filesystem::path(o.head).filename().string();
+  // ACE's head saw its backbone's features in fp32 here (BackboneOptions' default), so Auto keeps
+  // the weights exact.
+  if (o.embed != map::BackboneEmbedding::Off)
+    m.embedded_backbone = map::EmbeddedBackbone{bo.in_memory, o.embed == map::BackboneEmbedding::Fp16};
   map::write_map(o.out, m);
   if (!g.quiet)
     std::printf("imported %s (%s backbone) -> %s (%ju bytes)\n", o.head.c_str(), m.backbone.c_str(), o.out.c_str(),
@@ -57,6 +64,10 @@ void add_import_command(CLI::App& app, const GlobalOptions& g, int& code) {
   cmd->add_option("--backbone", o->backbone.name, with_default("The backbone the head was trained on", o->backbone.name))
       ->check(CLI::IsMember(backbone::backbone_names()));
   cmd->add_option("--weights", o->backbone.weights, backbone::weights_help());
+  std::map<std::string, map::BackboneEmbedding> embed_words;
+  for (const auto& [word, e] : map::backbone_embedding_words()) embed_words[word] = e;
+  cmd->add_option("--embed-backbone", o->embed, std::string(map::backbone_embedding_help()) + " (default auto)")
+      ->transform(CLI::CheckedTransformer(embed_words));
   cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_import_ace(g, *o); }); });
 }
 

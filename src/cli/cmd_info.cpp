@@ -18,6 +18,15 @@ int cmd_info(const GlobalOptions&, const std::string& path) {
               map::kMapVersion);
   std::printf("backbone       %s (weights hash %016" PRIx64 "), images %u rows high, gray = %s\n", m.backbone.c_str(),
               m.backbone_hash, m.image_height, m.gray_mode.c_str());
+  if (m.embedded_backbone) {
+    size_t values = 0;
+    for (const io::ConvLayer& l : m.embedded_backbone->weights->layers) values += l.weight.data.size() + l.bias.data.size();
+    std::printf("               embedded: %zu layers, %zu weights in %s (%zu bytes); needs no weights file\n",
+                m.embedded_backbone->weights->layers.size(), values, m.embedded_backbone->fp16 ? "fp16" : "fp32",
+                values * (m.embedded_backbone->fp16 ? 2 : 4));
+  } else {
+    std::printf("               not embedded: localizing needs the %s weights file\n", m.backbone.c_str());
+  }
   std::printf("head           %u -> %u%s, %u residual block(s), %s output, %zu parameters per head (fp16)\n",
               s.in_channels, s.width, s.has_skip_projection() ? " (projected skip)" : "", s.blocks,
               s.homogeneous ? "homogeneous" : "3-d", m.clusters[0].parameter_count());

@@ -81,6 +81,7 @@ int cmd_info(const GlobalOptions& g, const std::string& map_path);
 void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_localize_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_import_command(CLI::App& app, const GlobalOptions& g, int& code);
+void add_embed_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_prepare_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_map_command(CLI::App& app, const GlobalOptions& g, int& code);
 int cmd_selfcheck(const GlobalOptions& g);

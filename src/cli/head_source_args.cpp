@@ -41,7 +41,7 @@ localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourc
                                            a.backbone + " (leave out --backbone)");
   }
   if (!a.gray.empty()) s.gray = image::gray_mode_from_name(a.gray);
-  s.backbone.weights = backbone_weights(g, s.backbone.name, a.weights);
+  localize::choose_backbone_weights(s, a.weights, [&] { return backbone_weights(g, s.backbone.name, ""); });
   s.backbone.precision = a.precision;
   return s;
 }

@@ -70,6 +70,7 @@ int main(int argc, char** argv) {
   add_eval_command(app, g, code);
   add_localize_command(app, g, code);
   add_import_command(app, g, code);
+  add_embed_command(app, g, code);
   add_prepare_command(app, g, code);
 
   add_map_command(app, g, code);

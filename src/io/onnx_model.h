@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "io/conv_weights.h"
 #include "io/tensor_file.h"
 
 namespace focustune::io {
@@ -80,26 +81,13 @@ struct XFeatLayerSpec {
 // block1.0-3, skip1, block2.0-1, block3.0-2, block4.0-2, block5.0-3, fusion.0-2, in that order.
 const std::vector<XFeatLayerSpec>& xfeat_layer_specs();
 
-struct ConvLayer {
-  std::string name;
-  TensorFile weight;  // [out, in, kernel, kernel]
-  TensorFile bias;    // [out]
-  int stride = 1, pad = 0;
-  bool relu = false;
-
-  int64_t out_channels() const { return weight.shape[0]; }
-  int64_t in_channels() const { return weight.shape[1]; }
-  int64_t kernel() const { return weight.shape[2]; }
-};
-
 // The descriptor path of XFeat, as the graph computes it:
 //   g = mean over RGB; n = InstanceNorm(g, epsilon), no affine
 //   x1 = block1(n) + skip1(avgpool4x4(n)); x2 = block2(x1)
 //   x3 = block3(x2); x4 = block4(x3); x5 = block5(x4)
 //   out = fusion(x3 + up(x4) + up(x5)), up = bilinear, align_corners = false, to x3's size
-struct XFeatWeights {
-  std::vector<ConvLayer> layers;  // xfeat_layer_specs() order
-  float instance_norm_epsilon = 1e-5f;
+// `layers` in xfeat_layer_specs() order.
+struct XFeatWeights : BackboneWeights {
   std::string descriptor_output;  // the graph output the fusion block writes
 
   const ConvLayer& layer(const std::string& name) const;  // Error(InvalidArgument) if unknown

@@ -19,7 +19,7 @@ std::vector<size_t> spaced_frames(size_t n, size_t count) {
 uint64_t write_point_cloud(gpu::Context& ctx, const io::Dataset& frames, const PointCloudOptions& o,
                            const std::string& path) {
   localize::HeadSource source = localize::head_source_from_map(o.map);
-  source.backbone.weights = o.backbone.weights;
+  localize::choose_backbone_weights(source, "", [&] { return o.backbone.weights; });
   source.backbone.precision = o.backbone.precision;
   localize::LocalizerOptions lo;
   lo.ransac.threshold_px = o.threshold_px;

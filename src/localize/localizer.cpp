@@ -23,10 +23,21 @@ HeadSource head_source_from_map(const std::string& map_path) {
   s.heads = std::move(m.clusters);
   s.backbone.name = m.backbone;
   s.backbone_hash = m.backbone_hash;
+  if (m.embedded_backbone) {
+    s.backbone.in_memory = m.embedded_backbone->weights;
+    s.backbone.weights = map_path + " (embedded backbone)";
+  }
   s.gray = image::gray_mode_from_name(m.gray_mode).value_or(image::GrayMode::MeanRgb);
   s.height = m.image_height;
   s.origin = map_path;
   return s;
+}
+
+void choose_backbone_weights(HeadSource& source, const std::string& given,
+                             const std::function<std::string()>& fallback) {
+  if (given.empty() && source.backbone.in_memory) return;
+  source.backbone.in_memory.reset();
+  source.backbone.weights = given.empty() ? fallback() : given;
 }
 
 HeadSource head_source_from_ace_head(const std::string& head_path, const std::string& backbone_name) {
@@ -45,7 +56,8 @@ Localizer::Localizer(gpu::Context& ctx, const HeadSource& source, const Localize
   if (source.heads.empty()) fail(ErrorCode::InvalidArgument, "localize: " + source.origin + " holds no head");
   if (height_ < 8) fail(ErrorCode::InvalidArgument, "localize: the query height must be at least 8 rows");
   net_ = backbone::create_backbone(ctx, source.backbone);
-  if (source.backbone_hash && *source.backbone_hash != net_->weights_hash())
+  // A map's own embedded weights may be rounded to fp16, so their hash is not the mapping one.
+  if (source.backbone_hash && !source.backbone.in_memory && *source.backbone_hash != net_->weights_hash())
     fail(ErrorCode::InvalidArgument, "localize: " + source.origin + " was made with other " + source.backbone.name +
                                          " weights than " + source.backbone.weights + " (weights hash differs)");
   for (const head::HeadParams& h : source.heads) {

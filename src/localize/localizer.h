@@ -4,6 +4,7 @@
 // most inliers (the ensemble rule). `focustune localize`, `focustune eval` and the C API all go
 // through here.
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -25,7 +26,9 @@ class HeadInference;
 // Everything that fixes what the heads expect as input.
 struct HeadSource {
   std::vector<head::HeadParams> heads;  // one per cluster, all on the same backbone features
-  backbone::BackboneOptions backbone;   // the caller fills in weights (and activation storage)
+  // A map with embedded weights fills in `in_memory`; otherwise the caller fills in the weights
+  // file (and activation storage). use_weights_file() switches to a file.
+  backbone::BackboneOptions backbone;
   // Grayscale conversion the heads were trained with; unset: the backbone's own. ACE's XFeat
   // reference head needs Luma (its loader's grayscale); offset and scale stay the backbone's.
   std::optional<image::GrayMode> gray;
@@ -36,8 +39,15 @@ struct HeadSource {
   std::string origin;     // the file(s) it came from, for messages
 };
 
-// A focustune map: its heads, backbone name and hash, gray conversion and mapping height.
+// A focustune map: its heads, backbone name and hash (and weights, when embedded), gray conversion
+// and mapping height.
 HeadSource head_source_from_map(const std::string& map_path);
+
+// The weights a localizer uses: `given` when not empty (the user's choice wins, checked against
+// the map's hash), else the map's embedded ones, else `fallback()` (the default file). Drops the
+// embedded copy when a file is used.
+void choose_backbone_weights(HeadSource& source, const std::string& given,
+                             const std::function<std::string()>& fallback);
 // The rows ACE's code maps and queries at (its image_height), so the rows its heads expect.
 constexpr uint32_t kAceHeadHeight = 480;
 

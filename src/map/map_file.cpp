@@ -9,6 +9,8 @@
 #include "common/error.h"
 #include "io/atomic_file.h"
 #include "io/binary_writer.h"
+#include "map/byte_reader.h"
+#include "map/embedded_backbone.h"
 #include "common/half.h"
 
 namespace focustune::map {
@@ -17,49 +19,7 @@ namespace {
 
 constexpr char kMagic[8] = {'F', 'T', 'M', 'A', 'P', 0, 0, 0};
 constexpr uint32_t kMeta = 0x4154454d, kHead = 0x44414548, kCluster = 0x54534c43;  // "META" "HEAD" "CLST"
-
-class Reader {
- public:
-  Reader(const std::string& bytes, size_t begin, size_t end, std::string name)
-      : b_(bytes), pos_(begin), end_(end), name_(std::move(name)) {}
-  uint32_t u32() { return get<uint32_t>(); }
-  uint64_t u64() { return get<uint64_t>(); }
-  double f64() { return get<double>(); }
-  std::string str() {
-    const uint32_t n = u32();
-    need(n, "a string");
-    std::string s = b_.substr(pos_, n);
-    pos_ += n;
-    return s;
-  }
-  const char* take(size_t n, const char* what) {
-    need(n, what);
-    const char* p = b_.data() + pos_;
-    pos_ += n;
-    return p;
-  }
-  size_t pos() const { return pos_; }
-  bool done() const { return pos_ >= end_; }
-  [[noreturn]] void bad(const std::string& what) const {
-    fail(ErrorCode::Format, name_ + ": byte " + std::to_string(pos_) + ": " + what);
-  }
-
- private:
-  template <class T>
-  T get() {
-    need(sizeof(T), "a number");
-    T v;
-    std::memcpy(&v, b_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    return v;
-  }
-  void need(size_t n, const char* what) const {
-    if (n > end_ - pos_) bad(std::string("truncated while reading ") + what);
-  }
-  const std::string& b_;
-  size_t pos_, end_;
-  std::string name_;
-};
+constexpr uint32_t kBackbone = 0x4e424b42;                                        // "BKBN"
 
 void section(io::ByteWriter& w, uint32_t tag, const std::string& payload) {
   w.u32(tag);
@@ -104,7 +64,7 @@ std::string encode_map(const Map& m) {
   io::ByteWriter w;
   w.raw(kMagic, 8);
   w.u32(kMapVersion);
-  w.u32(uint32_t(2 + m.clusters.size()));
+  w.u32(uint32_t(2 + m.clusters.size() + (m.embedded_backbone ? 1 : 0)));
   section(w, kMeta, meta.bytes());
   section(w, kHead, hs.bytes());
   const std::vector<head::Layer> shapes = head::head_layer_shapes(spec);
@@ -128,6 +88,7 @@ std::string encode_map(const Map& m) {
     }
     section(w, kCluster, cw.bytes());
   }
+  if (m.embedded_backbone) section(w, kBackbone, encode_backbone_section(*m.embedded_backbone));
   w.checksum();
   return std::move(w.bytes());
 }
@@ -140,7 +101,7 @@ Map decode_map(const std::string& b, const std::string& name) {
   const size_t body = b.size() - 8;
   uint64_t stored;
   std::memcpy(&stored, b.data() + body, 8);
-  Reader r(b, 8, body, name);
+  ByteReader r(b, 8, body, name);
   const uint32_t version = r.u32();
   if (version > kMapVersion)
     fail(ErrorCode::Format, name + ": map version " + std::to_string(version) + " is newer than this focustune (" +
@@ -157,7 +118,7 @@ Map decode_map(const std::string& b, const std::string& name) {
     const uint64_t len = r.u64();
     const size_t start = r.pos();
     r.take(len, "a section");
-    Reader sr(b, start, start + len, name);
+    ByteReader sr(b, start, start + len, name);
     if (tag == kMeta) {
       const uint32_t n = sr.u32();
       for (uint32_t i = 0; i < n; ++i) {
@@ -201,6 +162,9 @@ Map decode_map(const std::string& b, const std::string& name) {
       }
       if (!sr.done()) sr.bad("trailing bytes in a cluster section");
       m.clusters.push_back(std::move(h));
+    } else if (tag == kBackbone) {
+      if (m.embedded_backbone) sr.bad("a second embedded backbone");
+      m.embedded_backbone = decode_backbone_section(sr);
     }  // unknown sections are skipped
   }
   if (!r.done()) r.bad("trailing bytes after the last section");

@@ -7,14 +7,17 @@
 //
 // Sections: META (key/value strings: backbone, its weights hash, image height, gray conversion,
 // mapping settings and stats), HEAD (the head configuration), CLST (one per cluster: its mean and
-// every layer's weights and biases in fp16). Readers skip unknown sections, so later versions can
+// every layer's weights and biases in fp16), BKBN (optional: the backbone's weights,
+// map/embedded_backbone.h). Readers skip unknown sections, so later versions can
 // add some without breaking old readers; a changed meaning of an existing section bumps the version.
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "head/head_spec.h"
+#include "map/embedded_backbone.h"
 
 namespace focustune::map {
 
@@ -27,6 +30,9 @@ struct Map {
   std::string gray_mode = "mean"; // "mean" or "luma": how images were turned gray for the backbone
   std::vector<head::HeadParams> clusters;  // one head per cluster, all with the same spec
   std::map<std::string, std::string> metadata;  // mapping settings and stats, for `focustune info`
+  // The backbone's weights, when the map carries them; backbone_hash stays the hash of the
+  // weights as mapped with (the embedded copy may be rounded to fp16).
+  std::optional<EmbeddedBackbone> embedded_backbone;
 };
 
 // Writes atomically (io/atomic_file.h); weights are rounded to fp16. Error(InvalidArgument) for an

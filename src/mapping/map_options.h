@@ -9,6 +9,7 @@
 
 #include "backbone/backbone.h"
 #include "image/augment.h"
+#include "map/embedded_backbone.h"
 #include "mapping/sampling_options.h"
 #include "nn/precision.h"
 #include "train/schedule.h"
@@ -70,6 +71,7 @@ struct MapProgress {
 struct MapOptions {
   InputOptions input;
   std::string out;  // the map file to write
+  map::BackboneEmbedding embed_backbone = map::BackboneEmbedding::Auto;  // the weights inside the map
   // The weights are required here (the command finds the default). Mapping stores activations in
   // fp16 where the device has 16-bit storage.
   backbone::BackboneOptions backbone = [] {

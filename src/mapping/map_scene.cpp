@@ -121,7 +121,9 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   const MapInputs in = read_map_inputs(o.input, o.sampling.mode, o.clusters, o.seed);
   st.images = in.frames.frames.size();
   if (debug) debug::make_directory(o.debug.dir + "/masks");
-  const std::unique_ptr<backbone::Backbone> net = backbone::create_backbone(ctx, o.backbone);
+  backbone::BackboneOptions bo = o.backbone;
+  bo.in_memory = backbone::load_backbone_weights(bo);  // kept for the map to embed
+  const std::unique_ptr<backbone::Backbone> net = backbone::create_backbone(ctx, bo);
   std::optional<FocusSeeds> seeds;
   if (in.model) seeds.emplace(ctx, *in.model);
   const std::optional<MapCheckpoint> resumed = read_resume_checkpoint(o.checkpoint);
@@ -147,7 +149,7 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   const TrainedHeads trained =
       train_heads(ctx, buffers, in.clustering, o.training, o.seed, checkpoints, monitor, debug ? &curve : nullptr);
   add_training_stats(st, trained, in, buffers);
-  st.map_bytes = write_scene_map(o, *net, trained, st);
+  st.map_bytes = write_scene_map(o, *net, *bo.in_memory, trained, st);
   st.train_seconds = checkpoints.seconds_before() + seconds_since(t_train);
   checkpoints.remove();
   if (debug) {

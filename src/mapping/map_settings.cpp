@@ -4,6 +4,7 @@
 
 #include "backbone/backbone.h"
 #include "common/error.h"
+#include "map/embedded_backbone.h"
 #include "train/head_trainer.h"
 
 namespace focustune::mapping {
@@ -30,6 +31,8 @@ void describe_inputs(std::vector<MapSetting>& s) {
                                "Mapping split in the ACE layout (SCENE/train: rgb/, poses/, calibration/)", kStatsJson)
                   .as_positional());
   s.push_back(text<MapOptions>("map", FT_SETTING_FIELD(out), "Output map file", kStatsJson).as_positional());
+  s.push_back(choice<MapOptions>("embed_backbone", FT_SETTING_FIELD(embed_backbone), map::backbone_embedding_words(),
+                                 map::backbone_embedding_help(), kStatsJson));
   s.push_back(text<MapOptions>("sfm", FT_SETTING_FIELD(input.sfm),
                                "COLMAP model folder of the scene (needed for --sampling focus)", kNowhere));
   s.push_back(count<MapOptions>("max_frames", FT_SETTING_FIELD(input.max_frames), 0, kNoMax,

@@ -1,6 +1,7 @@
 #include "mapping/scene_map.h"
 
 #include <filesystem>
+#include <memory>
 
 #include "common/number_text.h"
 #include "map/map_file.h"
@@ -8,14 +9,19 @@
 
 namespace focustune::mapping {
 
-uint64_t write_scene_map(const MapOptions& o, const backbone::Backbone& net, const TrainedHeads& trained,
-                         const MapStats& stats) {
+uint64_t write_scene_map(const MapOptions& o, const backbone::Backbone& net, const io::BackboneWeights& weights,
+                         const TrainedHeads& trained, const MapStats& stats) {
   map::Map m;
   for (const TrainedHead& h : trained.heads) m.clusters.push_back(h.params);
   m.backbone = net.name();
   m.backbone_hash = net.weights_hash();
   m.image_height = o.fill.height;
   m.gray_mode = image::gray_mode_name(net.gray_conversion().mode);
+  if (o.embed_backbone != map::BackboneEmbedding::Off) {
+    const bool fp16 = o.embed_backbone == map::BackboneEmbedding::Fp16 ||
+                      (o.embed_backbone == map::BackboneEmbedding::Auto && net.feature_dtype() == nn::DType::F16);
+    m.embedded_backbone = map::EmbeddedBackbone{std::make_shared<io::BackboneWeights>(weights), fp16};
+  }
   MapOptions took_effect = o;
   took_effect.fill.buffer = stats.buffer_capacity;
   took_effect.training.batch = trained.heads.back().batch;

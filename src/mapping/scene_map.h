@@ -12,9 +12,10 @@
 namespace focustune::mapping {
 
 // The metadata holds the settings map_settings.h marks for it as they took effect (the buffer
-// allocated, the batch used) and the fill's and training's results. Returns the file's size.
-// Error(Io) naming the file.
-uint64_t write_scene_map(const MapOptions& options, const backbone::Backbone& net, const TrainedHeads& trained,
-                         const MapStats& stats);
+// allocated, the batch used) and the fill's and training's results; `weights` (those `net` was
+// made from) go in as options.embed_backbone says. Returns the file's size. Error(Io) naming the
+// file.
+uint64_t write_scene_map(const MapOptions& options, const backbone::Backbone& net, const io::BackboneWeights& weights,
+                         const TrainedHeads& trained, const MapStats& stats);
 
 }  // namespace focustune::mapping
