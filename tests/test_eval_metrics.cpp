@@ -6,9 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "eval/metrics.h"
+#include "eval/segments.h"
 #include "io/ace_dataset.h"
 #include "io/pose_file.h"
 #include "shared_data.h"
@@ -123,6 +127,53 @@ TEST(Metrics, ReproduceAcesScoresOfItsRedkitchenPoses) {
   EXPECT_NEAR(a.pct_1cm_1deg, 16.3, 0.4);
   EXPECT_NEAR(a.median_rotation_deg, 0.58, 0.01);
   EXPECT_NEAR(a.median_translation_cm, 1.90, 0.01);
+}
+
+// Segments by hand: frames 100-103 are one recorded stretch and 500-501 another (the default
+// splits where the frame number jumps), seq-02/ starts a third; with --segment-frames 3 the
+// blocks are positions 0-2, 3-5 and 6.
+TEST(Segments, SplitWhereFrameNumbersJumpOrFoldersChangeAndInFixedBlocks) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::string> names = {"frame-000100.color.png", "frame-000101.color.png", "frame-000102.color.png",
+                                          "frame-000103.color.png", "frame-000500.color.png", "frame-000501.color.png",
+                                          "seq-02/frame-000502.color.png"};
+  // (rotation deg, translation m): within 5 cm, within 10 cm only, failed, ...
+  const std::vector<eval::PoseError> errors = {{1, 0.01}, {1, 0.07}, {inf, inf}, {1, 0.03},
+                                               {6, 0.01}, {1, 0.08}, {0.5, 0.005}};
+  const std::vector<eval::SegmentAccuracy> runs = eval::segment_accuracy(names, errors, 0);
+  ASSERT_EQ(runs.size(), 3u);
+  EXPECT_EQ(runs[0].first, names[0]);
+  EXPECT_EQ(runs[0].last, names[3]);
+  EXPECT_EQ(runs[0].accuracy.frames, 4u);
+  EXPECT_DOUBLE_EQ(runs[0].accuracy.pct_10cm_5deg, 75.0);
+  EXPECT_DOUBLE_EQ(runs[0].accuracy.pct_5cm_5deg, 50.0);
+  EXPECT_DOUBLE_EQ(runs[0].accuracy.median_translation_cm, 7.0);  // element 2 of 1, 3, 7, inf
+  EXPECT_EQ(runs[1].first, names[4]);
+  EXPECT_EQ(runs[1].accuracy.frames, 2u);
+  EXPECT_DOUBLE_EQ(runs[1].accuracy.pct_10cm_5deg, 50.0);  // 6 deg fails the rotation test
+  EXPECT_DOUBLE_EQ(runs[1].accuracy.pct_5cm_5deg, 0.0);
+  EXPECT_EQ(runs[2].first, names[6]);
+  EXPECT_DOUBLE_EQ(runs[2].accuracy.pct_1cm_1deg, 100.0);
+  const eval::SegmentAccuracy* worst = eval::worst_segment(runs);
+  ASSERT_NE(worst, nullptr);
+  EXPECT_EQ(worst->first, names[4]);
+
+  const std::vector<eval::SegmentAccuracy> blocks = eval::segment_accuracy(names, errors, 3);
+  ASSERT_EQ(blocks.size(), 3u);
+  EXPECT_EQ(blocks[0].last, names[2]);
+  EXPECT_EQ(blocks[1].first, names[3]);
+  EXPECT_EQ(blocks[1].last, names[5]);
+  EXPECT_EQ(blocks[2].accuracy.frames, 1u);
+  EXPECT_NEAR(blocks[0].accuracy.pct_10cm_5deg, 200.0 / 3, 1e-12);
+  EXPECT_NEAR(blocks[1].accuracy.pct_10cm_5deg, 200.0 / 3, 1e-12);
+  // Blocks 0 and 1 tie at 10 cm (2 of 3) and at 5 cm (1 of 3): the earlier is the worst.
+  EXPECT_EQ(eval::worst_segment(blocks), &blocks[0]);
+
+  EXPECT_TRUE(eval::segment_accuracy({}, {}, 0).empty());
+  EXPECT_EQ(eval::worst_segment({}), nullptr);
+  EXPECT_THROW(eval::segment_accuracy(names, {}, 0), Error);
+  // Names without numbers: one segment.
+  EXPECT_EQ(eval::segment_accuracy({"a.png", "b.png"}, {{1, 0.01}, {1, 0.01}}, 0).size(), 1u);
 }
 
 }  // namespace

@@ -72,6 +72,12 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
               "median %.2f deg / %.2f cm\n",
               a.frames, a.pct_10cm_5deg, a.pct_5cm_5deg, a.pct_2cm_2deg, a.pct_1cm_1deg, a.median_rotation_deg,
               a.median_translation_cm);
+  if (!g.quiet && res.segments.size() > 1)
+    for (const eval::SegmentAccuracy& sa : res.segments)
+      std::printf("  segment %s .. %s (%zu frames): %.1f%% within 10cm/5deg, %.1f%% 5cm/5deg; median %.2f deg / "
+                  "%.2f cm\n",
+                  sa.first.c_str(), sa.last.c_str(), sa.accuracy.frames, sa.accuracy.pct_10cm_5deg,
+                  sa.accuracy.pct_5cm_5deg, sa.accuracy.median_rotation_deg, sa.accuracy.median_translation_cm);
   if (!g.quiet && !eo.debug_dir.empty())
     std::printf("debug pictures in %s: error_curves.svg, queries/\n", eo.debug_dir.c_str());
   if (!g.quiet)
@@ -96,6 +102,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code) {
                        " for --ace-head)")
       ->check(CLI::Range(image::kMinHeight, image::kMaxHeight));
   eval->add_option("--limit", e.limit, "Only the first N frames (sorted by name); 0: all");
+  eval->add_option("--segment-frames", e.segment_frames,
+                   "Report accuracy per block of N consecutive frames; 0: per run of consecutive frame numbers "
+                   "(each recorded stretch)");
   add_ransac_options(eval, e.ransac);
   eval->add_option("-o,--out", o->out, "Write the poses in ACE's format (name qw qx qy qz tx ty tz r_err t_err inliers)");
   eval->add_option("--json", o->json, "Write the metrics as JSON");

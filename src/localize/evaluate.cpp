@@ -14,6 +14,7 @@
 #include "debug/debug_dir.h"
 #include "debug/eval_pictures.h"
 #include "eval/metrics.h"
+#include "eval/segments.h"
 #include "image/image.h"
 #include "io/image_file.h"
 
@@ -88,15 +89,18 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
   }
 
   std::vector<eval::PoseError> errors;
+  std::vector<std::string> names;
   std::vector<double> load, bb, hd, rs;
   for (const FrameResult& f : result.frames) {
     errors.push_back(f.error);
+    names.push_back(f.record.name);
     load.push_back(f.timings.load_ms);
     bb.push_back(f.timings.backbone_ms);
     hd.push_back(f.timings.head_ms);
     rs.push_back(f.timings.ransac_ms);
   }
   result.accuracy = eval::summarize(errors);
+  result.segments = eval::segment_accuracy(names, errors, options.segment_frames);
   if (debug) debug::write_error_curves(options.debug_dir + "/error_curves.svg", errors);
   result.median = {median(load), median(bb), median(hd), median(rs)};
   auto mean = [](const std::vector<double>& v) {
@@ -126,6 +130,23 @@ std::string metrics_json(const EvaluationResult& r) {
   j.number("ms_ransac", r.median.ransac_ms, 6);
   j.integer("peak_device_bytes", r.peak_device_bytes);
   j.integer("peak_host_bytes", peak_host_bytes());
+  std::vector<std::string> segments;
+  for (const eval::SegmentAccuracy& sa : r.segments) {
+    const eval::Accuracy& s = sa.accuracy;
+    segments.push_back("{\"first\": " + json_string(sa.first) + ", \"last\": " + json_string(sa.last) +
+                       ", \"frames\": " + std::to_string(s.frames) +
+                       ", \"pct_10cm_5deg\": " + json_number(s.pct_10cm_5deg, 6) +
+                       ", \"pct_5cm_5deg\": " + json_number(s.pct_5cm_5deg, 6) +
+                       ", \"pct_2cm_2deg\": " + json_number(s.pct_2cm_2deg, 6) +
+                       ", \"median_rotation_deg\": " + json_number(s.median_rotation_deg, 6) +
+                       ", \"median_translation_cm\": " + json_number(s.median_translation_cm, 6) + "}");
+  }
+  j.json("segments", json_array(segments));
+  if (const eval::SegmentAccuracy* w = eval::worst_segment(r.segments)) {
+    j.text("worst_segment", w->first + " .. " + w->last);
+    j.number("worst_segment_pct_10cm_5deg", w->accuracy.pct_10cm_5deg, 6);
+    j.number("worst_segment_pct_5cm_5deg", w->accuracy.pct_5cm_5deg, 6);
+  }
   return j.str();
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "eval/metrics.h"
+#include "eval/segments.h"
 #include "gpu/context.h"
 #include "io/dataset.h"
 #include "io/pose_file.h"
@@ -20,6 +21,9 @@ namespace focustune::localize {
 struct EvaluateOptions {
   uint32_t height = 0;    // rows of the resized query image; 0: the source's (ACE's image_height 480)
   uint32_t limit = 0;     // first N frames (sorted by name); 0: all
+  // Segments reported beside the averages (eval/segments.h): blocks of this many frames; 0: each
+  // run of consecutive frame numbers (and each sequence folder).
+  uint32_t segment_frames = 0;
   pose::RansacOptions ransac;
   // Called after each frame with its 0-based index and the total, for progress output.
   std::function<void(size_t index, size_t total, const io::PoseRecord& record)> on_frame;
@@ -48,6 +52,7 @@ struct FrameResult {
 struct EvaluationResult {
   std::vector<FrameResult> frames;
   eval::Accuracy accuracy;
+  std::vector<eval::SegmentAccuracy> segments;
   FrameTimings median;  // per-stage medians over the frames
   FrameTimings mean;
   uint64_t peak_device_bytes = 0;  // device memory reserved at the peak of the context's life
@@ -59,7 +64,9 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
                           const EvaluateOptions& options);
 
 // The metrics as a JSON object (frames, median_rotation_deg, median_translation_cm, pct_*,
-// ms_* medians per frame, peak_device_bytes and the process's peak_host_bytes).
+// ms_* medians per frame, peak_device_bytes and the process's peak_host_bytes, then `segments`,
+// each with its first and last frame and metrics, and the worst segment's pct_10cm_5deg and
+// pct_5cm_5deg as worst_segment_*).
 std::string metrics_json(const EvaluationResult& result);
 
 }  // namespace focustune::localize
