@@ -58,7 +58,8 @@ cols = [("5cm/5deg %", "pct_5cm_5deg", "e"), ("10cm/5deg %", "pct_10cm_5deg", "e
         ("median deg", "median_rotation_deg", "e"), ("median cm", "median_translation_cm", "e"),
         ("fill s", "fill_seconds", "m"), ("train s", "train_seconds", "m"), ("iterations", "iterations", "m"),
         ("ms backbone", "ms_backbone", "e"), ("ms head", "ms_head", "e"), ("ms ransac", "ms_ransac", "e"),
-        ("map bytes", "map_bytes", "m")]
+        ("map bytes", "map_bytes", "m"), ("worst segment 10cm/5deg %", "worst_segment_pct_10cm_5deg", "e"),
+        ("worst segment 5cm/5deg %", "worst_segment_pct_5cm_5deg", "e")]
 def fmt(vals):
     if len(vals) == 1: return f"{vals[0]:.4g}"
     return f"{statistics.mean(vals):.4g} ± {statistics.pstdev(vals):.2g}"
@@ -91,7 +92,18 @@ for sampling in ("focus", "uniform"):
         continue
     cells = [",".join(done)]
     for _, key, src in cols:
+        if any(key not in (m if src == "m" else e) for m, e in rows):
+            cells.append("-")  # evaluated by a build before the key existed
+            continue
         vals = [float((m if src == "m" else e)[key] or 0) for m, e in rows]
         cells.append(fmt(vals))
     print(f"| {sampling} | " + " | ".join(cells) + " |")
+    per_seed = [e.get("segments") for _, e in rows]
+    if all(per_seed) and len({len(x) for x in per_seed}) == 1:
+        parts = []
+        for i, seg in enumerate(per_seed[0]):
+            ten = fmt([float(x[i]["pct_10cm_5deg"]) for x in per_seed])
+            five = fmt([float(x[i]["pct_5cm_5deg"]) for x in per_seed])
+            parts.append(f"{seg['first'].split('.')[0]}..{seg['last'].split('.')[0]}: {ten} / {five}")
+        print(f"|   {sampling} per segment (10cm/5deg / 5cm/5deg %) | " + "; ".join(parts) + " |")
 PY
