@@ -9,7 +9,8 @@ endif()
 # build takes a minute or two instead of ~8 on 2 cores, so CI can afford a smoke run of every
 # target (tools/test.sh).
 set(FUZZ_READER_SOURCES
-  src/common/error.cpp src/head/head_spec.cpp src/map/map_file.cpp src/mapping/checkpoint.cpp src/common/half.cpp
+  src/common/error.cpp src/head/head_spec.cpp src/map/map_file.cpp src/map/embedded_backbone.cpp
+  src/mapping/checkpoint.cpp src/common/half.cpp
   src/io/atomic_file.cpp src/io/binary_writer.cpp src/io/colmap_model.cpp src/io/nvm_model.cpp src/io/onnx_model.cpp
   src/io/pose_file.cpp src/io/text_lines.cpp src/io/torch_state_dict.cpp)
 list(TRANSFORM FUZZ_READER_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)
