@@ -17,13 +17,14 @@
 #include "gpu/stream.h"
 #include "io/onnx_model.h"
 #include "nn/tensor_io.h"
+#include "weights/architecture.h"
 
 namespace focustune::bench {
 namespace {
 
 constexpr uint32_t kH = 480, kW = 640;
 
-double conv_flops(const std::vector<io::ConvLayer>& layers, bool xfeat) {
+double conv_flops(const std::vector<weights::ConvLayer>& layers, bool xfeat) {
   // Output sizes follow the strides from a 480x640 input (XFeat's is already a multiple of 32).
   double f = 0;
   uint32_t h = kH, w = kW;
@@ -45,11 +46,11 @@ double conv_flops(const std::vector<io::ConvLayer>& layers, bool xfeat) {
   return f;
 }
 
-std::vector<io::ConvLayer> random_ace_layers() {
-  std::vector<io::ConvLayer> layers;
+std::vector<weights::ConvLayer> random_ace_layers() {
+  std::vector<weights::ConvLayer> layers;
   uint32_t seed = 1;
-  for (const auto& s : backbone::ace_encoder_layer_specs()) {
-    io::ConvLayer l;
+  for (const auto& s : weights::ace_encoder_layer_specs()) {
+    weights::ConvLayer l;
     l.name = s.name;
     l.weight.shape = {s.out_channels, s.in_channels, s.kernel, s.kernel};
     const float scale = std::sqrt(6.0f / float(s.in_channels * s.kernel * s.kernel));
@@ -92,7 +93,7 @@ void xfeat_ours(benchmark::State& state, nn::DType dtype) {
   const std::string w = xfeat_weights();
   if (w.empty()) return state.SkipWithError("xfeat.onnx not found (set FOCUSTUNE_SHARED)");
   if (dtype == nn::DType::F16 && !context().info().storage_16bit) return state.SkipWithError("no 16-bit storage");
-  const io::XFeatWeights weights = io::load_xfeat_onnx(w);
+  const weights::XFeatWeights weights = io::load_xfeat_onnx(w);
   auto net = backbone::create_xfeat(context(), weights, dtype);
   run_ours(state, *net, conv_flops(weights.layers, true));
 }

@@ -8,6 +8,7 @@
 #include "image/image.h"
 #include "io/image_file.h"
 #include "localize/localizer.h"
+#include "jobs/head_sources.h"
 
 namespace focustune::bench {
 namespace {
@@ -22,8 +23,8 @@ void localize_frame(benchmark::State& state, uint32_t head_width) {
     state.SkipWithError((std::string("SHARED DATA MISSING: ") + e.what()).c_str());
     return;
   }
-  localize::HeadSource source = localize::head_source_from_ace_head(head, "xfeat");
-  source.backbone.weights = weights;
+  localize::HeadSource source = jobs::head_source_from_ace_head(head, "xfeat");
+  jobs::choose_backbone_weights(source, "", [&] { return weights; });
   if (head_width != source.heads[0].spec.width) {
     head::HeadSpec spec = source.heads[0].spec;
     spec.width = head_width;

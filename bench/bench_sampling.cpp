@@ -30,7 +30,7 @@ constexpr uint32_t kW = 640, kH = 480, kC = 64, kSeeds = 1141, kSamples = 1024;
 
 struct Scene {
   mapping::CameraView view;
-  io::SfmModel model;
+  scene::SfmModel model;
 };
 
 Scene make_scene() {

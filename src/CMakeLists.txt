@@ -1,6 +1,6 @@
 # The layers, bottom-up: a layer may name only the ones above it in this list (cmake/Layers.cmake).
 # Each folder's CMakeLists.txt says what it is built from and what it depends on.
-foreach(layer common geometry image io eval pose debug gpu nn head backbone train map mapping localize jobs
+foreach(layer common geometry image storage weights scene records eval pose gpu nn head backbone train map mapping localize io debug jobs
               cpu_reference selfcheck capi cli)
   add_subdirectory(${layer})
 endforeach()

@@ -56,7 +56,7 @@ function(focustune_include_probe layer header allowed)
     add_test(NAME Layering.${layer}_can_include_${allowed_tag} COMMAND ${compile} ${dir}/${layer}_allowed_${allowed_tag}.cpp)
   endif()
 endfunction()
-focustune_include_probe(io gpu/context.h io/dataset.h)
+focustune_include_probe(io gpu/context.h io/colmap_model.h)
 focustune_include_probe(common nn/dtype.h common/half.h)
 focustune_include_probe(nn backbone/backbone.h nn/ops/gemm.h)
 focustune_include_probe(debug localize/localizer.h debug/eval_pictures.h)
@@ -64,6 +64,11 @@ focustune_include_probe(debug mapping/map_scene.h debug/map_pictures.h)
 focustune_include_probe(mapping localize/localizer.h mapping/training_buffer.h)
 focustune_include_probe(localize mapping/map_scene.h localize/localizer.h)
 focustune_include_probe(train cpu_reference/adamw.h train/head_trainer.h)
+# The runtime (what libfocustune.so is made of) never sees the tools' readers, codecs or pictures.
+focustune_include_probe(mapping io/image_file.h mapping/map_inputs.h)
+focustune_include_probe(localize io/image_file.h localize/localizer.h)
+focustune_include_probe(backbone io/onnx_model.h backbone/backbone.h)
+focustune_include_probe(mapping debug/map_pictures.h mapping/map_observer.h)
 
 # Every include within its layer's reach, each layer declaring what it uses, and the README's
 # layer graph the one the build has.

@@ -11,6 +11,7 @@
 #include "cpu_reference/elementwise.h"
 #include "cpu_reference/normalize_reduce.h"
 #include "cpu_reference/pool_resize.h"
+#include "weights/architecture.h"
 
 namespace focustune::test {
 
@@ -21,7 +22,7 @@ struct Map {
   uint32_t c, h, w;
 };
 
-Map conv(const io::ConvLayer& l, const Map& x) {
+Map conv(const weights::ConvLayer& l, const Map& x) {
   cpu_reference::Conv2dShape s;
   s.in_channels = x.c;
   s.height = x.h;
@@ -36,14 +37,14 @@ Map conv(const io::ConvLayer& l, const Map& x) {
 
 Map add(const Map& a, const Map& b) { return {cpu_reference::add(a.v, b.v, false), a.c, a.h, a.w}; }
 
-const io::ConvLayer& find(const std::vector<io::ConvLayer>& layers, const std::string& name) {
+const weights::ConvLayer& find(const std::vector<weights::ConvLayer>& layers, const std::string& name) {
   for (const auto& l : layers)
     if (l.name == name) return l;
   throw std::runtime_error("reference: no layer " + name);
 }
 
-io::ConvLayer random_layer(const std::string& name, int cin, int cout, int k, int stride, bool relu, uint32_t seed) {
-  io::ConvLayer l;
+weights::ConvLayer random_layer(const std::string& name, int cin, int cout, int k, int stride, bool relu, uint32_t seed) {
+  weights::ConvLayer l;
   l.name = name;
   l.weight.name = name + ".weight";
   l.weight.shape = {cout, cin, k, k};
@@ -60,7 +61,7 @@ io::ConvLayer random_layer(const std::string& name, int cin, int cout, int k, in
 
 }  // namespace
 
-std::vector<float> reference_xfeat(const io::XFeatWeights& wts, const std::vector<float>& gray, uint32_t h,
+std::vector<float> reference_xfeat(const weights::XFeatWeights& wts, const std::vector<float>& gray, uint32_t h,
                                    uint32_t w, bool multiscale) {
   const auto& L = wts.layers;
   const auto norm = cpu_reference::instance_norm(gray, 1, h * w, wts.instance_norm_epsilon);
@@ -89,7 +90,7 @@ std::vector<float> reference_xfeat(const io::XFeatWeights& wts, const std::vecto
   return cpu_reference::copy_window(f.v, 64, f.h, f.w, (h + 7) / 8, (w + 7) / 8, 0, 0);
 }
 
-std::vector<float> reference_ace_encoder(const std::vector<io::ConvLayer>& L, const std::vector<float>& gray,
+std::vector<float> reference_ace_encoder(const std::vector<weights::ConvLayer>& L, const std::vector<float>& gray,
                                          uint32_t h, uint32_t w) {
   Map r{gray, 1, h, w};
   for (const char* n : {"conv1", "conv2", "conv3", "conv4"}) r = conv(find(L, n), r);
@@ -98,16 +99,16 @@ std::vector<float> reference_ace_encoder(const std::vector<io::ConvLayer>& L, co
   return add(conv(find(L, "res2_skip"), r), y).v;
 }
 
-io::XFeatWeights random_xfeat_weights(uint32_t seed) {
-  io::XFeatWeights w;
-  for (const auto& s : io::xfeat_layer_specs())
+weights::XFeatWeights random_xfeat_weights(uint32_t seed) {
+  weights::XFeatWeights w;
+  for (const auto& s : weights::xfeat_layer_specs())
     w.layers.push_back(random_layer(s.name, s.in_channels, s.out_channels, s.kernel, s.stride, s.relu, seed++ * 7919));
   return w;
 }
 
-std::vector<io::ConvLayer> random_ace_encoder_weights(uint32_t seed) {
-  std::vector<io::ConvLayer> out;
-  for (const auto& s : backbone::ace_encoder_layer_specs())
+std::vector<weights::ConvLayer> random_ace_encoder_weights(uint32_t seed) {
+  std::vector<weights::ConvLayer> out;
+  for (const auto& s : weights::ace_encoder_layer_specs())
     out.push_back(random_layer(s.name, s.in_channels, s.out_channels, s.kernel, s.stride, s.relu, seed++ * 104729));
   return out;
 }

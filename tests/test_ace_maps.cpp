@@ -18,6 +18,7 @@
 #include "head/head_spec.h"
 #include "shared_data.h"
 #include "torch_pt_writer.h"
+#include "weights/architecture.h"
 
 namespace focustune::test {
 namespace {
@@ -43,7 +44,7 @@ TEST(AceMaps, EvalAndLocalizeTakeAnAceHeadOnAceEncoder) {
 
   std::vector<PtTensor> encoder;
   uint32_t seed = 11;
-  for (const auto& l : backbone::ace_encoder_layer_specs()) {
+  for (const auto& l : weights::ace_encoder_layer_specs()) {
     const float s = 1.0f / std::sqrt(float(l.in_channels * l.kernel * l.kernel));
     encoder.push_back({std::string(l.name) + ".weight", {l.out_channels, l.in_channels, l.kernel, l.kernel},
                        random_vector(size_t(l.out_channels) * l.in_channels * l.kernel * l.kernel, seed++, -s, s)});

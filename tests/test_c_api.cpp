@@ -5,9 +5,14 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -98,8 +103,22 @@ TEST_F(CApi, ExampleLocalizesARedkitchenPhoto) {
   ASSERT_EQ(ft_map_load(ctx, map.c_str(), &m), FT_OK) << ft_last_error();
   EXPECT_EQ(ft_map_heads(m), 1u);
   EXPECT_EQ(ft_map_image_height(m), 480u);
-  ASSERT_EQ(ft_localizer_create(ctx, m, weights.c_str(), &loc), FT_OK) << ft_last_error();
+  // The runtime reads no weights file: the map's embedded copy is the only source.
+  EXPECT_EQ(ft_localizer_create(ctx, m, weights.c_str(), &loc), FT_ERROR_UNSUPPORTED);
+  EXPECT_NE(std::string(ft_last_error()).find("focustune embed " + map), std::string::npos) << ft_last_error();
+  ASSERT_EQ(ft_localizer_create(ctx, m, nullptr, &loc), FT_OK) << ft_last_error();
   ft_map_destroy(m);
+  // A map without the weights inside is refused with the command that embeds them.
+  const std::string bare = (dir_ / "bare.map").string();
+  ASSERT_EQ(run_cli("import-ace " + head + " " + bare + " --weights " + weights + " --embed-backbone off").code, 0);
+  ft_map* bare_map = nullptr;
+  ft_localizer* bare_loc = nullptr;
+  ASSERT_EQ(ft_map_load(ctx, bare.c_str(), &bare_map), FT_OK) << ft_last_error();
+  EXPECT_EQ(ft_localizer_create(ctx, bare_map, nullptr, &bare_loc), FT_ERROR_UNSUPPORTED);
+  EXPECT_NE(std::string(ft_last_error()).find("has no embedded backbone weights; store them with `focustune embed " + bare),
+            std::string::npos) << ft_last_error();
+  EXPECT_EQ(bare_loc, nullptr);
+  ft_map_destroy(bare_map);
   std::vector<uint8_t> px(64 * 48 * 4, 100);
   ft_pose pose;
   ft_intrinsics k{50, 50, 32, 24};
@@ -124,15 +143,66 @@ TEST_F(CApi, ExampleLocalizesARedkitchenPhoto) {
 
   const std::string ppm = (dir_ / "query.ppm").string();
   ASSERT_TRUE(cv::imwrite(ppm, cv::imread(image, cv::IMREAD_COLOR)));
-  const CliRun run = run_shell(std::string(FOCUSTUNE_EXAMPLE_PATH) + " " + map + " " + ppm + " 525 525 320 240 " + weights);
+  const CliRun run = run_shell(std::string(FOCUSTUNE_EXAMPLE_PATH) + " " + map + " " + ppm + " 525 525 320 240");
   ASSERT_EQ(run.code, 0) << run.output;
   std::printf("%s", run.output.c_str());
   const std::optional<geometry::Pose> est = example_camera_to_world(run.output);
   ASSERT_TRUE(est) << run.output;
-  const io::Dataset test = io::read_ace_split(shared_root() + "/data/7scenes_redkitchen/test");
+  const scene::Dataset test = io::read_ace_split(shared_root() + "/data/7scenes_redkitchen/test");
   const eval::PoseError err = eval::pose_error(*est, test.frames.at(0).camera_to_world);
   EXPECT_LT(err.translation_m, 0.10);
   EXPECT_LT(err.rotation_deg, 5.0);
+}
+
+// The library an app ships (README "Embedding"): it needs Vulkan and the C/C++ runtime and nothing
+// else (no OpenCV, protobuf or libzip: those stay with the command), and it exports the C API
+// alone, every function of the header among it.
+TEST(CApiLibrary, NeedsOnlyVulkanAndTheStandardLibrariesAndExportsOnlyTheCApi) {
+  const std::string lib = std::string(FOCUSTUNE_BINARY_DIR) + "/libfocustune.so";
+  const std::vector<std::string> allowed = {"libvulkan.so.1", "libstdc++.so.6", "libm.so.6", "libgcc_s.so.1",
+                                            "libc.so.6",      "ld-linux",       "linux-vdso.so.1"};
+  const auto is_allowed = [&](const std::string& name) {
+    for (const std::string& a : allowed)
+      if (name.rfind(a, 0) == 0) return true;
+    return false;
+  };
+  CliRun r = run_shell("ldd " + lib);
+  ASSERT_EQ(r.code, 0) << r.output;
+  size_t libraries = 0;
+  bool vulkan = false;
+  std::istringstream ldd(r.output);
+  for (std::string line; std::getline(ldd, line);) {
+    std::istringstream words(line);
+    std::string name;
+    if (!(words >> name)) continue;
+    name = fs::path(name).filename().string();  // "/lib64/ld-linux-x86-64.so.2"
+    ++libraries;
+    vulkan = vulkan || name == "libvulkan.so.1";
+    EXPECT_TRUE(is_allowed(name)) << "libfocustune.so needs " << name << ":\n" << r.output;
+  }
+  EXPECT_TRUE(vulkan) << r.output;
+  EXPECT_LE(libraries, allowed.size()) << r.output;
+
+  r = run_shell("nm -D --defined-only " + lib);
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::vector<std::string> exported;
+  std::istringstream nm(r.output);
+  for (std::string line; std::getline(nm, line);) {
+    const std::string symbol = line.substr(line.find_last_of(' ') + 1);
+    if (symbol.empty() || symbol.find('@') != std::string::npos || line.find(" A ") != std::string::npos) continue;
+    EXPECT_EQ(symbol.rfind("ft_", 0), 0u) << "libfocustune.so exports " << symbol;
+    exported.push_back(symbol);
+  }
+  std::ifstream header(std::string(FOCUSTUNE_SOURCE_DIR) + "/include/focustune/focustune.h");
+  const std::string text((std::istreambuf_iterator<char>(header)), std::istreambuf_iterator<char>());
+  const std::regex declared(R"(FT_API [^;(]*?\b(ft_\w+)\()");
+  size_t functions = 0;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), declared); it != std::sregex_iterator(); ++it) {
+    ++functions;
+    EXPECT_NE(std::find(exported.begin(), exported.end(), (*it)[1].str()), exported.end()) << (*it)[1].str();
+  }
+  EXPECT_GE(functions, 12u);
+  EXPECT_EQ(exported.size(), functions);
 }
 
 // `cmake --install` into a fresh prefix; the example as an outside project finds it with

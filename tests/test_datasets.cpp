@@ -61,15 +61,15 @@ fs::path write_ace_split(const std::string& tag) {
 
 TEST(AceDataset, FocalOnlyAndFullKCalibration) {
   const fs::path dir = write_ace_split("ok");
-  const io::Dataset ds = io::read_ace_split(dir.string());
+  const scene::Dataset ds = io::read_ace_split(dir.string());
   ASSERT_EQ(ds.frames.size(), 3u);
   EXPECT_EQ(ds.frames[0].name, "frame-000000.color.jpg");
   EXPECT_EQ(ds.frames[1].name, "frame-000001.color.png");
   EXPECT_EQ(ds.frames[2].name, "frame-000002.color.jpg");
   EXPECT_EQ(ds.frames[1].image_path, (dir / "rgb" / "frame-000001.color.png").string());
-  for (const io::Frame& f : ds.frames) EXPECT_EQ(f.camera_to_world, pose_of_text()) << f.name;
+  for (const scene::Frame& f : ds.frames) EXPECT_EQ(f.camera_to_world, pose_of_text()) << f.name;
 
-  const io::Frame& focal = ds.frames[0];
+  const scene::Frame& focal = ds.frames[0];
   EXPECT_TRUE(focal.principal_point_is_centre);
   EXPECT_EQ(focal.K.fx, 525);
   EXPECT_EQ(focal.K.fy, 525);
@@ -77,7 +77,7 @@ TEST(AceDataset, FocalOnlyAndFullKCalibration) {
   EXPECT_EQ(k0.cx, 320);
   EXPECT_EQ(k0.cy, 240);
 
-  const io::Frame& full = ds.frames[1];
+  const scene::Frame& full = ds.frames[1];
   EXPECT_FALSE(full.principal_point_is_centre);
   EXPECT_EQ(full.K.fx, 500);
   EXPECT_EQ(full.K.fy, 510);
@@ -98,7 +98,7 @@ TEST(AceDataset, NamesWithDotsPairWithoutTheirExtension) {
     write_file(dir / "poses" / (std::string(f) + ".txt"), kPoseText);
     write_file(dir / "calibration" / (std::string(f) + ".txt"), std::string(f) == "img.01" ? "400" : "410");
   }
-  const io::Dataset ds = io::read_ace_split(dir.string());
+  const scene::Dataset ds = io::read_ace_split(dir.string());
   ASSERT_EQ(ds.frames.size(), 2u);
   EXPECT_EQ(ds.frames[0].K.fx, 400);
   EXPECT_EQ(ds.frames[1].K.fx, 410);
@@ -163,15 +163,15 @@ TEST(AceDataset, SharedRedkitchenSplits) {
   const std::string probe = shared_path("data/7scenes_redkitchen/train/poses/frame-000000.pose.txt");
   if (probe.empty()) GTEST_SKIP() << "SHARED DATA MISSING: data/7scenes_redkitchen/";
   const fs::path scene = fs::path(probe).parent_path().parent_path().parent_path();
-  const io::Dataset train = io::read_ace_split((scene / "train").string());
-  const io::Dataset test = io::read_ace_split((scene / "test").string());
+  const scene::Dataset train = io::read_ace_split((scene / "train").string());
+  const scene::Dataset test = io::read_ace_split((scene / "test").string());
   ASSERT_EQ(train.frames.size(), 500u);
   ASSERT_EQ(test.frames.size(), 300u);
   EXPECT_EQ(train.frames[0].name, "frame-000000.color.jpg");
   EXPECT_EQ(train.frames[100].name, "frame-000200.color.jpg");  // 100-199 are test frames
   EXPECT_EQ(test.frames[0].name, "frame-000100.color.jpg");
-  for (const io::Dataset* ds : {&train, &test})
-    for (const io::Frame& f : ds->frames) {
+  for (const scene::Dataset* ds : {&train, &test})
+    for (const scene::Frame& f : ds->frames) {
       ASSERT_TRUE(f.principal_point_is_centre) << f.name;
       ASSERT_EQ(f.K.fx, 525.0);
       ASSERT_EQ(f.K.fy, 525.0);
@@ -199,12 +199,12 @@ fs::path write_7scenes(const std::string& tag) {
 
 TEST(SevenScenes, RawSequences) {
   const fs::path dir = write_7scenes("ok");
-  const io::Dataset all = io::read_7scenes_sequences(dir.string());
+  const scene::Dataset all = io::read_7scenes_sequences(dir.string());
   ASSERT_EQ(all.frames.size(), 4u);
   EXPECT_EQ(all.frames[0].name, "seq-01/frame-000000.color.png");
   EXPECT_EQ(all.frames[3].name, "seq-02/frame-000001.color.png");
   EXPECT_EQ(all.frames[3].image_path, (dir / "seq-02" / "frame-000001.color.png").string());
-  for (const io::Frame& f : all.frames) {
+  for (const scene::Frame& f : all.frames) {
     EXPECT_EQ(f.K.fx, 525);
     EXPECT_EQ(f.K.fy, 525);
     EXPECT_EQ(f.K.cx, 320);
@@ -214,7 +214,7 @@ TEST(SevenScenes, RawSequences) {
   }
   const std::vector<std::string> split = io::read_7scenes_split_file((dir / "TrainSplit.txt").string());
   EXPECT_EQ(split, (std::vector<std::string>{"seq-02", "seq-01"}));
-  const io::Dataset two = io::read_7scenes_sequences(dir.string(), {"seq-02"});
+  const scene::Dataset two = io::read_7scenes_sequences(dir.string(), {"seq-02"});
   ASSERT_EQ(two.frames.size(), 2u);
   EXPECT_EQ(two.frames[0].name, "seq-02/frame-000000.color.png");
 }
@@ -244,7 +244,7 @@ TEST(Cambridge, ListPosesAndNvmIntrinsics) {
   write_file(dir / "dataset_train.txt", std::string(kCambridgeHeader) +
                                             "seq1/frame00002.png 1 2 3 0.5 0.5 0.5 0.5\n"
                                             "seq1/frame00001.png 10 20 30 1 0 0 0\n");
-  const io::Dataset ds = io::read_cambridge(dir.string());
+  const scene::Dataset ds = io::read_cambridge(dir.string());
   ASSERT_EQ(ds.frames.size(), 2u);
   EXPECT_EQ(ds.frames[0].name, "seq1/frame00001.png");
   EXPECT_EQ(ds.frames[0].image_path, (dir / "seq1" / "frame00001.png").string());
@@ -269,12 +269,12 @@ TEST(Cambridge, ListPosesAndNvmIntrinsics) {
              "seq1/frame00002.jpg 1100 0.5 0.5 0.5 0.5 1 2 3 0 0\n"
              "seq9/frame00001.jpg 1200 1 0 0 0 0 0 0 0 0\n"
              "\n0\n\n0\n");
-  const io::SfmModel model = io::read_nvm(nvm.string()).at(0);
+  const scene::SfmModel model = io::read_nvm(nvm.string()).at(0);
   const io::SfmMatch match = io::match_frames_to_sfm(ds, model, 2);
   EXPECT_EQ(match.matched, 2u);
   EXPECT_EQ(match.by_path_stem, 2u);
   EXPECT_EQ(match.model_image_of_frame, (std::vector<int32_t>{0, 1}));
-  io::Dataset with_k = ds;
+  scene::Dataset with_k = ds;
   io::intrinsics_from_sfm(with_k, model, match, 0.5);
   EXPECT_EQ(with_k.frames[0].K.fx, 500);
   EXPECT_EQ(with_k.frames[1].K.fy, 550);
@@ -302,19 +302,19 @@ TEST(Cambridge, MalformedListsNameFileAndLine) {
 
 // ---- matching ----
 
-io::Dataset dataset_named(const std::vector<std::string>& names) {
-  io::Dataset ds;
+scene::Dataset dataset_named(const std::vector<std::string>& names) {
+  scene::Dataset ds;
   ds.root = "ds";
-  for (const std::string& n : names) ds.frames.push_back(io::Frame{n, n, geometry::Pose::Identity(), {}, true});
+  for (const std::string& n : names) ds.frames.push_back(scene::Frame{n, n, geometry::Pose::Identity(), {}, true});
   return ds;
 }
 
-io::SfmModel model_named(const std::vector<std::string>& names) {
-  io::SfmModel m;
+scene::SfmModel model_named(const std::vector<std::string>& names) {
+  scene::SfmModel m;
   m.path = "model";
   m.cameras.resize(1);
   for (const std::string& n : names) {
-    io::SfmImage im;
+    scene::SfmImage im;
     im.name = n;
     im.camera = 0;
     m.images.push_back(im);
@@ -323,8 +323,8 @@ io::SfmModel model_named(const std::vector<std::string>& names) {
 }
 
 TEST(SfmMatch, PreferenceOrderAndAmbiguousBasenames) {
-  const io::Dataset ds = dataset_named({"a/x.png", "b/x.png", "c/y.png", "d/z.png", "e/w.png", "q.png"});
-  const io::SfmModel m = model_named({"z.jpg", ".\\c\\y.png", "x.png", "other/w.png", "q.png", "r.png"});
+  const scene::Dataset ds = dataset_named({"a/x.png", "b/x.png", "c/y.png", "d/z.png", "e/w.png", "q.png"});
+  const scene::SfmModel m = model_named({"z.jpg", ".\\c\\y.png", "x.png", "other/w.png", "q.png", "r.png"});
   const io::SfmMatch s = io::match_frames_to_sfm(ds, m, 1);
   // x.png is two frames' basename: not matched. c/y.png by exact path ('\' and "./" normalised),
   // q.png exactly, w.png by basename, z by basename without extension.
@@ -340,7 +340,7 @@ TEST(SfmMatch, PreferenceOrderAndAmbiguousBasenames) {
   EXPECT_TRUE(contains(msg, "frame 'a/x.png'")) << msg;
   EXPECT_TRUE(contains(msg, "model image 'x.png'")) << msg;
 
-  io::Dataset copy = ds;
+  scene::Dataset copy = ds;
   EXPECT_TRUE(contains(error_of([&] { io::intrinsics_from_sfm(copy, m, s); }, ErrorCode::InvalidArgument), "a/x.png"));
 }
 

@@ -26,16 +26,17 @@
 #include "image/augment.h"
 #include "io/ace_dataset.h"
 #include "io/image_file.h"
-#include "io/npy.h"
+#include "storage/npy.h"
 #include "jobs/map_job.h"
 #include "jobs/map_point_cloud.h"
-#include "localize/evaluate.h"
+#include "jobs/evaluate.h"
 #include "mapping/map_scene.h"
 #include "mapping/permutation.h"
 #include "shared_data.h"
 #include "synthetic_scene.h"
 #include "test_files.h"
 #include "train/schedule.h"
+#include "jobs/head_sources.h"
 
 namespace focustune::test {
 namespace {
@@ -117,7 +118,7 @@ TEST(DebugSvg, TicksAndThinning) {
   for (size_t i = 1; i < t.size(); ++i) ASSERT_GT(t[i], t[i - 1]);
 
   const std::string path = temp_path("training.svg");
-  debug::write_training_curve(path, std::vector<debug::TrainingRow>(4500, {0, 0, 1e-3, 2.0, 0.5}));
+  debug::write_training_curve(path, std::vector<records::TrainingRow>(4500, {0, 0, 1e-3, 2.0, 0.5}));
   const std::string svg = read_bytes(path);
   EXPECT_TRUE(is_svg_document(svg));
   EXPECT_EQ(polyline_lengths(svg), (std::vector<size_t>{2000, 2000}));
@@ -274,15 +275,15 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   mapping::MapOptions plain = o;
   plain.debug.dir.clear();
   plain.out = root_ + "/plain.map";
-  mapping::map_scene(ctx(), plain);
+  jobs::map_scene(ctx(), plain).mapping;
   EXPECT_EQ(read_bytes(plain.out), read_bytes(o.out));
 
   // buffer0_*.npy: every instance a cell centre of its visit, each visit's cells the ones its
   // picture below marks (the pictures come from the sampler's own output, not the buffer).
-  const io::NpyArray features = io::read_npy(dir + "/buffer0_features.npy");
-  const io::NpyArray bpixels = io::read_npy(dir + "/buffer0_pixels.npy");
-  const io::NpyArray bvisits = io::read_npy(dir + "/buffer0_visits.npy");
-  const io::NpyArray table = io::read_npy(dir + "/buffer0_visit_table.npy");
+  const storage::NpyArray features = storage::read_npy(dir + "/buffer0_features.npy");
+  const storage::NpyArray bpixels = storage::read_npy(dir + "/buffer0_pixels.npy");
+  const storage::NpyArray bvisits = storage::read_npy(dir + "/buffer0_visits.npy");
+  const storage::NpyArray table = storage::read_npy(dir + "/buffer0_visit_table.npy");
   ASSERT_EQ(features.shape, (std::vector<int64_t>{int64_t(o.fill.buffer), 64}));
   ASSERT_EQ(bpixels.shape, (std::vector<int64_t>{int64_t(o.fill.buffer), 2}));
   ASSERT_EQ(bvisits.shape, (std::vector<int64_t>{int64_t(o.fill.buffer)}));
@@ -312,12 +313,12 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   }
 
   // masks/: one picture per visit in the fill's order, at the warped size of that visit.
-  const io::Dataset train = io::read_ace_split(o.input.scene);
+  const scene::Dataset train = io::read_ace_split(o.input.scene);
   size_t pictures = 0, tinted_pixels = 0, pixels = 0, allowed_cells = 0, cells = 0;
   for (uint32_t pass = 0; pictures < st.visits; ++pass)
     for (uint32_t fi : mapping::permutation(12, o.seed, mapping::kFrameOrderStream, pass)) {
       if (pictures == st.visits) break;
-      const io::Frame& f = train.frames[fi];
+      const scene::Frame& f = train.frames[fi];
       const image::Augmentation aug = image::sample_augmentation(o.fill.augmentation, o.seed, fi, pass);
       const image::WarpPlan plan =
           image::plan_warp(scene_.width, scene_.height, f.intrinsics(scene_.width, scene_.height), o.fill.height, aug);
@@ -419,7 +420,7 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
     geometry::Pose pose;
   };
   std::vector<View> views;
-  for (const io::Frame& f : train.frames) {
+  for (const scene::Frame& f : train.frames) {
     View v{io::load_image(f.image_path), {}, f.camera_to_world};
     v.plan = image::plan_warp(v.img.width, v.img.height, f.intrinsics(v.img.width, v.img.height), o.fill.height, {});
     views.push_back(std::move(v));
@@ -462,18 +463,18 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   // eval: the error curves and the query pictures of the first frames and the failures.
   const std::string edir = root_ + "/debug_eval";
   localize::HeadSource source = localize::head_source_from_map(o.out);
-  source.backbone.weights = weights_;
+  jobs::choose_backbone_weights(source, "", [&] { return weights_; });
   source.backbone.precision = o.backbone.precision;
-  localize::EvaluateOptions eo;
+  jobs::EvaluateOptions eo;
   eo.debug_dir = edir;
-  const io::Dataset test = io::read_ace_split(scene_.test());
-  const localize::EvaluationResult res = localize::evaluate(ctx(), source, test, eo);
+  const scene::Dataset test = io::read_ace_split(scene_.test());
+  const jobs::EvaluationResult res = jobs::evaluate(ctx(), source, test, eo);
   std::set<std::string> expected, written;
   for (size_t i = 0; i < res.frames.size(); ++i) {
     const eval::PoseError& e = res.frames[i].error;
     if (i < 5 || e.translation_m >= 0.10 || e.rotation_deg >= 5) expected.insert(test.frames[i].name);
   }
-  for (const io::Frame& f : test.frames) {
+  for (const scene::Frame& f : test.frames) {
     const cv::Mat png = cv::imread(debug::query_picture_path(edir, f.name), cv::IMREAD_COLOR);
     if (png.empty()) continue;
     written.insert(f.name);

@@ -28,6 +28,8 @@
 #include "map/map_file.h"
 #include "nn/ops/gemm.h"
 #include "tiny_map.h"
+#include "jobs/map_job.h"
+#include "jobs/head_sources.h"
 
 namespace focustune::test {
 
@@ -202,9 +204,9 @@ TEST(DeviceProfiles, DevicesPrintsEachShippedProfilesLimits) {
 double median_reprojection_px(gpu::Context& ctx, const std::string& map_path, const std::string& weights,
                               const std::string& test_split) {
   localize::HeadSource source = localize::head_source_from_map(map_path);
-  source.backbone.weights = weights;
+  jobs::choose_backbone_weights(source, "", [&] { return weights; });
   localize::Localizer localizer(ctx, source);
-  const io::Dataset test = io::read_ace_split(test_split);
+  const scene::Dataset test = io::read_ace_split(test_split);
   const image::RgbaImage img = io::load_image(test.frames.at(0).image_path);
   const localize::Localization l = localizer.localize(img, test.frames[0].intrinsics(img.width, img.height));
   const Eigen::Matrix4d world_to_camera = test.frames[0].camera_to_world.inverse();
@@ -231,7 +233,7 @@ TEST_F(TinyMapTest, MapsUnderEveryShippedProfileAsOnThePlainDevice) {
   o.training.epochs = 24;
   o.training.batch = 512;
   o.training.head_width = 32;
-  const mapping::MapStats plain = mapping::map_scene(ctx(), o);
+  const mapping::MapStats plain = jobs::map_scene(ctx(), o).mapping;
   const double plain_px = median_reprojection_px(ctx(), o.out, weights_, scene_.test());
   std::printf("[ profile ] %-24s loss %.3f -> %.3f, median reprojection %.1f px\n", "(none)", plain.first_loss,
               plain.final_loss, plain_px);
@@ -240,7 +242,7 @@ TEST_F(TinyMapTest, MapsUnderEveryShippedProfileAsOnThePlainDevice) {
     SCOPED_TRACE(n);
     gpu::Context pctx(profiled(n));
     o.out = scene_.root + "/tiny_" + n + ".map";
-    const mapping::MapStats st = mapping::map_scene(pctx, o);
+    const mapping::MapStats st = jobs::map_scene(pctx, o).mapping;
     const double px = median_reprojection_px(pctx, o.out, weights_, scene_.test());
     std::printf("[ profile ] %-24s loss %.3f -> %.3f, median reprojection %.1f px\n", n.c_str(), st.first_loss,
                 st.final_loss, px);

@@ -23,7 +23,7 @@
 namespace focustune::test {
 namespace {
 
-map::Map map_with(const std::shared_ptr<const io::BackboneWeights>& w, bool fp16) {
+map::Map map_with(const std::shared_ptr<const weights::BackboneWeights>& w, bool fp16) {
   map::Map m;
   m.backbone = "xfeat";
   m.backbone_hash = backbone::weights_hash(*w);
@@ -35,8 +35,8 @@ map::Map map_with(const std::shared_ptr<const io::BackboneWeights>& w, bool fp16
   return m;
 }
 
-std::shared_ptr<const io::BackboneWeights> random_weights(uint32_t seed) {
-  return std::make_shared<io::XFeatWeights>(random_xfeat_weights(seed));
+std::shared_ptr<const weights::BackboneWeights> random_weights(uint32_t seed) {
+  return std::make_shared<weights::XFeatWeights>(random_xfeat_weights(seed));
 }
 
 TEST(EmbeddedBackbone, RoundTripsExactInFp32AndRoundedInFp16) {
@@ -45,11 +45,11 @@ TEST(EmbeddedBackbone, RoundTripsExactInFp32AndRoundedInFp16) {
     const map::Map r = map::decode_map(map::encode_map(map_with(w, fp16)), "x.map");
     ASSERT_TRUE(r.embedded_backbone);
     EXPECT_EQ(r.embedded_backbone->fp16, fp16);
-    const io::BackboneWeights& got = *r.embedded_backbone->weights;
+    const weights::BackboneWeights& got = *r.embedded_backbone->weights;
     EXPECT_EQ(got.instance_norm_epsilon, w->instance_norm_epsilon);
     ASSERT_EQ(got.layers.size(), w->layers.size());
     for (size_t i = 0; i < got.layers.size(); ++i) {
-      const io::ConvLayer &a = got.layers[i], &b = w->layers[i];
+      const weights::ConvLayer &a = got.layers[i], &b = w->layers[i];
       EXPECT_EQ(a.name, b.name);
       EXPECT_EQ(a.weight.shape, b.weight.shape);
       EXPECT_EQ(a.bias.shape, b.bias.shape);
@@ -68,7 +68,7 @@ TEST(EmbeddedBackbone, RoundTripsExactInFp32AndRoundedInFp16) {
 TEST(EmbeddedBackbone, CostsTwoOrFourBytesPerWeightAndMapsWithoutItStillRead) {
   const auto w = random_weights(8);
   size_t values = 0;
-  for (const io::ConvLayer& l : w->layers) values += l.weight.data.size() + l.bias.data.size();
+  for (const weights::ConvLayer& l : w->layers) values += l.weight.data.size() + l.bias.data.size();
   map::Map plain = map_with(w, true);
   plain.embedded_backbone.reset();
   const size_t base = map::encode_map(plain).size();
@@ -106,7 +106,7 @@ TEST(EmbeddedBackbone, DamagedSectionsAreNamedErrors) {
   EXPECT_NE(error_of([&] { map::decode_map(damaged(name - 8, &huge, 4), "x.map"); }).find("implausible layer count"),
             std::string::npos);
   map::Map bad = map_with(random_weights(9), true);
-  auto broken = std::make_shared<io::XFeatWeights>(random_xfeat_weights(9));
+  auto broken = std::make_shared<weights::XFeatWeights>(random_xfeat_weights(9));
   broken->layers[3].weight.data[0] = std::nanf("");
   bad.embedded_backbone->weights = broken;
   EXPECT_THROW(map::encode_map(bad), Error);
@@ -135,12 +135,12 @@ TEST_F(EmbeddedBackboneGpu, BuildsTheSameNetworkAndRefusesOtherArchitectures) {
   s.submit();
   EXPECT_EQ(download(a, n), download(b, n));
 
-  auto other = std::make_shared<io::BackboneWeights>(*w);
+  auto other = std::make_shared<weights::BackboneWeights>(*w);
   other->layers[4].weight.shape[1] = 8;  // skip1 taking 8 channels instead of 1
   o.in_memory = other;
   const std::string e = error_of([&] { backbone::create_backbone(ctx(), o); });
   EXPECT_NE(e.find("x.map (embedded backbone): layer 4 should be skip1"), std::string::npos) << e;
-  other = std::make_shared<io::BackboneWeights>(*w);
+  other = std::make_shared<weights::BackboneWeights>(*w);
   other->layers.pop_back();
   o.in_memory = other;
   EXPECT_NE(error_of([&] { backbone::create_backbone(ctx(), o); }).find("19 layers, the xfeat backbone has 20"),
@@ -152,7 +152,7 @@ TEST_F(EmbeddedBackboneGpu, BuildsTheSameNetworkAndRefusesOtherArchitectures) {
 TEST(EmbedCommand, EmbedsTheMapsOwnWeightsOnly) {
   const std::string weights = shared_path("weights/xfeat/xfeat.onnx");
   if (weights.empty()) GTEST_SKIP() << "SHARED DATA MISSING: weights/xfeat/xfeat.onnx under " << shared_root();
-  const auto real = std::make_shared<io::XFeatWeights>(io::load_xfeat_onnx(weights));
+  const auto real = std::make_shared<weights::XFeatWeights>(io::load_xfeat_onnx(weights));
   map::Map m = map_with(real, true);
   m.embedded_backbone.reset();
   const std::string path = temp_path("embed.map"), out = temp_path("embedded.map");

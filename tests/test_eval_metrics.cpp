@@ -105,12 +105,12 @@ TEST(Metrics, ReproduceAcesScoresOfItsRedkitchenPoses) {
   if (poses.empty() || shared_path("data/7scenes_redkitchen/test/poses/frame-000100.pose.txt").empty())
     GTEST_SKIP() << "SHARED DATA MISSING: the ACE reference poses or the redkitchen test split under " << shared_root();
   const auto recs = io::read_pose_file_ace(poses);
-  const io::Dataset test = io::read_ace_split(test_dir);
+  const scene::Dataset test = io::read_ace_split(test_dir);
   ASSERT_EQ(recs.size(), 300u);
   std::vector<eval::PoseError> errs;
   double worst_r = 0, worst_t = 0;
   for (const auto& r : recs) {
-    const auto it = std::find_if(test.frames.begin(), test.frames.end(), [&](const io::Frame& f) { return f.name == r.name; });
+    const auto it = std::find_if(test.frames.begin(), test.frames.end(), [&](const scene::Frame& f) { return f.name == r.name; });
     ASSERT_NE(it, test.frames.end()) << r.name;
     const eval::PoseError e = eval::pose_error(r.camera_to_world, it->camera_to_world);
     worst_r = std::max(worst_r, std::abs(e.rotation_deg - r.rotation_error_deg));

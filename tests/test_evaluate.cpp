@@ -17,14 +17,15 @@
 #include "common/version.h"
 #include "cpu_reference/head.h"
 #include "gpu_test.h"
-#include "head/ace_head_file.h"
+#include "io/ace_head_file.h"
 #include "io/ace_dataset.h"
 #include "io/image_file.h"
 #include "io/pose_file.h"
-#include "localize/evaluate.h"
+#include "jobs/evaluate.h"
 #include "localize/head_inference.h"
 #include "localize/localizer.h"
 #include "shared_data.h"
+#include "jobs/head_sources.h"
 
 namespace focustune {
 namespace {
@@ -87,7 +88,7 @@ TEST_F(Evaluate, HeadInferenceMatchesReferenceAceHead) {
   const std::string path = test::shared_path("reference/ace-xfeat-uniform/head.pt");
   if (path.empty())
     GTEST_SKIP() << "SHARED DATA MISSING: reference/ace-xfeat-uniform/head.pt under " << test::shared_root();
-  check_inference(head::load_ace_head(path), 131, 3, 1e-4);
+  check_inference(io::load_ace_head(path), 131, 3, 1e-4);
 }
 
 TEST_F(Evaluate, HeadInferenceRejectsMismatchedLayers) {
@@ -111,13 +112,13 @@ TEST_F(Evaluate, AceReferenceHeadOnRedkitchen) {
     GTEST_SKIP() << "SHARED DATA MISSING: ACE reference head, its poses, XFeat weights or redkitchen test under "
                  << test::shared_root();
 
-  localize::HeadSource source = localize::head_source_from_ace_head(head_path, "xfeat");
-  source.backbone.weights = weights;
-  const io::Dataset dataset = io::read_ace_split(split);
-  localize::EvaluateOptions opt;
+  localize::HeadSource source = jobs::head_source_from_ace_head(head_path, "xfeat");
+  jobs::choose_backbone_weights(source, "", [&] { return weights; });
+  const scene::Dataset dataset = io::read_ace_split(split);
+  jobs::EvaluateOptions opt;
   opt.limit = 10;
   const auto t0 = std::chrono::steady_clock::now();
-  const localize::EvaluationResult r = localize::evaluate(ctx(), source, dataset, opt);
+  const jobs::EvaluationResult r = jobs::evaluate(ctx(), source, dataset, opt);
   const double seconds = seconds_since(t0);
   ASSERT_EQ(r.frames.size(), 10u);
 
@@ -125,7 +126,7 @@ TEST_F(Evaluate, AceReferenceHeadOnRedkitchen) {
   for (const io::PoseRecord& p : io::read_pose_file_ace(ace_poses)) ace[p.name] = p;
   std::vector<double> diffs_cm;
   int good = 0;
-  for (const localize::FrameResult& f : r.frames) {
+  for (const jobs::FrameResult& f : r.frames) {
     if (f.error.translation_m < 0.10 && f.error.rotation_deg < 5) ++good;
     ASSERT_TRUE(ace.count(f.record.name)) << f.record.name << " not in ACE's poses";
     const io::PoseRecord& a = ace[f.record.name];
@@ -146,7 +147,7 @@ TEST_F(Evaluate, AceReferenceHeadOnRedkitchen) {
               r.median.backbone_ms, r.median.head_ms, r.median.ransac_ms, seconds);
   EXPECT_GE(good, 8);
   EXPECT_LT(median_diff, 2.0);
-  const std::string json = localize::metrics_json(r);
+  const std::string json = jobs::metrics_json(r);
   EXPECT_NE(json.find("\"focustune\": \"" + std::string(version_string()) + "\""), std::string::npos) << json;
   for (const char* key : {"\"frames\": 10", "median_rotation_deg", "median_translation_cm", "pct_10cm_5deg",
                           "pct_5cm_5deg", "pct_2cm_2deg", "pct_1cm_1deg", "ms_backbone", "ms_head", "ms_ransac"})
@@ -162,13 +163,13 @@ TEST_F(Evaluate, EnsemblePicksTheHeadWithMostInliers) {
   if (head_path.empty() || weights.empty() || image.empty())
     GTEST_SKIP() << "SHARED DATA MISSING: ACE reference head, XFeat weights or redkitchen test under "
                  << test::shared_root();
-  const io::Dataset dataset = io::read_ace_split(test::shared_root() + "/data/7scenes_redkitchen/test");
-  const io::Frame& frame = dataset.frames.at(0);
+  const scene::Dataset dataset = io::read_ace_split(test::shared_root() + "/data/7scenes_redkitchen/test");
+  const scene::Frame& frame = dataset.frames.at(0);
   const image::RgbaImage img = io::load_image(frame.image_path);
   const geometry::Intrinsics K = frame.intrinsics(img.width, img.height);
 
-  localize::HeadSource alone = localize::head_source_from_ace_head(head_path, "xfeat");
-  alone.backbone.weights = weights;
+  localize::HeadSource alone = jobs::head_source_from_ace_head(head_path, "xfeat");
+  jobs::choose_backbone_weights(alone, "", [&] { return weights; });
   localize::Localizer single(ctx(), alone);
   const localize::Localization a = single.localize(img, K);
   ASSERT_TRUE(a.success);

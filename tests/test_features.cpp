@@ -10,7 +10,7 @@
 
 #include "cli_runner.h"
 #include "common/numeric.h"
-#include "io/npy.h"
+#include "storage/npy.h"
 #include "python_reference.h"
 #include "shared_data.h"
 #include "test_files.h"
@@ -23,7 +23,7 @@ const std::string kFrame = "data/7scenes_redkitchen/test/rgb/frame-000100.color.
 std::string features_script() { return std::string(FOCUSTUNE_SOURCE_DIR) + "/tools/reference/features.py"; }
 
 // max |ours - ref| over the map relative to max |ref| (the issue's "1e-3 relative, max over the map").
-double map_relative_error(const io::NpyArray& ours, const io::NpyArray& ref) {
+double map_relative_error(const storage::NpyArray& ours, const storage::NpyArray& ref) {
   EXPECT_EQ(ours.shape, ref.shape);
   return max_error_relative_to_scale(ours.data, ref.data);  // infinite on a size mismatch
 }
@@ -47,13 +47,13 @@ TEST(FeaturesCli, XFeatMatchesPyTorchOnARedkitchenFrame) {
   ASSERT_EQ(r.code, 0) << r.output;
   ASSERT_EQ(run_reference(python, shell_quote(frame) + " " + ref + " --backbone xfeat --weights " + shell_quote(weights)),
             0);
-  const io::NpyArray a = io::read_npy(ours), b = io::read_npy(ref);
+  const storage::NpyArray a = storage::read_npy(ours), b = storage::read_npy(ref);
   EXPECT_EQ(a.shape, (std::vector<int64_t>{64, 60, 80}));
   EXPECT_LE(map_relative_error(a, b), 1e-3);
 
   // --normalize: the same descriptors scaled to unit length.
   ASSERT_EQ(run_cli("features " + shell_quote(frame) + " --normalize --out " + normalized).code, 0);
-  const io::NpyArray n = io::read_npy(normalized);
+  const storage::NpyArray n = storage::read_npy(normalized);
   ASSERT_EQ(n.data.size(), b.data.size());
   const size_t cells = 60 * 80;
   double worst = 0;
@@ -91,7 +91,7 @@ torch.save(d, sys.argv[1])
   const CliRun r = run_cli("features " + shell_quote(frame) + " --backbone ace --weights " + pt + " --height 120 --out " + ours);
   ASSERT_EQ(r.code, 0) << r.output;
   ASSERT_EQ(run_reference(python, shell_quote(frame) + " " + ref + " --backbone ace --height 120 --weights " + pt), 0);
-  const io::NpyArray a = io::read_npy(ours), b = io::read_npy(ref);
+  const storage::NpyArray a = storage::read_npy(ours), b = storage::read_npy(ref);
   EXPECT_EQ(a.shape, (std::vector<int64_t>{512, 15, 20}));
   EXPECT_LE(map_relative_error(a, b), 1e-3);
   for (const auto& p : {pt, ours, ref}) std::remove(p.c_str());
@@ -133,7 +133,7 @@ TEST(FeaturesCli, BadInputsAreNamedAndLeaveOutputsAlone) {
     // And a good run over the old file replaces it whole.
     r = run_cli("features " + pgm + " --height 16 --out " + out);
     EXPECT_EQ(r.code, 0) << r.output;
-    EXPECT_EQ(io::read_npy(out).shape, (std::vector<int64_t>{64, 2, 2}));
+    EXPECT_EQ(storage::read_npy(out).shape, (std::vector<int64_t>{64, 2, 2}));
   } else {
     EXPECT_EQ(read_bytes(out), "previous result");
   }

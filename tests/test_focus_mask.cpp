@@ -32,8 +32,8 @@ using mapping::SeedMode;
 namespace {
 
 struct Redkitchen {
-  io::Dataset train;
-  io::SfmModel model;
+  scene::Dataset train;
+  scene::SfmModel model;
   io::SfmMatch match;
 };
 
@@ -69,7 +69,7 @@ class FocusMaskTest : public GpuTest {
   };
 
   // The frame warped as the buffer fill warps it; only the validity mask and the view matter here.
-  Warped warp_frame(const io::Frame& f, uint32_t target_height, const image::Augmentation& aug) {
+  Warped warp_frame(const scene::Frame& f, uint32_t target_height, const image::Augmentation& aug) {
     const image::RgbaImage img = io::load_image(f.image_path);
     const image::WarpPlan plan =
         image::plan_warp(img.width, img.height, f.intrinsics(img.width, img.height), target_height, aug);
@@ -136,7 +136,7 @@ TEST_F(FocusMaskTest, MatchesBruteForceOnRedkitchenFramesAndKeepsAboutAFifth) {
   double share_sum = 0;
   int frames = 0;
   for (size_t fi : {size_t(0), size_t(77), size_t(160), size_t(333), size_t(499)}) {
-    const io::Frame& f = rk->train.frames[fi];
+    const scene::Frame& f = rk->train.frames[fi];
     const int64_t im = rk->match.model_image_of_frame[fi];
     ASSERT_GE(im, 0);
     const Warped w = warp_frame(f, 480, {});
@@ -171,7 +171,7 @@ TEST_F(FocusMaskTest, AllowedShareOverAllRedkitchenFrames) {
   double sum = 0, lo = 1, hi = 0;
   std::vector<uint32_t> got(4800);
   for (size_t fi = 0; fi < rk->train.frames.size(); ++fi) {
-    const io::Frame& f = rk->train.frames[fi];
+    const scene::Frame& f = rk->train.frames[fi];
     const auto plan = image::plan_warp(640, 480, f.intrinsics(640, 480), 480, {});
     mapping::FocusMaskArgs a;
     a.points = &seeds;
@@ -201,7 +201,7 @@ TEST_F(FocusMaskTest, AugmentedSmallFrameObservedAllVisibleAndUniform) {
   FT_REQUIRE_REDKITCHEN(rk);
   mapping::FocusSeeds seeds(ctx(), rk->model);
   const size_t fi = 250;
-  const io::Frame& f = rk->train.frames[fi];
+  const scene::Frame& f = rk->train.frames[fi];
   const int64_t im = rk->match.model_image_of_frame[fi];
   ASSERT_GE(im, 0);
   // Height 160 * 1.3 = 208 (26 rows), width 277: not a multiple of 8, so the last column's
@@ -215,7 +215,7 @@ TEST_F(FocusMaskTest, AugmentedSmallFrameObservedAllVisibleAndUniform) {
     // would put them tens of pixels off).
     const image::WarpPlan plan = image::plan_warp(640, 480, f.intrinsics(640, 480), 160, aug);
     const Eigen::Matrix2d fwd = plan.inverse_linear.inverse();
-    const io::SfmImage& mi = rk->model.images[size_t(im)];
+    const scene::SfmImage& mi = rk->model.images[size_t(im)];
     std::vector<double> err;
     for (size_t j = 0; j < mi.observed_points.size(); ++j) {
       const Eigen::Vector2d moved = fwd * (mi.observed_xy[j] - plan.inverse_offset);
@@ -273,7 +273,7 @@ TEST_F(FocusMaskTest, SyntheticEdgeCases) {
     Eigen::Matrix3d r = Eigen::AngleAxisd(0.1, Eigen::Vector3d(0.3, -1, 0.2).normalized()).toRotationMatrix();
     v.camera_from_world.leftCols<3>() = r;
     v.camera_from_world.col(3) = Eigen::Vector3d(0.1, -0.2, 0.3);
-    io::SfmModel model;
+    scene::SfmModel model;
     model.images.resize(1);
     // Pixels (u, v) at depth z -> world points; then some behind the camera and outside the frame.
     auto world = [&](double u, double vv, double z) {
@@ -316,7 +316,7 @@ TEST_F(FocusMaskTest, SyntheticEdgeCases) {
 }
 
 TEST_F(FocusMaskTest, RejectsBadArguments) {
-  io::SfmModel model;
+  scene::SfmModel model;
   model.points.push_back({0, 0, 1});
   model.images.resize(1);
   mapping::FocusSeeds seeds(ctx(), model);
@@ -347,7 +347,7 @@ TEST_F(FocusMaskTest, RejectsBadArguments) {
   a_nopoints.points = nullptr;
   EXPECT_THROW(mapping::focus_mask(s, a_nopoints), Error);
   s.submit();
-  io::SfmModel broken = model;
+  scene::SfmModel broken = model;
   broken.images[0].observed_points.push_back(1);  // only point 0 exists
   EXPECT_THROW(mapping::FocusSeeds(ctx(), broken), Error);
 }

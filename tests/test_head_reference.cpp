@@ -15,7 +15,7 @@
 #include "cpu_reference/adamw.h"
 #include "cpu_reference/head.h"
 #include "cpu_reference/reprojection_loss.h"
-#include "head/ace_head_file.h"
+#include "io/ace_head_file.h"
 #include "head/dehomogenise.h"
 #include "head/head_spec.h"
 #include "python_reference.h"
@@ -295,7 +295,7 @@ TEST(HeadReference, AceHeadFilesAreReadAndCheckedByName) {
     t.push_back({name, {1}, {v}, PtType::F16});
   const std::string path = temp_path("small_head.pt");
   write_torch_pt(path, t);
-  const head::HeadParams r = head::load_ace_head(path);
+  const head::HeadParams r = io::load_ace_head(path);
   EXPECT_EQ(r.spec.in_channels, 5u);
   EXPECT_EQ(r.spec.width, 8u);
   EXPECT_EQ(r.spec.blocks, 2u);
@@ -307,7 +307,7 @@ TEST(HeadReference, AceHeadFilesAreReadAndCheckedByName) {
   t.erase(t.begin() + 5);  // res3_conv2.bias
   write_torch_pt(path, t);
   try {
-    head::load_ace_head(path);
+    io::load_ace_head(path);
     ADD_FAILURE() << "a head without res3_conv2.bias was accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::Format);
@@ -322,7 +322,7 @@ TEST(HeadReference, AceHeadFilesAreReadAndCheckedByName) {
 TEST(HeadReference, AceHeadFileMatchesPyTorch) {
   const std::string path = shared_path("reference/ace-xfeat-uniform/head.pt");
   if (path.empty()) GTEST_SKIP() << "SHARED DATA MISSING: reference/ace-xfeat-uniform/head.pt under " << shared_root();
-  const head::HeadParams h = head::load_ace_head(path);
+  const head::HeadParams h = io::load_ace_head(path);
   EXPECT_EQ(h.spec.in_channels, 64u);
   EXPECT_EQ(h.spec.blocks, 1u);
   EXPECT_TRUE(h.spec.homogeneous);

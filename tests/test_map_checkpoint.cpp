@@ -14,6 +14,7 @@
 #include "map/map_file.h"
 #include "mapping/checkpoint.h"
 #include "tiny_map.h"
+#include "jobs/map_job.h"
 
 namespace focustune::test {
 namespace {
@@ -27,7 +28,7 @@ class MapCheckpointTest : public TinyMapTest {
   std::string uninterrupted(gpu::Context& c, mapping::MapOptions o) {
     o.out = scene_.root + "/uninterrupted.map";
     if (!o.debug.dir.empty()) o.debug.dir += "-uninterrupted";
-    mapping::map_scene(c, o);
+    jobs::map_scene(c, o).mapping;
     return read_bytes(o.out);
   }
   // Runs `o` until `stop_at` training iterations (over all heads) are done; expects the stop.
@@ -38,7 +39,7 @@ class MapCheckpointTest : public TinyMapTest {
       if (p.phase == mapping::MapProgress::Phase::Train) done = p.done;
     };
     o.stop_requested = [&] { return done >= stop_at; };
-    const std::string e = error_of([&] { mapping::map_scene(c, o); }, ErrorCode::Interrupted);
+    const std::string e = error_of([&] { jobs::map_scene(c, o).mapping; }, ErrorCode::Interrupted);
     EXPECT_NE(e.find("the progress is kept in " + o.checkpoint.file), std::string::npos) << e;
     EXPECT_FALSE(fs::exists(o.out)) << "an interrupted run wrote its map";
     EXPECT_TRUE(fs::exists(o.checkpoint.file));
@@ -69,7 +70,7 @@ TEST_F(MapCheckpointTest, ResumedTrainingWritesTheUninterruptedMap) {
   EXPECT_EQ(ck.heads.at(0).history.iterations(), 17u);
   EXPECT_GT(ck.train_seconds, 0.0);
 
-  const mapping::MapStats st = mapping::map_scene(ctx(), o);
+  const mapping::MapStats st = jobs::map_scene(ctx(), o).mapping;
   EXPECT_EQ(st.resumed_iterations, 17u);
   EXPECT_EQ(st.iterations, iterations);
   EXPECT_TRUE(read_bytes(o.out) == expected) << "the resumed map differs from the uninterrupted one";
@@ -100,7 +101,7 @@ TEST_F(MapCheckpointTest, FitBufferResumeKeepsTheCapacityItTrainedOn) {
   run_until(small, o, 3);
   EXPECT_EQ(mapping::read_checkpoint(o.checkpoint.file).settings.at("buffer_capacity"), std::to_string(fitted));
   gpu::Context large(large_options);
-  const mapping::MapStats st = mapping::map_scene(large, o);
+  const mapping::MapStats st = jobs::map_scene(large, o).mapping;
   EXPECT_EQ(st.buffer_capacity, fitted);
   EXPECT_EQ(st.resumed_iterations, 3u);
   EXPECT_TRUE(read_bytes(o.out) == expected) << "the resumed map differs from the uninterrupted one";
@@ -119,7 +120,7 @@ TEST_F(MapCheckpointTest, ClusteredMapResumesInItsSecondHead) {
   EXPECT_EQ(ck.heads[1].history.iterations(), 3u);
   EXPECT_EQ(ck.buffer_hashes.size(), 2u);
   EXPECT_NE(ck.buffer_hashes[0], ck.buffer_hashes[1]);
-  const mapping::MapStats st = mapping::map_scene(ctx(), o);
+  const mapping::MapStats st = jobs::map_scene(ctx(), o).mapping;
   EXPECT_EQ(st.resumed_iterations, 17u);
   EXPECT_TRUE(read_bytes(o.out) == expected) << "the resumed clustered map differs from the uninterrupted one";
 
@@ -130,7 +131,7 @@ TEST_F(MapCheckpointTest, ClusteredMapResumesInItsSecondHead) {
   ASSERT_EQ(between.heads.size(), 2u);
   EXPECT_EQ(between.heads[0].history.iterations(), 14u);
   EXPECT_EQ(between.heads[1].history.iterations(), 0u);
-  EXPECT_EQ(mapping::map_scene(ctx(), o).resumed_iterations, 14u);
+  EXPECT_EQ(jobs::map_scene(ctx(), o).mapping.resumed_iterations, 14u);
   EXPECT_TRUE(read_bytes(o.out) == expected) << "resumed between the heads, the clustered map differs";
 }
 
@@ -141,7 +142,7 @@ TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
 
   mapping::MapOptions other = o;
   other.training.max_lr = 0.001;
-  std::string e = error_of([&] { mapping::map_scene(ctx(), other); }, ErrorCode::InvalidArgument);
+  std::string e = error_of([&] { jobs::map_scene(ctx(), other).mapping; }, ErrorCode::InvalidArgument);
   EXPECT_NE(e.find(o.checkpoint.file + " was written by a run with max_lr = 0.0050000000000000001, this run has "
                                   "0.001"),
             std::string::npos)
@@ -154,7 +155,7 @@ TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
   const mapping::MapCheckpoint as_written = ck;
   ck.settings["focustune"] = "0.1.0 (0000000)";
   mapping::write_checkpoint(o.checkpoint.file, ck);
-  e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::InvalidArgument);
+  e = error_of([&] { jobs::map_scene(ctx(), o).mapping; }, ErrorCode::InvalidArgument);
   EXPECT_NE(e.find("was written by a run with focustune = 0.1.0 (0000000), this run has " +
                    std::string(version_string()) + ": resume with the build that wrote it"),
             std::string::npos)
@@ -164,7 +165,7 @@ TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
   // Same settings, but the saved buffer hash is not what the fill gives here.
   ck.buffer_hashes[0] ^= 1;
   mapping::write_checkpoint(o.checkpoint.file, ck);
-  e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::InvalidArgument);
+  e = error_of([&] { jobs::map_scene(ctx(), o).mapping; }, ErrorCode::InvalidArgument);
   EXPECT_NE(e.find("filled differently from the run that wrote " + o.checkpoint.file), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(o.out));
 
@@ -174,12 +175,12 @@ TEST_F(MapCheckpointTest, CheckpointOfOtherSettingsOrAnotherBufferIsRefused) {
   ck.heads[0].state.m.pop_back();
   ck.heads[0].state.v.pop_back();
   mapping::write_checkpoint(o.checkpoint.file, ck);
-  e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::Format);
+  e = error_of([&] { jobs::map_scene(ctx(), o).mapping; }, ErrorCode::Format);
   EXPECT_NE(e.find(o.checkpoint.file + ": head 0 holds"), std::string::npos) << e;
   EXPECT_NE(e.find("delete it to start over"), std::string::npos) << e;
 
   write_bytes(o.checkpoint.file, read_bytes(o.checkpoint.file).substr(0, 100));
-  e = error_of([&] { mapping::map_scene(ctx(), o); }, ErrorCode::Format);
+  e = error_of([&] { jobs::map_scene(ctx(), o).mapping; }, ErrorCode::Format);
   EXPECT_NE(e.find(o.checkpoint.file + ": checksum mismatch"), std::string::npos) << e;
 }
 

@@ -19,6 +19,8 @@
 #include "mapping/map_scene.h"
 #include "mapping/map_settings.h"
 #include "shared_data.h"
+#include "jobs/map_job.h"
+#include "io/backbone_weights_file.h"
 
 namespace focustune::test {
 
@@ -73,7 +75,7 @@ class MapSceneTest : public GpuTest {
 
   static mapping::MapStats timed(gpu::Context& ctx, const mapping::MapOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
-    const mapping::MapStats st = mapping::map_scene(ctx, o);
+    const mapping::MapStats st = jobs::map_scene(ctx, o).mapping;
     std::printf("[ map     ] %s: %llu images, %llu visits, %llu instances, allowed %.3f, %llu iterations, loss %.3f -> "
                 "%.3f, valid %.3f, fill %.1f s, train %.1f s, total %.1f s, %llu bytes\n",
                 mapping::setting_text(o, "sampling").c_str(), (unsigned long long)st.images, (unsigned long long)st.visits,
@@ -112,7 +114,7 @@ TEST_F(MapSceneTest, FocusMapIsWrittenSensibleAndDeterministic) {
   EXPECT_EQ(st.map_bytes, fs::file_size(o.out));
 
   const map::Map m = map::read_map(o.out);
-  auto net = backbone::create_backbone(ctx(), {"xfeat", weights_, nn::Precision::Fp32});
+  auto net = backbone::create_backbone(ctx(), {"xfeat", weights_, nn::Precision::Fp32, io::load_backbone_weights("xfeat", weights_)});
   EXPECT_EQ(m.backbone, "xfeat");
   EXPECT_EQ(m.backbone_hash, net->weights_hash());
   EXPECT_EQ(m.gray_mode, "mean");
@@ -151,7 +153,7 @@ TEST_F(MapSceneTest, ClustersTrainOneHeadEachOnTheirOwnFrames) {
   EXPECT_EQ(st.iterations, st.clusters[0].iterations + st.clusters[1].iterations);
 
   // The heads' means are the clusters' mean camera centres, computed here independently.
-  const io::Dataset scene = io::read_ace_split(scene_);
+  const scene::Dataset scene = io::read_ace_split(scene_);
   std::vector<Eigen::Vector3d> centres;
   for (size_t i = 0; i < 20; ++i) centres.push_back(scene.frames[i].camera_to_world.topRightCorner<3, 1>());
   const mapping::Clustering cl = mapping::cluster_cameras(centres, 2, o.seed);
@@ -190,17 +192,17 @@ TEST_F(MapSceneTest, UniformSamplingAllowsEveryValidCell) {
 TEST_F(MapSceneTest, MissingInputsAreNamed) {
   mapping::MapOptions no_model = options("no_model.map");
   no_model.input.sfm = (dir_ / "no_such_model").string();
-  std::string msg = error_of([&] { mapping::map_scene(ctx(), no_model); }, ErrorCode::Io);
+  std::string msg = error_of([&] { jobs::map_scene(ctx(), no_model).mapping; }, ErrorCode::Io);
   EXPECT_NE(msg.find("no_such_model"), std::string::npos) << msg;
 
   mapping::MapOptions no_scene = options("no_scene.map");
   no_scene.input.scene = (dir_ / "no_such_scene").string();
-  msg = error_of([&] { mapping::map_scene(ctx(), no_scene); }, ErrorCode::Io);
+  msg = error_of([&] { jobs::map_scene(ctx(), no_scene).mapping; }, ErrorCode::Io);
   EXPECT_NE(msg.find("no_such_scene"), std::string::npos) << msg;
 
   mapping::MapOptions focus_without_model = options("focus_without_model.map");
   focus_without_model.input.sfm.clear();
-  msg = error_of([&] { mapping::map_scene(ctx(), focus_without_model); }, ErrorCode::InvalidArgument);
+  msg = error_of([&] { jobs::map_scene(ctx(), focus_without_model).mapping; }, ErrorCode::InvalidArgument);
   EXPECT_NE(msg.find("--sfm"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(no_model.out));
   EXPECT_FALSE(fs::exists(no_scene.out));

@@ -34,6 +34,9 @@
 #include "synthetic_scene.h"
 #include "test_files.h"
 #include "tiny_map.h"
+#include "jobs/map_job.h"
+#include "jobs/head_sources.h"
+#include "io/backbone_weights_file.h"
 
 namespace focustune::test {
 
@@ -56,14 +59,14 @@ struct HeldOut {
   }
 };
 
-// Backbone + head on each frame at `height` rows (no augmentation), as localize::evaluate runs
+// Backbone + head on each frame at `height` rows (no augmentation), as jobs::evaluate runs
 // them; every cell's prediction is projected with the frame's true pose and the resized image's
 // intrinsics and compared with the cell centre (8x + 4, 8y + 4).
-HeldOut run_head(gpu::Context& ctx, backbone::Backbone& net, const head::HeadParams& params, const io::Dataset& ds,
+HeldOut run_head(gpu::Context& ctx, backbone::Backbone& net, const head::HeadParams& params, const scene::Dataset& ds,
                  uint32_t height, bool estimate_poses) {
   localize::HeadInference head(ctx, params);
   HeldOut out;
-  for (const io::Frame& frame : ds.frames) {
+  for (const scene::Frame& frame : ds.frames) {
     const image::RgbaImage img = io::load_image(frame.image_path);
     const image::WarpPlan plan =
         image::plan_warp(img.width, img.height, frame.intrinsics(img.width, img.height), height, image::Augmentation{});
@@ -138,11 +141,11 @@ TEST(SyntheticScene, FilesReadBackWithTheRenderedGeometry) {
   const std::string root = temp_path("synthetic_files");
   const SyntheticScene scene = write_synthetic_scene(root, o);
 
-  const io::Dataset train = io::read_ace_split(scene.train());
-  const io::Dataset test = io::read_ace_split(scene.test());
+  const scene::Dataset train = io::read_ace_split(scene.train());
+  const scene::Dataset test = io::read_ace_split(scene.test());
   ASSERT_EQ(train.frames.size(), 6u);
   ASSERT_EQ(test.frames.size(), 2u);
-  const io::SfmModel model = io::read_colmap_model(scene.sfm(), io::ColmapFormat::Text);
+  const scene::SfmModel model = io::read_colmap_model(scene.sfm(), io::ColmapFormat::Text);
   ASSERT_EQ(model.images.size(), 6u);
   ASSERT_EQ(model.cameras.size(), 1u);
   EXPECT_EQ(model.cameras[0].K.fx, o.K.fx);
@@ -151,7 +154,7 @@ TEST(SyntheticScene, FilesReadBackWithTheRenderedGeometry) {
   EXPECT_EQ(model.cameras[0].K.cy, o.K.cy);
   size_t observations = 0;
   for (size_t i = 0; i < train.frames.size(); ++i) {
-    const io::Frame& f = train.frames[i];
+    const scene::Frame& f = train.frames[i];
     EXPECT_FALSE(f.principal_point_is_centre);
     EXPECT_EQ(f.K.fx, o.K.fx);
     EXPECT_EQ(f.K.fy, o.K.fy);
@@ -174,7 +177,7 @@ TEST(SyntheticScene, FilesReadBackWithTheRenderedGeometry) {
     const double n = double(img.pixels.size());
     EXPECT_GT(std::sqrt(s2 / n - (s / n) * (s / n)), 20.0) << f.name;
     // Each observation is its point projected with the read pose and K, in front of the camera.
-    const io::SfmImage& im = model.images[i];
+    const scene::SfmImage& im = model.images[i];
     const Eigen::Matrix3d r_cw = im.camera_to_world.topLeftCorner<3, 3>().transpose();
     const Eigen::Vector3d c = im.camera_to_world.topRightCorner<3, 1>();
     for (size_t k = 0; k < im.observed_points.size(); ++k) {
@@ -249,7 +252,7 @@ class MapSyntheticTest : public GpuTest {
   void map_and_check(mapping::SamplingMode sampling, double max_median_px) {
     const mapping::MapOptions o = options(sampling);
     auto t0 = Clock::now();
-    const mapping::MapStats st = mapping::map_scene(ctx(), o);
+    const mapping::MapStats st = jobs::map_scene(ctx(), o).mapping;
     std::printf("[ map     ] %s: %llu visits, %llu instances, allowed %.3f, %llu iterations, loss %.2f -> %.2f, "
                 "valid %.3f, fill %.1f s, train %.1f s\n",
                 mapping::setting_text(o, "sampling").c_str(), (unsigned long long)st.visits, (unsigned long long)st.instances,
@@ -266,9 +269,9 @@ class MapSyntheticTest : public GpuTest {
 
     const map::Map m = map::read_map(o.out);
     ASSERT_EQ(m.clusters.size(), 1u);
-    auto net = backbone::create_backbone(ctx(), {"xfeat", weights_, nn::Precision::Auto});
+    auto net = backbone::create_backbone(ctx(), {"xfeat", weights_, nn::Precision::Auto, io::load_backbone_weights("xfeat", weights_)});
     ASSERT_EQ(m.backbone_hash, net->weights_hash());
-    const io::Dataset test = io::read_ace_split(scene_.test());
+    const scene::Dataset test = io::read_ace_split(scene_.test());
     ASSERT_EQ(test.frames.size(), scene_.test_poses.size());
 
     t0 = Clock::now();
@@ -318,7 +321,7 @@ TEST_F(TinyMapTest, PeakLearningRateReachesTheOptimiser) {
   mapping::MapOptions o = tiny_map_options(scene_, weights_);
   const auto largest_change = [&](double max_lr) {
     o.training.max_lr = max_lr;
-    mapping::map_scene(ctx(), o);
+    jobs::map_scene(ctx(), o).mapping;
     const map::Map m = map::read_map(o.out);
     EXPECT_EQ(m.metadata.at("max_lr"), max_lr == 0.005 ? "0.005" : "1e-12");
     const head::HeadParams init = head::init_head(m.clusters.at(0).spec, o.seed);
@@ -370,14 +373,14 @@ TEST_F(TinyMapTest, OverflowingTrainingFailsTheCommandAndSaysWhy) {
 TEST_F(TinyMapTest, MultiscaleBackboneMapsAndLocalizes) {
   mapping::MapOptions o = tiny_map_options(scene_, weights_);
   o.backbone.name = "xfeat-multiscale";
-  mapping::map_scene(ctx(), o);
+  jobs::map_scene(ctx(), o).mapping;
   const map::Map m = map::read_map(o.out);
   EXPECT_EQ(m.backbone, "xfeat-multiscale");
   EXPECT_EQ(m.clusters.at(0).spec.in_channels, 192u);
   localize::HeadSource source = localize::head_source_from_map(o.out);
-  source.backbone.weights = weights_;
+  jobs::choose_backbone_weights(source, "", [&] { return weights_; });
   localize::Localizer localizer(ctx(), source);
-  const io::Dataset test = io::read_ace_split(scene_.test());
+  const scene::Dataset test = io::read_ace_split(scene_.test());
   ASSERT_FALSE(test.frames.empty());
   const image::RgbaImage img = io::load_image(test.frames[0].image_path);
   const localize::Localization l = localizer.localize(img, test.frames[0].intrinsics(img.width, img.height));

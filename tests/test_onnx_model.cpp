@@ -23,12 +23,13 @@
 #include "io/onnx_model.h"
 #include "shared_data.h"
 #include "test_files.h"
+#include "weights/architecture.h"
 
 namespace focustune::test {
 namespace {
 
 using io::OnnxModel;
-using io::XFeatWeights;
+using weights::XFeatWeights;
 
 std::string xfeat_path() { return shared_path("weights/xfeat/xfeat.onnx"); }
 
@@ -83,15 +84,15 @@ TEST(OnnxModel, ReadsXFeatNodesAndInitializers) {
   EXPECT_FLOAT_EQ(m.nodes[3].get_float("epsilon", 0.0f), 9.999999747378752e-06f);
   EXPECT_THROW(conv.get_int("strides", 0), Error);  // INTS read as INT
 
-  const io::TensorFile* w = m.find_tensor("1271");
+  const storage::TensorFile* w = m.find_tensor("1271");
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->shape, (std::vector<int64_t>{8, 4, 3, 3}));
-  EXPECT_EQ(w->dtype, io::StoredType::F32);
+  EXPECT_EQ(w->dtype, storage::StoredType::F32);
   EXPECT_FLOAT_EQ(w->data[0], -0.00256012217f);  // python: block1.1 w.ravel()[0]
   // Constant nodes: Constant_12 holds the int64 pads of Pad_13; Constant_1 the norm scale.
-  const io::TensorFile* pads = m.find_tensor("147");
+  const storage::TensorFile* pads = m.find_tensor("147");
   ASSERT_NE(pads, nullptr);
-  EXPECT_EQ(pads->dtype, io::StoredType::I64);
+  EXPECT_EQ(pads->dtype, storage::StoredType::I64);
   EXPECT_EQ(pads->int_data, std::vector<int64_t>(8, 0));
   EXPECT_EQ(m.find_tensor("124")->data, std::vector<float>{1.0f});
   EXPECT_EQ(m.find_tensor("no such tensor"), nullptr);
@@ -100,11 +101,11 @@ TEST(OnnxModel, ReadsXFeatNodesAndInitializers) {
 TEST(OnnxModel, ExtractsXFeatDescriptorPath) {
   REQUIRE_XFEAT(path);
   const XFeatWeights w = io::load_xfeat_onnx(path);
-  const auto& specs = io::xfeat_layer_specs();
+  const auto& specs = weights::xfeat_layer_specs();
   ASSERT_EQ(w.layers.size(), specs.size());
   ASSERT_EQ(w.layers.size(), 20u);
   for (size_t i = 0; i < specs.size(); ++i) {
-    const io::ConvLayer& l = w.layers[i];
+    const weights::ConvLayer& l = w.layers[i];
     EXPECT_EQ(l.name, specs[i].name);
     EXPECT_EQ(l.weight.shape, (std::vector<int64_t>{specs[i].out_channels, specs[i].in_channels, specs[i].kernel,
                                                     specs[i].kernel}))
@@ -121,7 +122,7 @@ TEST(OnnxModel, ExtractsXFeatDescriptorPath) {
   EXPECT_EQ(w.descriptor_output, "output");
 
   for (const Expected& e : kPython) {
-    const io::ConvLayer& l = w.layer(e.name);
+    const weights::ConvLayer& l = w.layer(e.name);
     EXPECT_EQ(l.weight.shape, e.shape) << e.name;
     // Exact: the file's float32 values, copied.
     EXPECT_EQ(l.weight.data.front(), e.w_first) << e.name;

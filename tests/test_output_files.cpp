@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "common/error.h"
-#include "io/atomic_file.h"
-#include "io/npy.h"
+#include "storage/atomic_file.h"
+#include "storage/npy.h"
 #include "python_reference.h"
 #include "test_files.h"
 
@@ -29,16 +29,16 @@ std::vector<float> ramp(size_t n) {
 
 TEST(Npy, HeaderIsNumpysAndRoundTrips) {
   // numpy.save(f, np.zeros((64, 60, 80), np.float32)) writes exactly this 128-byte header.
-  const std::string h = io::npy_header({64, 60, 80});
+  const std::string h = storage::npy_header({64, 60, 80});
   ASSERT_EQ(h.size(), 128u);
   EXPECT_EQ(h.substr(0, 8), std::string("\x93NUMPY\x01\x00", 8));
   EXPECT_EQ(h.substr(10), "{'descr': '<f4', 'fortran_order': False, 'shape': (64, 60, 80), }" +
                               std::string(128 - 10 - 65 - 1, ' ') + "\n");
-  EXPECT_NE(io::npy_header({7}).find("'shape': (7,)"), std::string::npos);  // a 1-tuple keeps its comma
+  EXPECT_NE(storage::npy_header({7}).find("'shape': (7,)"), std::string::npos);  // a 1-tuple keeps its comma
 
   const std::string path = temp_path("roundtrip.npy");
-  io::write_npy(path, {3, 5, 7}, ramp(105));
-  const io::NpyArray a = io::read_npy(path);
+  storage::write_npy(path, {3, 5, 7}, ramp(105));
+  const storage::NpyArray a = storage::read_npy(path);
   EXPECT_EQ(a.shape, (std::vector<int64_t>{3, 5, 7}));
   EXPECT_EQ(a.data, ramp(105));
   std::remove(path.c_str());
@@ -47,7 +47,7 @@ TEST(Npy, HeaderIsNumpysAndRoundTrips) {
 TEST(Npy, NumpyReadsOursAndWeReadNumpys) {
   FT_REQUIRE_PYTHON(python, "numpy");
   const std::string ours = temp_path("ours.npy"), theirs = temp_path("theirs.npy");
-  io::write_npy(ours, {2, 3, 4}, ramp(24));
+  storage::write_npy(ours, {2, 3, 4}, ramp(24));
   const char* script = R"PY(
 import sys, numpy as np
 a = np.load(sys.argv[1])
@@ -56,7 +56,7 @@ assert a.dtype == np.float32 and a.shape == (2, 3, 4) and (a == expected).all(),
 np.save(sys.argv[2], (expected.transpose(2, 0, 1) * 2).copy())
 )PY";
   ASSERT_EQ(run_python(python, script, shell_quote(ours) + " " + shell_quote(theirs)), 0);
-  const io::NpyArray b = io::read_npy(theirs);
+  const storage::NpyArray b = storage::read_npy(theirs);
   ASSERT_EQ(b.shape, (std::vector<int64_t>{4, 2, 3}));
   const std::vector<float> r = ramp(24);
   EXPECT_EQ(b.data[0 * 6 + 1 * 3 + 2], 2 * r[1 * 12 + 2 * 4 + 0]);  // b[c][i][j] = 2 a[i][j][c]
@@ -68,7 +68,7 @@ np.save(sys.argv[2], (expected.transpose(2, 0, 1) * 2).copy())
 TEST(Npy, BadFilesAndShapesAreNamedErrors) {
   const std::string path = temp_path("bad.npy");
   try {
-    io::write_npy(path, {2, 3}, ramp(5));
+    storage::write_npy(path, {2, 3}, ramp(5));
     ADD_FAILURE() << "a count that is not the shape's product was accepted";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::InvalidArgument);
@@ -76,7 +76,7 @@ TEST(Npy, BadFilesAndShapesAreNamedErrors) {
   EXPECT_FALSE(exists(path));
   write_bytes(path, "\x93NUMPY\x01\x00garbage");
   try {
-    io::read_npy(path);
+    storage::read_npy(path);
     ADD_FAILURE() << "a corrupt header was accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
@@ -86,9 +86,9 @@ TEST(Npy, BadFilesAndShapesAreNamedErrors) {
 
 TEST(AtomicFile, ReplacesWholeOrNotAtAll) {
   const std::string path = temp_path("atomic.bin");
-  io::write_file_atomically(path, std::string("old contents"));
+  storage::write_file_atomically(path, std::string("old contents"));
   {
-    io::AtomicFile f(path);
+    storage::AtomicFile f(path);
     f.write("new", 3);
     EXPECT_TRUE(exists(f.temp_path()));
     EXPECT_EQ(read_bytes(path), "old contents");  // nothing replaced before commit
@@ -97,7 +97,7 @@ TEST(AtomicFile, ReplacesWholeOrNotAtAll) {
   EXPECT_EQ(read_bytes(path), "old contents");
   std::string temp;
   {
-    io::AtomicFile f(path);
+    storage::AtomicFile f(path);
     temp = f.temp_path();
     f.write("new contents", 12);
     f.commit();
@@ -106,7 +106,7 @@ TEST(AtomicFile, ReplacesWholeOrNotAtAll) {
   EXPECT_FALSE(exists(temp));
 
   try {
-    io::write_file_atomically("/nonexistent/dir/out.npy", std::string("x"));
+    storage::write_file_atomically("/nonexistent/dir/out.npy", std::string("x"));
     ADD_FAILURE() << "writing into a missing directory succeeded";
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::Io);

@@ -54,9 +54,9 @@ geometry::Pose pose_of(int i) {
 
 double pose_diff(const geometry::Pose& a, const geometry::Pose& b) { return (a - b).cwiseAbs().maxCoeff(); }
 
-std::vector<std::string> names_of(const io::Dataset& ds) {
+std::vector<std::string> names_of(const scene::Dataset& ds) {
   std::vector<std::string> n;
-  for (const io::Frame& f : ds.frames) n.push_back(f.name);
+  for (const scene::Frame& f : ds.frames) n.push_back(f.name);
   return n;
 }
 
@@ -103,16 +103,16 @@ TEST(Prepare, SevenScenesToAceSplits) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "train 4 frames, test 2 frames")) << r.output;
 
-  const io::Dataset train = io::read_ace_split((out / "train").string());
-  const io::Dataset test = io::read_ace_split((out / "test").string());
+  const scene::Dataset train = io::read_ace_split((out / "train").string());
+  const scene::Dataset test = io::read_ace_split((out / "test").string());
   EXPECT_EQ(names_of(train), (std::vector<std::string>{"seq-01-frame-000000.color.png", "seq-01-frame-000001.color.png",
                                                         "seq-03-frame-000000.color.png", "seq-03-frame-000001.color.png"}));
   EXPECT_EQ(names_of(test), (std::vector<std::string>{"seq-02-frame-000000.color.png", "seq-02-frame-000001.color.png"}));
   const int train_pose[4] = {10, 11, 30, 31};
   for (size_t i = 0; i < 4; ++i) EXPECT_LT(pose_diff(train.frames[i].camera_to_world, pose_of(train_pose[i])), 1e-9);
   EXPECT_LT(pose_diff(test.frames[1].camera_to_world, pose_of(21)), 1e-9);
-  for (const io::Dataset* ds : {&train, &test})
-    for (const io::Frame& f : ds->frames) {
+  for (const scene::Dataset* ds : {&train, &test})
+    for (const scene::Frame& f : ds->frames) {
       // ACE's calibration for the original poses: the focal 525, principal point at the centre.
       EXPECT_TRUE(f.principal_point_is_centre) << f.name;
       EXPECT_EQ(f.K.fx, 525.0);
@@ -225,8 +225,8 @@ TEST(Prepare, TwelveScenesSkipsInvalidPoses) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "skipped 2 frames with invalid (inf/nan) poses: 1 train, 1 test")) << r.output;
   EXPECT_TRUE(contains(r.output, "train 3 frames, test 1 frames")) << r.output;
-  const io::Dataset train = io::read_ace_split((out / "train").string());
-  const io::Dataset test = io::read_ace_split((out / "test").string());
+  const scene::Dataset train = io::read_ace_split((out / "train").string());
+  const scene::Dataset test = io::read_ace_split((out / "test").string());
   EXPECT_EQ(names_of(train), (std::vector<std::string>{"frame-000002.color.jpg", "frame-000004.color.jpg", "frame-000005.color.jpg"}));
   EXPECT_EQ(names_of(test), (std::vector<std::string>{"frame-000000.color.jpg"}));
   EXPECT_LT(pose_diff(train.frames[1].camera_to_world, pose_of(4)), 1e-9);
@@ -237,7 +237,7 @@ TEST(Prepare, TwelveScenesSkipsInvalidPoses) {
 
   const CliRun full = run_cli("prepare 12scenes " + quoted(scene) + " " + quoted(root / "full") + " --full-k");
   ASSERT_EQ(full.code, 0) << full.output;
-  const io::Frame f = io::read_ace_split((root / "full/train").string()).frames.at(0);
+  const scene::Frame f = io::read_ace_split((root / "full/train").string()).frames.at(0);
   EXPECT_FALSE(f.principal_point_is_centre);
   EXPECT_EQ(f.K.fx, 1170.5);
   EXPECT_EQ(f.K.fy, 1169.5);
@@ -287,20 +287,20 @@ TEST(Prepare, TwelveScenesReaderErrorsNameFileAndLine) {
 // ---- COLMAP text writer ----
 
 TEST(ColmapWriter, RoundTripsThroughTheReader) {
-  io::SfmModel m;
-  io::SfmCamera pinhole;
+  scene::SfmModel m;
+  scene::SfmCamera pinhole;
   pinhole.width = 640;
   pinhole.height = 480;
   pinhole.model = "PINHOLE";
   pinhole.params = {525.25, 524.75, 319.5, 241.125};
   pinhole.K = {525.25, 524.75, 319.5, 241.125};
-  io::SfmCamera opencv;
+  scene::SfmCamera opencv;
   opencv.width = 1920;
   opencv.height = 1080;
   opencv.model = "OPENCV";
   opencv.params = {1500, 1501, 960.5, 540.25, -0.1, 0.01, 0.001, -0.002};
   opencv.K = {1500, 1501, 960.5, 540.25};
-  io::SfmCamera nvm;  // focal-only, sized: written as PINHOLE at the centre
+  scene::SfmCamera nvm;  // focal-only, sized: written as PINHOLE at the centre
   nvm.width = 100;
   nvm.height = 50;
   nvm.model = "NVM";
@@ -309,7 +309,7 @@ TEST(ColmapWriter, RoundTripsThroughTheReader) {
   m.cameras = {pinhole, opencv, nvm};
   m.points = {{1, 2, 3}, {-0.5, 0.25, 8}, {4, 4, 4}};
   for (int i = 0; i < 3; ++i) {
-    io::SfmImage im;
+    scene::SfmImage im;
     im.name = i == 1 ? "sub dir/img 1.jpg" : "img" + std::to_string(i) + ".png";
     im.camera_to_world = pose_of(i);
     im.camera = i;
@@ -323,7 +323,7 @@ TEST(ColmapWriter, RoundTripsThroughTheReader) {
   io::ColmapWriteOptions w;
   w.image_ids = {42, 7, 1000};
   io::write_colmap_text_model(m, dir.string(), w);
-  const io::SfmModel r = io::read_colmap_model(dir.string(), io::ColmapFormat::Text);
+  const scene::SfmModel r = io::read_colmap_model(dir.string(), io::ColmapFormat::Text);
 
   ASSERT_EQ(r.cameras.size(), 3u);
   EXPECT_EQ(r.cameras[0].model, "PINHOLE");
@@ -336,8 +336,8 @@ TEST(ColmapWriter, RoundTripsThroughTheReader) {
   ASSERT_EQ(r.images.size(), 3u);  // sorted by id: 7, 42, 1000
   const int order[3] = {1, 0, 2};
   for (int k = 0; k < 3; ++k) {
-    const io::SfmImage& im = r.images[k];
-    const io::SfmImage& src = m.images[order[k]];
+    const scene::SfmImage& im = r.images[k];
+    const scene::SfmImage& src = m.images[order[k]];
     EXPECT_EQ(im.name, src.name);
     EXPECT_EQ(im.source_id, w.image_ids[order[k]]);
     EXPECT_LT(pose_diff(im.camera_to_world, src.camera_to_world), 1e-9) << im.name;
@@ -352,7 +352,7 @@ TEST(ColmapWriter, RoundTripsThroughTheReader) {
   // The tracks are consistent (the reader checks each entry); point 1 is seen by two images.
   EXPECT_TRUE(contains(read_bytes((dir / "points3D.txt").string()), "\n1 1 2 3 128 128 128 0 42 0 7 0\n"));
 
-  io::SfmModel unsized = m;
+  scene::SfmModel unsized = m;
   unsized.cameras[2].width = 0;
   EXPECT_TRUE(contains(error_of([&] { io::write_colmap_text_model(unsized, dir.string()); }, ErrorCode::InvalidArgument),
                        "camera 3 has no image size"));
@@ -431,26 +431,26 @@ TEST(Prepare, CambridgeWithItsSfmModel) {
   EXPECT_TRUE(contains(r.output, "train 3 frames, test 2 frames")) << r.output;
   EXPECT_TRUE(contains(r.output, "3 images, 3 points")) << r.output;
 
-  const io::Dataset train = io::read_ace_split((out / "train").string());
-  const io::Dataset test = io::read_ace_split((out / "test").string());
+  const scene::Dataset train = io::read_ace_split((out / "train").string());
+  const scene::Dataset test = io::read_ace_split((out / "test").string());
   EXPECT_EQ(names_of(train), (std::vector<std::string>{"seq1_frame00001.png", "seq1_frame00002.png", "seq2_frame00001.png"}));
   EXPECT_EQ(names_of(test), (std::vector<std::string>{"seq3_frame00007.png", "seq3_frame00008.png"}));
   for (int i = 0; i < 5; ++i) {
-    const io::Frame& f = i < 3 ? train.frames[i] : test.frames[i - 3];
+    const scene::Frame& f = i < 3 ? train.frames[i] : test.frames[i - 3];
     EXPECT_LT(pose_diff(f.camera_to_world, cambridge_pose(i)), 1e-9) << f.name;
     EXPECT_TRUE(f.principal_point_is_centre);
     EXPECT_EQ(f.K.fx, kCambridge[i].focal) << f.name;  // the NVM's, for the images as shipped
   }
 
-  const io::SfmModel sfm = io::read_colmap_model((out / "train/sfm").string());
+  const scene::SfmModel sfm = io::read_colmap_model((out / "train/sfm").string());
   ASSERT_EQ(sfm.images.size(), 3u);
   const io::SfmMatch match = io::match_frames_to_sfm(train, sfm, 3);
   EXPECT_EQ(match.by_exact_path, 3u);  // `map --sfm` finds every mapping frame by its name
   for (int i = 0; i < 3; ++i) {
-    const io::SfmImage& im = sfm.images[i];
+    const scene::SfmImage& im = sfm.images[i];
     EXPECT_EQ(im.name, train.frames[i].name);
     EXPECT_LT(pose_diff(im.camera_to_world, cambridge_pose(i)), 1e-9);
-    const io::SfmCamera& cam = sfm.cameras.at(im.camera);
+    const scene::SfmCamera& cam = sfm.cameras.at(im.camera);
     EXPECT_EQ(cam.model, "PINHOLE");
     EXPECT_EQ(cam.params, (std::vector<double>{kCambridge[i].focal, kCambridge[i].focal, 8, 6}));
   }
@@ -534,14 +534,14 @@ TEST(Prepare, KnownPosesSeedModel) {
                            quoted(root / "list.txt"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_EQ(read_bytes((root / "list.txt").string()), "seq-02-frame-000000.color.png\nseq-02-frame-000001.color.png\n");
-  const io::SfmModel m = io::read_colmap_model(out.string());
+  const scene::SfmModel m = io::read_colmap_model(out.string());
   ASSERT_EQ(m.images.size(), 2u);
   EXPECT_TRUE(m.points.empty());
   EXPECT_EQ(m.images[0].name, "seq-02-frame-000000.color.png");
   EXPECT_EQ(m.images[0].source_id, 1);
   EXPECT_LT(pose_diff(m.images[0].camera_to_world, pose_of(20)), 1e-9);
   EXPECT_LT(pose_diff(m.images[1].camera_to_world, pose_of(21)), 1e-9);
-  const io::SfmCamera& c0 = m.cameras.at(m.images[0].camera);
+  const scene::SfmCamera& c0 = m.cameras.at(m.images[0].camera);
   EXPECT_EQ(c0.model, "PINHOLE");
   EXPECT_EQ(c0.width, 8u);
   EXPECT_EQ(c0.height, 6u);
@@ -553,7 +553,7 @@ TEST(Prepare, KnownPosesSeedModel) {
   const CliRun ids = run_cli("prepare colmap-known-poses " + quoted(split) + " " + quoted(out) + " --force --image-ids " +
                              quoted(root / "ids.txt"));
   ASSERT_EQ(ids.code, 0) << ids.output;
-  const io::SfmModel m2 = io::read_colmap_model(out.string());
+  const scene::SfmModel m2 = io::read_colmap_model(out.string());
   ASSERT_EQ(m2.images.size(), 2u);
   EXPECT_EQ(m2.images[0].source_id, 3);
   EXPECT_EQ(m2.images[0].name, "seq-02-frame-000000.color.png");
@@ -579,22 +579,22 @@ TEST(Prepare, KnownPosesOnTheRedkitchenFrames) {
   const fs::path out = fresh_dir("known_redkitchen") / "seed";
   const CliRun r = run_cli("prepare colmap-known-poses " + quoted(scene / "train") + " " + quoted(out));
   ASSERT_EQ(r.code, 0) << r.output;
-  const io::SfmModel seed = io::read_colmap_model(out.string());
+  const scene::SfmModel seed = io::read_colmap_model(out.string());
   // The shared model was triangulated by COLMAP at the ground-truth poses with the 525 focal:
   // the seed must hold the same cameras and poses for every image.
-  const io::SfmModel colmap = io::read_colmap_model(scene.string() + "/sfm", io::ColmapFormat::Text);
-  const io::Dataset train = io::read_ace_split((scene / "train").string());
+  const scene::SfmModel colmap = io::read_colmap_model(scene.string() + "/sfm", io::ColmapFormat::Text);
+  const scene::Dataset train = io::read_ace_split((scene / "train").string());
   ASSERT_EQ(seed.images.size(), 500u);
   const io::SfmMatch match = io::match_frames_to_sfm(train, seed, 500);
   EXPECT_EQ(match.by_exact_path, 500u);
-  std::map<std::string, const io::SfmImage*> by_name;
-  for (const io::SfmImage& im : colmap.images) by_name[im.name] = &im;
+  std::map<std::string, const scene::SfmImage*> by_name;
+  for (const scene::SfmImage& im : colmap.images) by_name[im.name] = &im;
   double worst = 0;
   for (size_t i = 0; i < seed.images.size(); ++i) {
-    const io::SfmImage& im = seed.images[i];
+    const scene::SfmImage& im = seed.images[i];
     EXPECT_EQ(im.name, train.frames[i].name);
     // 7-Scenes' rotations are orthonormal to ~2e-4 only; a quaternion holds the rotation near them.
-    EXPECT_LT(pose_diff(im.camera_to_world, train.frames[i].camera_to_world), io::kRotationTolerance) << im.name;
+    EXPECT_LT(pose_diff(im.camera_to_world, train.frames[i].camera_to_world), geometry::kRotationTolerance) << im.name;
     ASSERT_TRUE(by_name.count(im.name)) << im.name;
     worst = std::max(worst, pose_diff(im.camera_to_world, by_name[im.name]->camera_to_world));
     EXPECT_EQ(seed.cameras.at(im.camera).params, (std::vector<double>{525, 525, 320, 240}));
@@ -639,8 +639,8 @@ TEST(Prepare, ColmapModelToAceSplits) {
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "SIMPLE_RADIAL cameras: their distortion is ignored")) << r.output;
   EXPECT_TRUE(contains(r.output, "train 2 frames, test 2 frames")) << r.output;
-  const io::Dataset train = io::read_ace_split((out / "train").string());
-  const io::Dataset test = io::read_ace_split((out / "test").string());
+  const scene::Dataset train = io::read_ace_split((out / "train").string());
+  const scene::Dataset test = io::read_ace_split((out / "test").string());
   EXPECT_EQ(names_of(train), (std::vector<std::string>{"a_IMG_0001.jpg", "b_IMG_0003.jpg"}));
   EXPECT_EQ(names_of(test), (std::vector<std::string>{"a_IMG_0002.jpg", "b_IMG_0004.jpg"}));
   EXPECT_LT(pose_diff(train.frames[1].camera_to_world, expected[2]), 1e-9);
@@ -652,7 +652,7 @@ TEST(Prepare, ColmapModelToAceSplits) {
   EXPECT_EQ(train.frames[0].K.cy, 6.25);
   EXPECT_EQ(test.frames[1].K.fy, 19);  // SIMPLE_RADIAL's single focal
 
-  const io::SfmModel sfm = io::read_colmap_model((out / "train/sfm").string());
+  const scene::SfmModel sfm = io::read_colmap_model((out / "train/sfm").string());
   ASSERT_EQ(sfm.images.size(), 2u);
   EXPECT_EQ(sfm.images[1].name, "b_IMG_0003.jpg");
   EXPECT_LT(pose_diff(sfm.images[1].camera_to_world, expected[2]), 1e-9);
@@ -686,12 +686,12 @@ TEST(Prepare, ColmapProjectMapsLikeTheOriginals) {
   CliRun r = run_cli("prepare colmap " + quoted(scene / "sfm") + " " + quoted(scene / "train/rgb") + " " + quoted(out));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "500 images, 47325 points")) << r.output;
-  const io::Dataset prepared = io::read_ace_split((out / "train").string());
-  const io::Dataset original = io::read_ace_split((scene / "train").string());
+  const scene::Dataset prepared = io::read_ace_split((out / "train").string());
+  const scene::Dataset original = io::read_ace_split((scene / "train").string());
   ASSERT_EQ(names_of(prepared), names_of(original));
   for (size_t i = 0; i < prepared.frames.size(); ++i) {
-    const io::Frame& f = prepared.frames[i];
-    ASSERT_LT(pose_diff(f.camera_to_world, original.frames[i].camera_to_world), io::kRotationTolerance) << f.name;
+    const scene::Frame& f = prepared.frames[i];
+    ASSERT_LT(pose_diff(f.camera_to_world, original.frames[i].camera_to_world), geometry::kRotationTolerance) << f.name;
     ASSERT_FALSE(f.principal_point_is_centre);
     ASSERT_EQ(f.K.fx, 525);
     ASSERT_EQ(f.K.cx, 320);
@@ -762,7 +762,7 @@ TEST(Prepare, TriangulateScriptUsesTheDatabaseIds) {
   const std::string calls = read_bytes(log.string());
   EXPECT_TRUE(contains(calls, "--ImageReader.camera_params 525,525,4,3")) << calls;  // the split's one camera
   EXPECT_TRUE(contains(calls, "sequential_matcher --database_path")) << calls;
-  const io::SfmModel m = io::read_colmap_model(out.string());
+  const scene::SfmModel m = io::read_colmap_model(out.string());
   ASSERT_EQ(m.images.size(), 2u);
   EXPECT_EQ(m.images[0].source_id, 101);
   EXPECT_EQ(m.images[0].name, "seq-02-frame-000001.color.png");

@@ -23,6 +23,7 @@
 #include "map/map_file.h"
 #include "gpu_test.h"
 #include "io/ace_dataset.h"
+#include "recorded_map.h"
 #include "shared_data.h"
 
 namespace focustune::test {
@@ -39,33 +40,6 @@ double json_number(const std::string& json, const std::string& key) {
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
   return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-// What a map's bits depend on besides its inputs and settings: the Vulkan device and driver (and
-// the device profile it is presented as, which picks kernels and the feature type), the CPU (lavapipe's LLVM compiles every kernel for the host CPU it runs on), and the compiler and
-// flags of this build (host arithmetic, e.g. FMA contraction, feeds the GPU's inputs).
-std::string arithmetic_fingerprint() {
-  const gpu::DeviceInfo& d = shared_context().info();
-  std::map<std::string, std::string> cpu;
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line) && !line.empty();) {
-    const size_t colon = line.find(':');
-    if (colon == std::string::npos) continue;
-    std::string key = line.substr(0, colon);
-    key.erase(key.find_last_not_of(" \t") + 1);
-    cpu.emplace(key, colon + 2 <= line.size() ? line.substr(colon + 2) : "");
-  }
-  return d.display_name() + " | " + d.driver_info + " | " + cpu["model name"] + " family " + cpu["cpu family"] + " model " +
-         cpu["model"] + " stepping " + cpu["stepping"] + " | " + FOCUSTUNE_BUILD_FINGERPRINT;
-}
-
-// tests/recorded/ci_map.sha256: "SHA256  FINGERPRINT" lines; the hash recorded for this
-// fingerprint, or empty.
-std::string recorded_ci_map_hash(const std::string& fingerprint) {
-  std::ifstream in(std::string(FOCUSTUNE_SOURCE_DIR) + "/tests/recorded/ci_map.sha256");
-  for (std::string line; std::getline(in, line);)
-    if (!line.empty() && line[0] != '#' && line.size() > 66 && line.substr(66) == fingerprint) return line.substr(0, 64);
-  return "";
 }
 
 // An ACE split of frames [first, last] of `from`, as links to the shared files.
@@ -139,7 +113,7 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
   ASSERT_EQ(r.code, 0) << r.output;
   const std::optional<geometry::Pose> est = example_camera_to_world(r.output);
   ASSERT_TRUE(est) << r.output;
-  const io::Dataset test = io::read_ace_split((dir / "test").string());
+  const scene::Dataset test = io::read_ace_split((dir / "test").string());
   const eval::PoseError err = eval::pose_error(*est, test.frames.at(0).camera_to_world);
   std::printf("C API example: %.2f deg, %.1f cm\n", err.rotation_deg, 100 * err.translation_m);
   EXPECT_LT(err.translation_m, 0.10);
@@ -167,31 +141,15 @@ TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
   const std::string shared = " --shared " + shared_root();
   const std::string map = (dir / "ci.map").string();
   // The same arguments as the ci budget in tools/bench_redkitchen.sh.
-  CliRun r = run_cli("map " + scene + "/train " + map + " --sfm " + scene + "/sfm" + shared +
-                     " --height 240 --radius 2.5 --buffer 200000 --samples-per-image 1024 --batch 1024 --epochs 5"
-                     " --head-width 128 -q");
+  CliRun r = run_cli("map " + scene + "/train " + map + " --sfm " + scene + "/sfm" + shared + " " + kCiBudgetMapFlags +
+                     " -q");
   ASSERT_EQ(r.code, 0) << r.output;
   // Byte for byte the map of the build before the refactor into layers (issue 21), where this
   // machine's arithmetic is the one recorded (the refactor changed no computation; a change
   // that does must record the new hash, with the reason, in tests/recorded/ci_map.sha256). The
   // record predates embedded backbones: it is of the map less that section.
-  map::Map trained = map::read_map(map);
-  ASSERT_TRUE(trained.embedded_backbone);
-  trained.embedded_backbone.reset();
-  const std::string heads_only = (dir / "ci.heads.map").string();
-  map::write_map(heads_only, trained);
-  const CliRun sha = run_shell("sha256sum " + heads_only);
-  ASSERT_EQ(sha.code, 0) << sha.output;
-  const std::string fingerprint = arithmetic_fingerprint(), recorded = recorded_ci_map_hash(fingerprint);
-  if (recorded.empty()) {
-    // FOCUSTUNE_REQUIRE_MAP_HASH=1 makes a missing record a failure (for a machine that must hold it).
-    const char* require = std::getenv("FOCUSTUNE_REQUIRE_MAP_HASH");
-    if (require && std::string(require) == "1") ADD_FAILURE() << "no recorded ci map hash for " << fingerprint;
-    std::printf("NO RECORDED CI MAP HASH for '%s' (tests/recorded/ci_map.sha256): this build's map is %s\n",
-                fingerprint.c_str(), sha.output.substr(0, 64).c_str());
-  } else {
-    EXPECT_EQ(sha.output.substr(0, 64), recorded) << "the ci-budget map changed on " << fingerprint;
-  }
+  ASSERT_TRUE(map::read_map(map).embedded_backbone);
+  expect_recorded_ci_map(map, (dir / "ci.heads.map").string());
   const std::string metrics = (dir / "eval.json").string();
   r = run_cli("eval " + map + " " + scene + "/test" + shared + " -q --json " + metrics);
   ASSERT_EQ(r.code, 0) << r.output;

@@ -25,6 +25,7 @@
 #include "mapping/training_buffer.h"
 #include "nn/ops/image_warp.h"
 #include "shared_data.h"
+#include "io/backbone_weights_file.h"
 
 namespace focustune::test {
 
@@ -323,10 +324,10 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
   if (weights.empty() || probe.empty() || poses.empty())
     GTEST_SKIP() << "SHARED DATA MISSING: weights/xfeat/xfeat.onnx or data/7scenes_redkitchen under " << shared_root();
   namespace fs = std::filesystem;
-  const io::SfmModel model = io::read_colmap_model(fs::path(probe).parent_path().string());
-  const io::Dataset train = io::read_ace_split(fs::path(poses).parent_path().parent_path().string());
+  const scene::SfmModel model = io::read_colmap_model(fs::path(probe).parent_path().string());
+  const scene::Dataset train = io::read_ace_split(fs::path(poses).parent_path().parent_path().string());
   const io::SfmMatch match = io::match_frames_to_sfm(train, model, train.frames.size());
-  auto net = backbone::create_backbone(ctx(), {"xfeat", weights, nn::Precision::Auto});
+  auto net = backbone::create_backbone(ctx(), {"xfeat", weights, nn::Precision::Auto, io::load_backbone_weights("xfeat", weights)});
   const nn::DType act = net->feature_dtype();
   mapping::FocusSeeds seeds(ctx(), model);
   mapping::TrainingBufferOptions o;
@@ -336,7 +337,7 @@ TEST_F(SamplingTest, RealFrameThroughXFeatFocusMaskAndBuffer) {
   mapping::TrainingBuffer buf(ctx(), o);
 
   const size_t fi = 42;
-  const io::Frame& f = train.frames[fi];
+  const scene::Frame& f = train.frames[fi];
   const image::RgbaImage img = io::load_image(f.image_path);
   const image::Augmentation aug{1.2, 9.0, 1.05, 0.95};
   const image::WarpPlan plan = image::plan_warp(img.width, img.height, f.intrinsics(img.width, img.height), 96, aug);

@@ -29,7 +29,7 @@
 namespace focustune::test {
 namespace {
 
-using io::SfmModel;
+using scene::SfmModel;
 
 
 // ---- the shared redkitchen model, parsed once for all tests ----
@@ -65,7 +65,7 @@ TEST(ColmapShared, TextAndBinaryReadToTheSameModel) {
   ASSERT_EQ(t.cameras.size(), 1u);
   ASSERT_EQ(b.cameras.size(), 1u);
   for (const SfmModel* m : {&t, &b}) {
-    const io::SfmCamera& c = m->cameras[0];
+    const scene::SfmCamera& c = m->cameras[0];
     EXPECT_EQ(c.model, "PINHOLE");
     EXPECT_EQ(c.width, 640u);
     EXPECT_EQ(c.height, 480u);
@@ -83,8 +83,8 @@ TEST(ColmapShared, TextAndBinaryReadToTheSameModel) {
 
   size_t total = 0, min_obs = SIZE_MAX;
   for (size_t i = 0; i < t.images.size(); ++i) {
-    const io::SfmImage& ti = t.images[i];
-    const io::SfmImage& bi = b.images[i];
+    const scene::SfmImage& ti = t.images[i];
+    const scene::SfmImage& bi = b.images[i];
     ASSERT_EQ(ti.name, bi.name) << i;
     EXPECT_EQ(ti.source_id, bi.source_id);
     EXPECT_EQ(ti.camera, 0);
@@ -112,7 +112,7 @@ TEST(ColmapShared, PosesEqualTheAceTrainPosesAndAllFramesMatch) {
   SKIP_WITHOUT_SHARED_SFM();
   const std::string train = shared_path("data/7scenes_redkitchen/train/poses/frame-000000.pose.txt");
   if (train.empty()) GTEST_SKIP() << "SHARED DATA MISSING: data/7scenes_redkitchen/train/";
-  const io::Dataset ds = io::read_ace_split(std::filesystem::path(train).parent_path().parent_path().string());
+  const scene::Dataset ds = io::read_ace_split(std::filesystem::path(train).parent_path().parent_path().string());
   ASSERT_EQ(ds.frames.size(), 500u);
   const SfmModel& m = shared_model(io::ColmapFormat::Binary);
   const io::SfmMatch match = io::match_frames_to_sfm(ds, m, 500);
@@ -125,7 +125,7 @@ TEST(ColmapShared, PosesEqualTheAceTrainPosesAndAllFramesMatch) {
   double max_raw = 0, max_rot = 0, max_t = 0, max_ortho = 0;
   for (size_t f = 0; f < ds.frames.size(); ++f) {
     ASSERT_GE(match.model_image_of_frame[f], 0);
-    const io::SfmImage& im = m.images[static_cast<size_t>(match.model_image_of_frame[f])];
+    const scene::SfmImage& im = m.images[static_cast<size_t>(match.model_image_of_frame[f])];
     EXPECT_EQ(im.name, ds.frames[f].name);
     const geometry::Pose& a = ds.frames[f].camera_to_world;
     const Eigen::Matrix3d r = a.topLeftCorner<3, 3>();
@@ -142,7 +142,7 @@ TEST(ColmapShared, PosesEqualTheAceTrainPosesAndAllFramesMatch) {
   EXPECT_LE(max_rot, 1e-9);
   EXPECT_LE(max_t, 1e-9);
   EXPECT_LE(max_raw, 1e-3);
-  EXPECT_LE(max_ortho, io::kRotationTolerance);
+  EXPECT_LE(max_ortho, geometry::kRotationTolerance);
 }
 
 TEST(ColmapShared, PointsReprojectOntoTheirObservations) {
@@ -152,7 +152,7 @@ TEST(ColmapShared, PointsReprojectOntoTheirObservations) {
   const SfmModel& m = shared_model(io::ColmapFormat::Binary);
   double sum = 0;
   size_t n = 0, behind = 0;
-  for (const io::SfmImage& im : m.images) {
+  for (const scene::SfmImage& im : m.images) {
     const Eigen::Matrix4d w2c = im.camera_to_world.inverse();
     const geometry::Intrinsics& K = m.cameras[static_cast<size_t>(im.camera)].K;
     for (size_t k = 0; k < im.observed_points.size(); ++k) {
@@ -409,11 +409,11 @@ TEST(ColmapShared, TruncatedRealBinaryNamesFileAndOffset) {
 
 const std::string kNvmDir = "formats/nvm/";
 
-void expect_camera_line(const io::SfmModel& m, size_t i, const std::string& name, double focal, Eigen::Vector4d q,
+void expect_camera_line(const scene::SfmModel& m, size_t i, const std::string& name, double focal, Eigen::Vector4d q,
                         Eigen::Vector3d c) {
-  const io::SfmImage& im = m.images.at(i);
+  const scene::SfmImage& im = m.images.at(i);
   EXPECT_EQ(im.name, name);
-  const io::SfmCamera& cam = m.cameras.at(static_cast<size_t>(im.camera));
+  const scene::SfmCamera& cam = m.cameras.at(static_cast<size_t>(im.camera));
   EXPECT_EQ(cam.K.fx, focal);
   EXPECT_EQ(cam.K.fy, focal);
   EXPECT_FALSE(cam.principal_point_known);
@@ -424,9 +424,9 @@ void expect_camera_line(const io::SfmModel& m, size_t i, const std::string& name
   EXPECT_LE((im.camera_to_world.topRightCorner<3, 1>() - c).cwiseAbs().maxCoeff(), 1e-12);
 }
 
-size_t observations(const io::SfmModel& m) {
+size_t observations(const scene::SfmModel& m) {
   size_t n = 0;
-  for (const io::SfmImage& im : m.images) n += im.observed_points.size();
+  for (const scene::SfmImage& im : m.images) n += im.observed_points.size();
   return n;
 }
 
@@ -435,7 +435,7 @@ TEST(Nvm, AachenDatabaseModel) {
   if (path.empty()) GTEST_SKIP() << "SHARED DATA MISSING: " << kNvmDir;
   const auto models = io::read_nvm(path);
   ASSERT_EQ(models.size(), 1u);
-  const io::SfmModel& m = models[0];
+  const scene::SfmModel& m = models[0];
   EXPECT_EQ(m.images.size(), 3u);  // the file's header counts: 3 cameras, 5 points
   EXPECT_EQ(m.cameras.size(), 3u);
   EXPECT_EQ(m.points.size(), 5u);
@@ -452,8 +452,8 @@ TEST(Nvm, AachenDatabaseModel) {
   EXPECT_EQ(m.images[1].observed_xy[0], Eigen::Vector2d(980.898, 247.696));
 
   // Once the image size is known, the principal point goes to the centre and observations follow.
-  io::SfmModel copy = m;
-  io::set_image_size(copy, 1, 1600, 1200);
+  scene::SfmModel copy = m;
+  scene::set_image_size(copy, 1, 1600, 1200);
   EXPECT_EQ(copy.cameras[1].K.cx, 800);
   EXPECT_EQ(copy.cameras[1].K.cy, 600);
   EXPECT_TRUE(copy.cameras[1].principal_point_known);
@@ -493,7 +493,7 @@ TEST(Nvm, HandWrittenModelAndFixedK) {
   write_bytes(path, kTinyNvm);
   const auto models = io::read_nvm(path);
   ASSERT_EQ(models.size(), 1u);
-  const io::SfmModel& m = models[0];
+  const scene::SfmModel& m = models[0];
   ASSERT_EQ(m.images.size(), 2u);
   Eigen::Matrix4d e0 = Eigen::Matrix4d::Identity();
   e0.topRightCorner<3, 1>() = Eigen::Vector3d(1, 2, 3);  // the camera centre as written
@@ -508,7 +508,7 @@ TEST(Nvm, HandWrittenModelAndFixedK) {
   std::string fixed = kTinyNvm;
   fixed.replace(0, 6, "NVM_V3 FixedK 510 320 520 240 0");
   write_bytes(path, fixed);
-  const io::SfmModel f = io::read_nvm(path).at(0);
+  const scene::SfmModel f = io::read_nvm(path).at(0);
   EXPECT_TRUE(f.cameras[0].principal_point_known);
   EXPECT_EQ(f.cameras[0].K.fx, 510);
   EXPECT_EQ(f.cameras[0].K.fy, 520);

@@ -19,6 +19,8 @@
 #include "shared_data.h"
 #include "test_files.h"
 #include "torch_pt_writer.h"
+#include "weights/architecture.h"
+#include "io/backbone_weights_file.h"
 
 namespace focustune::test {
 namespace {
@@ -58,8 +60,8 @@ TEST(TorchStateDict, ReadsEveryTensorLayoutTheWriterProduces) {
 
   EXPECT_EQ(d.at("conv.weight").shape, (std::vector<int64_t>{3, 2, 1, 1}));
   EXPECT_EQ(d.at("conv.weight").data, iota(6, -1.5f, 0.5f));
-  EXPECT_EQ(d.at("conv.weight").dtype, io::StoredType::F32);
-  EXPECT_EQ(d.at("half").dtype, io::StoredType::F16);
+  EXPECT_EQ(d.at("conv.weight").dtype, storage::StoredType::F32);
+  EXPECT_EQ(d.at("half").dtype, storage::StoredType::F16);
   EXPECT_EQ(d.at("half").data, (std::vector<float>{0.5f, -2.0f, 65504.0f, 1.0f / 1024, 0.0f}));
   EXPECT_EQ(d.at("double").data, (std::vector<float>{1.0f, 2.5f, -3.25f, 4.0f}));
   EXPECT_TRUE(d.at("count").shape.empty());
@@ -128,7 +130,7 @@ TEST(TorchStateDict, RefusesMissingCorruptAndForeignFiles) {
 std::vector<PtTensor> ace_encoder_tensors() {
   std::vector<PtTensor> t;
   uint32_t seed = 1;
-  for (const auto& l : backbone::ace_encoder_layer_specs()) {
+  for (const auto& l : weights::ace_encoder_layer_specs()) {
     const size_t n = size_t(l.out_channels) * l.in_channels * l.kernel * l.kernel;
     std::vector<float> w(n);
     for (auto& x : w) x = static_cast<float>((seed = seed * 1664525u + 1013904223u) >> 8) / 16777216.0f - 0.5f;
@@ -142,8 +144,8 @@ TEST(TorchStateDict, AceEncoderWeightsLoadAndBadFilesAreNamed) {
   std::vector<PtTensor> tensors = ace_encoder_tensors();
   const std::string path = temp_path("ace_encoder.pt");
   write_torch_pt(path, tensors);
-  const std::vector<io::ConvLayer> layers = backbone::load_ace_encoder_weights(path);
-  ASSERT_EQ(layers.size(), backbone::ace_encoder_layer_specs().size());
+  const std::vector<weights::ConvLayer> layers = io::load_ace_encoder_weights(path);
+  ASSERT_EQ(layers.size(), weights::ace_encoder_layer_specs().size());
   EXPECT_EQ(layers[4].name, "res1_conv1");
   EXPECT_EQ(layers[1].stride, 2);
   EXPECT_EQ(layers[5].pad, 0);  // 1x1
@@ -153,7 +155,7 @@ TEST(TorchStateDict, AceEncoderWeightsLoadAndBadFilesAreNamed) {
   // fp16 storage (as ACE heads are saved) reads the same values rounded to half.
   for (auto& t : tensors) t.type = PtType::F16;
   write_torch_pt(path, tensors);
-  EXPECT_EQ(backbone::load_ace_encoder_weights(path)[3].weight.data[7], half_to_float(float_to_half(tensors[6].values[7])));
+  EXPECT_EQ(io::load_ace_encoder_weights(path)[3].weight.data[7], half_to_float(float_to_half(tensors[6].values[7])));
 
   std::vector<PtTensor> broken = ace_encoder_tensors();
   broken.erase(broken.begin() + 9);                      // res1_conv1.bias missing
@@ -161,7 +163,7 @@ TEST(TorchStateDict, AceEncoderWeightsLoadAndBadFilesAreNamed) {
   broken[0].values.resize(32 * 25);
   broken.push_back({"fc1.weight", {2}, {1.0f, 2.0f}});  // a head tensor in an encoder file
   write_torch_pt(path, broken);
-  const std::string m = error_of([&] { backbone::load_ace_encoder_weights(path); });
+  const std::string m = error_of([&] { io::load_ace_encoder_weights(path); });
   EXPECT_NE(m.find(path), std::string::npos) << m;
   EXPECT_NE(m.find("conv1.weight"), std::string::npos) << m;
   EXPECT_NE(m.find(ace_encoder_tensors()[9].name), std::string::npos) << m;
@@ -201,7 +203,7 @@ with open(sys.argv[2], "w") as f:
     hs >> name;
     std::vector<int64_t> shape;
     for (int64_t s; hs >> s;) shape.push_back(s);
-    const io::TensorFile& t = d.at(name);
+    const storage::TensorFile& t = d.at(name);
     EXPECT_EQ(t.shape, shape) << name;
     std::vector<float> expected;
     for (double v; vs >> v;) expected.push_back(static_cast<float>(v));
@@ -209,7 +211,7 @@ with open(sys.argv[2], "w") as f:
     ++count;
   }
   EXPECT_EQ(count, 6u);
-  EXPECT_EQ(d.at("head.weight").dtype, io::StoredType::F16);
+  EXPECT_EQ(d.at("head.weight").dtype, storage::StoredType::F16);
   std::remove(pt.c_str());
   std::remove(txt.c_str());
 }
@@ -252,7 +254,7 @@ TEST(TorchStateDict, ReadsTheReferenceAceHead) {
   EXPECT_EQ(d.at("0c0.weight").shape, (std::vector<int64_t>{512, 512, 1, 1}));
   EXPECT_EQ(d.at("fc3.weight").shape, (std::vector<int64_t>{4, 512, 1, 1}));
   EXPECT_EQ(d.at("mean").shape, (std::vector<int64_t>{1, 3, 1, 1}));
-  EXPECT_EQ(d.at("fc1.weight").dtype, io::StoredType::F16);
+  EXPECT_EQ(d.at("fc1.weight").dtype, storage::StoredType::F16);
   for (const auto& t : d.tensors)
     for (float v : t.data) ASSERT_TRUE(std::isfinite(v)) << t.name;
 
@@ -278,7 +280,7 @@ with open(sys.argv[2], "w") as f:
   double sum = 0, maxabs = 0;
   size_t count = 0;
   while (f >> name >> n >> sum >> maxabs) {
-    const io::TensorFile& t = d.at(name);
+    const storage::TensorFile& t = d.at(name);
     ASSERT_EQ(t.numel(), n) << name;
     double s = 0, m = 0;
     for (float v : t.data) s += v, m = std::max(m, double(std::fabs(v)));

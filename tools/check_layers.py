@@ -12,6 +12,7 @@ Checks, each a failure with the file and line:
   - no include climbs out of its folder with "..", which would get around that include root;
   - only layers declared PUSH_CONSTANTS include the push-constant structs of the shaders;
   - the plain C++ layers (NO_GPU below) have no GPU layer below them;
+  - the runtime library (RUNTIME) has none of the tools' layers (TOOLS_LAYERS) below it;
   - no layer widens its include path with target_include_directories (only the C API's public
     include/ folder is added, to capi);
   - each layer declares exactly the layers it includes directly, so the graph the README draws is
@@ -33,8 +34,13 @@ PUSH_CONSTANTS_PREFIX = "push_constants/"
 PUSH_CONSTANT_LAYERS = set()
 # Layers that must never reach the GPU: the file formats (fuzzed and sanitised on their own), the
 # host-side geometry and estimation, and the pictures, which are drawn from plain data.
-NO_GPU = ("common", "geometry", "image", "io", "eval", "pose", "debug")
+NO_GPU = ("common", "geometry", "image", "storage", "weights", "scene", "records", "io", "eval", "pose", "debug")
 GPU_LAYERS = ("gpu",)
+# The runtime library (libfocustune.so, the C API) links only Vulkan and the C++ standard library:
+# the layers that read user file formats, draw pictures or run jobs on files (with their codecs,
+# protobuf and libzip) must never be below it.
+RUNTIME = "capi"
+TOOLS_LAYERS = ("io", "debug", "jobs", "cpu_reference", "selfcheck", "cli")
 
 
 def declared_layers():
@@ -126,6 +132,10 @@ def check(layers):
             for g in GPU_LAYERS:
                 if g in visible[name] or g == name:
                     errors.append(f"{rel}: '{name}' is plain C++ but '{g}' is below it")
+        if name == RUNTIME:
+            for tool in TOOLS_LAYERS:
+                if tool in visible[name]:
+                    errors.append(f"{rel}: the runtime library '{name}' would link the tools' layer '{tool}'")
         text = re.sub(r"#[^\n]*", "", open(cmake, encoding="utf-8").read())
         for m in re.finditer(r"target_include_directories\(([^)]*)\)", text):
             if name != "capi" or "include>" not in m.group(1) and "/include" not in m.group(1):

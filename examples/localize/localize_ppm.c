@@ -1,10 +1,11 @@
 /* Embedding example: localize one photo (binary PPM, P6) against a focustune map through the C
  * API, and print its camera-to-world pose.
  *
- *   localize_ppm MAP IMAGE.ppm FX FY CX CY [BACKBONE_WEIGHTS]
+ *   localize_ppm MAP IMAGE.ppm FX FY CX CY
  *   localize_ppm --version
  *
- * A real application hands over its camera frames the same way (ft_image: pixels, size, stride,
+ * The map is the only file: it carries the backbone's weights (`focustune embed` adds them to an
+ * older map). A real application hands over its camera frames the same way (ft_image: pixels, size, stride,
  * format). Exit code 0 when localized, 1 when not, 2 on bad arguments, 3 on any other failure. */
 #include <focustune/focustune.h>
 
@@ -44,8 +45,8 @@ int main(int argc, char** argv) {
     printf("focustune %s\n", ft_version());
     return 0;
   }
-  if (argc != 7 && argc != 8) {
-    fprintf(stderr, "usage: localize_ppm MAP IMAGE.ppm FX FY CX CY [BACKBONE_WEIGHTS]\n");
+  if (argc != 7) {
+    fprintf(stderr, "usage: localize_ppm MAP IMAGE.ppm FX FY CX CY\n");
     return 2;
   }
   ft_intrinsics k = {atof(argv[3]), atof(argv[4]), atof(argv[5]), atof(argv[6])};
@@ -59,7 +60,7 @@ int main(int argc, char** argv) {
   ft_status st = ft_context_create(NULL, 0, &ctx);
   if (st != FT_OK) return fail("ft_context_create", st);
   if ((st = ft_map_load(ctx, argv[1], &map)) != FT_OK) return fail("ft_map_load", st);
-  if ((st = ft_localizer_create(ctx, map, argc == 8 ? argv[7] : NULL, &loc)) != FT_OK)
+  if ((st = ft_localizer_create(ctx, map, NULL, &loc)) != FT_OK)
     return fail("ft_localizer_create", st);
   ft_map_destroy(map); /* the localizer keeps what it needs */
 

@@ -10,6 +10,8 @@
  *   ft_localize(loc, &image, &intrinsics, &pose);       pose.camera_to_world, pose.inliers
  *   ft_localizer_destroy(loc); ft_map_destroy(map); ft_context_destroy(ctx);
  *
+ * ft_mapper (below) makes a map from frames in memory, on the same device.
+ *
  * Poses are camera-to-world 4x4 matrices, row-major, OpenCV camera axes (x right, y down, z
  * forward). Pixel coordinates are continuous: pixel (i, j) covers [i, i+1) x [j, j+1).
  * A context, and the maps and localizers made with it, must be used from one thread at a time;
@@ -94,9 +96,9 @@ FT_API void ft_map_destroy(ft_map* map);
 FT_API uint32_t ft_map_heads(const ft_map* map);
 FT_API uint32_t ft_map_image_height(const ft_map* map);
 
-/* backbone_weights: the backbone's weights file, or NULL for the weights embedded in the map
- * (maps carry them by default, so the map is the only file), else, for a map without them,
- * XFeat's default location ($FOCUSTUNE_SHARED/weights/xfeat/xfeat.onnx, else ../shared/...).
+/* backbone_weights: must be NULL: the backbone's weights come from the map (maps carry them by
+ * default, so the map is the only file). This library reads no ONNX or PyTorch file; a map made
+ * without them fails with FT_ERROR_UNSUPPORTED until `focustune embed MAP` stores them in it.
  * The map stays owned by the caller and may be destroyed after this call. */
 FT_API ft_status ft_localizer_create(ft_context* ctx, const ft_map* map, const char* backbone_weights,
                                      ft_localizer** out);
@@ -106,6 +108,59 @@ FT_API void ft_localizer_destroy(ft_localizer* localizer);
  * pose->success = 0. */
 FT_API ft_status ft_localize(ft_localizer* localizer, const ft_image* image, const ft_intrinsics* intrinsics,
                              ft_pose* pose);
+
+/* ---- Mapping on the device ----
+ *
+ * An app that captured a scene maps it where it runs: frames in memory (pixels, intrinsics,
+ * camera-to-world pose), optionally the SfM points each frame observes (FocusTune sampling; none:
+ * ACE's uniform sampling), `focustune map`'s settings by name, then one blocking run.
+ *
+ *   ft_mapper* mapper; ft_map* made;
+ *   ft_mapper_create(ctx, template_map, &mapper);  the backbone (weights) of an existing map
+ *   ft_mapper_set(mapper, "buffer", "200000");     any `focustune map` setting, as text
+ *   ft_mapper_set_points(mapper, xyz, n);          optional: SfM points (then frames' observations)
+ *   ft_mapper_add_frame(mapper, &frame);           per frame; pixels are copied
+ *   ft_mapper_run(mapper, "scene.map", progress, user, &cancel, &made);
+ *
+ * The same frames, points and settings give the same map as `focustune map` (and the same map
+ * for the same seed, run after run). */
+typedef struct ft_mapper ft_mapper;
+
+typedef struct ft_mapping_frame {
+  ft_image image;             /* copied by ft_mapper_add_frame, as given (no conversion until used) */
+  ft_intrinsics intrinsics;   /* of the image as passed */
+  double camera_to_world[16]; /* row-major, OpenCV axes */
+  /* FocusTune sampling: the points (indices into ft_mapper_set_points' array) this frame observes.
+   * Where it saw them is not needed: the mask reprojects the points with the frame's pose. NULL
+   * with observed_count 0 for a frame that observes none, or for uniform sampling. */
+  const uint32_t* observed_points;
+  uint32_t observed_count;
+} ft_mapping_frame;
+
+/* phase: "fill" (done, total: training instances gathered) or "train" (iterations). */
+typedef void (*ft_progress_callback)(void* user, const char* phase, uint64_t done, uint64_t total);
+
+/* backbone_source: a map whose embedded backbone weights the new map is made with (any map made
+ * with focustune's default --embed-backbone, or `focustune embed`; fp32-embedded weights give
+ * exactly the map `focustune map` makes from the ONNX file). It may be destroyed after this call. */
+FT_API ft_status ft_mapper_create(ft_context* ctx, const ft_map* backbone_source, ft_mapper** out);
+FT_API void ft_mapper_destroy(ft_mapper* mapper);
+/* A `focustune map` setting by its flag name ("buffer", "samples-per-image", "epochs", "sampling",
+ * "radius", "seed", "clusters", ...; `focustune map --help` lists them), value as on the command
+ * line ("true"/"false" for switches). Settings that name files of the command (scene, sfm,
+ * weights, backbone, max-frames, debug-*) are FT_ERROR_INVALID_ARGUMENT. Unset: the command's
+ * defaults, with sampling "focus" when points are given and "uniform" otherwise. */
+FT_API ft_status ft_mapper_set(ft_mapper* mapper, const char* setting, const char* value);
+/* xyz: 3 * count doubles, world coordinates. Replaces earlier points; call before adding frames
+ * that observe them. */
+FT_API ft_status ft_mapper_set_points(ft_mapper* mapper, const double* xyz, size_t count);
+FT_API ft_status ft_mapper_add_frame(ft_mapper* mapper, const ft_mapping_frame* frame);
+/* Maps the frames added so far. path: NULL, or the file to write (atomically: an existing file is
+ * only replaced by a complete map). progress may be NULL; it is called on this thread. cancel: NULL,
+ * or a flag another thread may set nonzero to stop the run (FT_ERROR_INTERRUPTED, nothing written).
+ * out: NULL, or receives the map, ready for ft_localizer_create (destroy it with ft_map_destroy). */
+FT_API ft_status ft_mapper_run(ft_mapper* mapper, const char* path, ft_progress_callback progress, void* user,
+                               const volatile int* cancel, ft_map** out);
 
 #ifdef __cplusplus
 }

@@ -2,49 +2,14 @@
 
 #include "backbone/conv_stack.h"
 #include "common/error.h"
-#include "io/torch_state_dict.h"
 
 namespace focustune::backbone {
-
-const std::vector<AceLayerSpec>& ace_encoder_layer_specs() {
-  static const std::vector<AceLayerSpec> specs = {
-      {"conv1", 1, 32, 3, 1, true},           {"conv2", 32, 64, 3, 2, true},
-      {"conv3", 64, 128, 3, 2, true},         {"conv4", 128, 256, 3, 2, true},
-      {"res1_conv1", 256, 256, 3, 1, true},   {"res1_conv2", 256, 256, 1, 1, true},
-      {"res1_conv3", 256, 256, 3, 1, true},   {"res2_conv1", 256, 512, 3, 1, true},
-      {"res2_conv2", 512, 512, 1, 1, true},   {"res2_conv3", 512, 512, 3, 1, true},
-      {"res2_skip", 256, 512, 1, 1, false},
-  };
-  return specs;
-}
-
-std::vector<io::ConvLayer> load_ace_encoder_weights(const std::string& path) {
-  const io::StateDict dict = io::read_torch_state_dict(path);
-  std::vector<io::ExpectedTensor> expected;
-  for (const AceLayerSpec& l : ace_encoder_layer_specs()) {
-    expected.push_back({std::string(l.name) + ".weight", {l.out_channels, l.in_channels, l.kernel, l.kernel}});
-    expected.push_back({std::string(l.name) + ".bias", {l.out_channels}});
-  }
-  io::require_state_dict(dict, expected, "an ACE encoder state_dict");
-  std::vector<io::ConvLayer> layers;
-  for (const AceLayerSpec& l : ace_encoder_layer_specs()) {
-    io::ConvLayer c;
-    c.name = l.name;
-    c.weight = dict.at(c.name + ".weight");
-    c.bias = dict.at(c.name + ".bias");
-    c.stride = l.stride;
-    c.pad = l.kernel / 2;
-    c.relu = l.relu;
-    layers.push_back(std::move(c));
-  }
-  return layers;
-}
 
 namespace {
 
 class AceEncoder final : public Backbone {
  public:
-  AceEncoder(gpu::Context& ctx, const std::vector<io::ConvLayer>& layers, nn::DType activations)
+  AceEncoder(gpu::Context& ctx, const std::vector<weights::ConvLayer>& layers, nn::DType activations)
       : stack_(ctx, layers, activations) {
     activations_ = activations;
     weights_hash_ = stack_.hash();
@@ -84,7 +49,7 @@ class AceEncoder final : public Backbone {
 
 }  // namespace
 
-std::unique_ptr<Backbone> create_ace_encoder(gpu::Context& ctx, const std::vector<io::ConvLayer>& layers,
+std::unique_ptr<Backbone> create_ace_encoder(gpu::Context& ctx, const std::vector<weights::ConvLayer>& layers,
                                              nn::DType activations) {
   return std::make_unique<AceEncoder>(ctx, layers, activations);
 }

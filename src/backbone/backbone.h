@@ -9,7 +9,7 @@
 
 #include "gpu/stream.h"
 #include "image/gray_conversion.h"
-#include "io/conv_weights.h"
+#include "weights/conv_weights.h"
 #include "nn/dtype.h"
 #include "nn/precision.h"
 
@@ -23,11 +23,12 @@ struct BackboneOptions {
   // "xfeat" or "xfeat-multiscale" (XFeat's ONNX weights, backbone/xfeat.h), or "ace" (ACE's
   // encoder .pt)
   std::string name = "xfeat";
-  std::string weights;         // path (with `in_memory`: what to call them in messages)
+  std::string weights;         // where `in_memory` came from (a path, "MAP (embedded backbone)"), for messages
   // Storage of activations and features (nn/precision.h).
   nn::Precision precision = nn::Precision::Fp32;
-  // Set: build from these weights (a map's embedded copy) instead of reading `weights`.
-  std::shared_ptr<const io::BackboneWeights> in_memory;
+  // The weights themselves: a map's embedded copy, or what io::load_backbone_weights read from
+  // `weights` (the runtime reads no weights file itself).
+  std::shared_ptr<const weights::BackboneWeights> in_memory;
 };
 
 class Backbone {
@@ -55,12 +56,6 @@ class Backbone {
   uint64_t weights_hash_ = 0;
 };
 
-// Every name create_backbone accepts: "xfeat", "xfeat-multiscale", "ace".
-const std::vector<std::string>& backbone_names();
-
-// True for the backbones built from XFeat's ONNX weights.
-bool is_xfeat(const std::string& name);
-
 // The backbone's default weights under the shared folder ("weights/xfeat/xfeat.onnx" for both
 // XFeat backbones), or empty when it has none (ACE's encoder must be given).
 std::string shared_weights_file(const std::string& name);
@@ -69,14 +64,10 @@ std::string shared_weights_file(const std::string& name);
 const std::string& weights_help();
 
 // What Backbone::weights_hash() reports for these weights, without a GPU.
-uint64_t weights_hash(const io::BackboneWeights& weights);
+uint64_t weights_hash(const weights::BackboneWeights& weights);
 
-// Reads options.weights as the named backbone's file (XFeat's ONNX, ACE's encoder .pt):
-// Error(Io/Format) naming the file and what differs from the architecture.
-std::shared_ptr<const io::BackboneWeights> load_backbone_weights(const BackboneOptions& options);
-
-// Uploads options.in_memory (checked against the architecture: Error(Format) naming
-// options.weights and the layer) or else the weights load_backbone_weights() reads.
+// Uploads options.in_memory, checked against the architecture first (Error(Format) naming
+// options.weights and the layer); Error(InvalidArgument) when it is not set.
 // Error(Unsupported) for fp16 precision on a device without 16-bit storage.
 std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& options);
 

@@ -3,7 +3,7 @@
 #include <cstring>
 
 #include "common/error.h"
-#include "io/binary_writer.h"
+#include "storage/binary_writer.h"
 #include "nn/ops/conv2d.h"
 #include "nn/ops/copy_window.h"
 #include "nn/ops/elementwise.h"
@@ -11,12 +11,12 @@
 
 namespace focustune::backbone {
 
-ConvStack::ConvStack(gpu::Context& ctx, const std::vector<io::ConvLayer>& layers, nn::DType activations)
+ConvStack::ConvStack(gpu::Context& ctx, const std::vector<weights::ConvLayer>& layers, nn::DType activations)
     : ctx_(ctx), dtype_(activations) {
   if (dtype_ == nn::DType::F16 && !ctx.info().storage_16bit)
     fail(ErrorCode::Unsupported, "fp16 activations need 16-bit storage, which " + ctx.info().name + " lacks");
   hash_ = layers_hash(layers);
-  for (const io::ConvLayer& l : layers) {
+  for (const weights::ConvLayer& l : layers) {
     Layer gl;
     gl.spec.name = l.name;
     gl.spec.weight.shape = l.weight.shape;
@@ -29,13 +29,13 @@ ConvStack::ConvStack(gpu::Context& ctx, const std::vector<io::ConvLayer>& layers
   }
 }
 
-uint64_t layers_hash(const std::vector<io::ConvLayer>& layers) {
-  uint64_t h = io::fnv1a64(nullptr, 0);
-  for (const io::ConvLayer& l : layers) {
-    h = io::fnv1a64(l.name.data(), l.name.size(), h);
-    h = io::fnv1a64(l.weight.shape.data(), l.weight.shape.size() * sizeof(int64_t), h);
-    h = io::fnv1a64(l.weight.data.data(), l.weight.data.size() * sizeof(float), h);
-    h = io::fnv1a64(l.bias.data.data(), l.bias.data.size() * sizeof(float), h);
+uint64_t layers_hash(const std::vector<weights::ConvLayer>& layers) {
+  uint64_t h = storage::fnv1a64(nullptr, 0);
+  for (const weights::ConvLayer& l : layers) {
+    h = storage::fnv1a64(l.name.data(), l.name.size(), h);
+    h = storage::fnv1a64(l.weight.shape.data(), l.weight.shape.size() * sizeof(int64_t), h);
+    h = storage::fnv1a64(l.weight.data.data(), l.weight.data.size() * sizeof(float), h);
+    h = storage::fnv1a64(l.bias.data.data(), l.bias.data.size() * sizeof(float), h);
   }
   return h;
 }
@@ -58,7 +58,7 @@ Activation ConvStack::activation(const std::string& name, uint32_t c, uint32_t h
   return {{&slot.buffer, 0, VK_WHOLE_SIZE}, c, h, w};
 }
 
-static nn::Conv2dArgs conv_args(const io::ConvLayer& spec, const Activation& in, nn::DType dtype) {
+static nn::Conv2dArgs conv_args(const weights::ConvLayer& spec, const Activation& in, nn::DType dtype) {
   nn::Conv2dArgs a;
   a.in_channels = in.channels;
   a.height = in.height;

@@ -7,7 +7,7 @@
 
 #include "gpu/context.h"
 #include "gpu/stream.h"
-#include "io/conv_weights.h"
+#include "weights/conv_weights.h"
 #include "nn/dtype.h"
 
 namespace focustune::backbone {
@@ -20,11 +20,11 @@ struct Activation {
 };
 
 // FNV-1a 64 over every layer's name, shape and values.
-uint64_t layers_hash(const std::vector<io::ConvLayer>& layers);
+uint64_t layers_hash(const std::vector<weights::ConvLayer>& layers);
 
 class ConvStack {
  public:
-  ConvStack(gpu::Context& ctx, const std::vector<io::ConvLayer>& layers, nn::DType activations);
+  ConvStack(gpu::Context& ctx, const std::vector<weights::ConvLayer>& layers, nn::DType activations);
 
   // FNV-1a 64 over every layer's name, shape and values.
   uint64_t hash() const { return hash_; }
@@ -49,7 +49,7 @@ class ConvStack {
 
  private:
   struct Layer {
-    io::ConvLayer spec;  // weights kept on the host only for hashing at load
+    weights::ConvLayer spec;  // weights kept on the host only for hashing at load
     gpu::Buffer weight, bias;
   };
   const Layer& layer(const std::string& name) const;

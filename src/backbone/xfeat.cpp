@@ -13,7 +13,7 @@ namespace {
 
 class XFeat final : public Backbone {
  public:
-  XFeat(gpu::Context& ctx, const io::BackboneWeights& w, nn::DType activations, bool multiscale)
+  XFeat(gpu::Context& ctx, const weights::BackboneWeights& w, nn::DType activations, bool multiscale)
       : name_(multiscale ? "xfeat-multiscale" : "xfeat"),
         multiscale_(multiscale),
         stack_(ctx, w.layers, activations),
@@ -98,7 +98,7 @@ class XFeat final : public Backbone {
 
 }  // namespace
 
-std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const io::BackboneWeights& weights, nn::DType activations,
+std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const weights::BackboneWeights& weights, nn::DType activations,
                                        bool multiscale) {
   return std::make_unique<XFeat>(ctx, weights, activations, multiscale);
 }

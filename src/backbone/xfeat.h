@@ -2,7 +2,7 @@
 #include <memory>
 
 #include "backbone/backbone.h"
-#include "io/conv_weights.h"
+#include "weights/conv_weights.h"
 
 namespace focustune::backbone {
 
@@ -10,7 +10,7 @@ namespace focustune::backbone {
 // descriptors. With `multiscale`, "xfeat-multiscale": the three maps XFeat fuses (1/8, and 1/16
 // and 1/32 bilinearly upsampled to 1/8, 64 channels each) concatenated into 192 channels instead
 // of fused, for the head to weigh (issue 6's lever; the fusion layers are skipped).
-std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const io::BackboneWeights& weights, nn::DType activations,
+std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const weights::BackboneWeights& weights, nn::DType activations,
                                        bool multiscale = false);
 
 }  // namespace focustune::backbone

@@ -9,34 +9,19 @@
 #include <new>
 #include <string>
 
-#include "backbone/backbone.h"
+#include "capi/handles.h"
 #include "common/error.h"
 #include "common/version.h"
-#include "common/shared_data.h"
 #include "gpu/context.h"
 #include "image/image.h"
 #include "localize/localizer.h"
 
-struct ft_context {
-  std::unique_ptr<focustune::gpu::Context> ctx;
-};
+namespace focustune::capi {
 
-struct ft_map {
-  ft_context* context = nullptr;
-  focustune::localize::HeadSource source;
-};
-
-struct ft_localizer {
-  ft_context* context = nullptr;
-  std::unique_ptr<focustune::localize::Localizer> localizer;
-};
-
-namespace {
-
-using focustune::Error;
-using focustune::ErrorCode;
-
-thread_local std::string last_error;
+std::string& last_error() {
+  thread_local std::string message;
+  return message;
+}
 
 ft_status status_of(ErrorCode code) {
   switch (code) {
@@ -55,30 +40,29 @@ ft_status status_of(ErrorCode code) {
 }
 
 ft_status invalid(const std::string& message) {
-  last_error = message;
+  last_error() = message;
   return FT_ERROR_INVALID_ARGUMENT;
 }
 
-template <class Body>
-ft_status guarded(Body&& body) {
-  try {
-    body();
-    last_error.clear();
-    return FT_OK;
-  } catch (const Error& e) {
-    last_error = e.what();
-    return status_of(e.code());
-  } catch (const std::bad_alloc&) {
-    last_error = "out of host memory";
-    return FT_ERROR_OUT_OF_MEMORY;
-  } catch (const std::exception& e) {
-    last_error = std::string("internal error: ") + e.what();
-    return FT_ERROR_INTERNAL;
-  } catch (...) {
-    last_error = "internal error: unknown exception";
-    return FT_ERROR_INTERNAL;
-  }
+void check_image(const ft_image* image, const std::string& what) {
+  const auto bad = [&](const std::string& m) { fail(ErrorCode::InvalidArgument, what + ": " + m); };
+  if (!image) bad("image is NULL");
+  if (!image->pixels) bad("image pixels are NULL");
+  if (image->width == 0 || image->height == 0) bad("the image is empty");
+  const uint32_t channels = static_cast<uint32_t>(image->format);
+  if (channels != 1 && channels != 3 && channels != 4) bad("unknown pixel format " + std::to_string(channels));
+  if (image->stride_bytes < size_t(image->width) * channels)
+    bad("stride " + std::to_string(image->stride_bytes) + " bytes is less than a row (" +
+        std::to_string(size_t(image->width) * channels) + " bytes)");
 }
+
+}  // namespace focustune::capi
+
+namespace {
+
+using focustune::ErrorCode;
+using focustune::capi::guarded;
+using focustune::capi::invalid;
 
 }  // namespace
 
@@ -86,7 +70,7 @@ extern "C" {
 
 const char* ft_version(void) { return focustune::version_string(); }
 
-const char* ft_last_error(void) { return last_error.c_str(); }
+const char* ft_last_error(void) { return focustune::capi::last_error().c_str(); }
 
 ft_status ft_context_create(const char* device, int validation, ft_context** out) {
   if (!out) return invalid("ft_context_create: out is NULL");
@@ -131,14 +115,18 @@ ft_status ft_localizer_create(ft_context* ctx, const ft_map* map, const char* ba
   if (!map) return invalid("ft_localizer_create: map is NULL");
   if (map->context != ctx) return invalid("ft_localizer_create: the map was loaded with another context");
   return guarded([&] {
-    focustune::localize::HeadSource source = map->source;
-    focustune::localize::choose_backbone_weights(source, backbone_weights ? backbone_weights : "", [&] {
-      const std::string file = focustune::backbone::shared_weights_file(source.backbone.name);
-      if (file.empty())
-        focustune::fail(ErrorCode::InvalidArgument, "ft_localizer_create: the map's " + source.backbone.name +
-                                                        " backbone has no default weights; pass backbone_weights");
-      return focustune::find_shared_file(file, "");
-    });
+    // The runtime reads no ONNX or .pt file (that needs protobuf and libzip): the weights come
+    // inside the map.
+    if (backbone_weights && *backbone_weights)
+      focustune::fail(ErrorCode::Unsupported,
+                      std::string("ft_localizer_create: backbone_weights '") + backbone_weights +
+                          "': this library reads no weights files; store them in the map with `focustune embed " +
+                          map->source.origin + " --weights " + backbone_weights + "` and pass NULL");
+    if (!map->source.embedded_weights)
+      focustune::fail(ErrorCode::Unsupported, "ft_localizer_create: " + map->source.origin +
+                                                  " has no embedded backbone weights; store them with `focustune "
+                                                  "embed " + map->source.origin + "`");
+    const focustune::localize::HeadSource& source = map->source;
     auto l = std::make_unique<ft_localizer>();
     l->context = ctx;
     l->localizer = std::make_unique<focustune::localize::Localizer>(*ctx->ctx, source);
@@ -155,22 +143,15 @@ ft_status ft_localize(ft_localizer* localizer, const ft_image* image, const ft_i
   pose->inliers = pose->head = 0;
   pose->ms_backbone = pose->ms_head = pose->ms_ransac = 0;
   if (!localizer) return invalid("ft_localize: localizer is NULL");
-  if (!image) return invalid("ft_localize: image is NULL");
   if (!K) return invalid("ft_localize: intrinsics is NULL");
-  if (!image->pixels) return invalid("ft_localize: image pixels are NULL");
-  if (image->width == 0 || image->height == 0) return invalid("ft_localize: the image is empty");
-  const uint32_t channels = static_cast<uint32_t>(image->format);
-  if (channels != 1 && channels != 3 && channels != 4)
-    return invalid("ft_localize: unknown pixel format " + std::to_string(channels));
-  if (image->stride_bytes < size_t(image->width) * channels)
-    return invalid("ft_localize: stride " + std::to_string(image->stride_bytes) + " bytes is less than a row (" +
-                   std::to_string(size_t(image->width) * channels) + " bytes)");
+  const ft_status image_ok = guarded([&] { focustune::capi::check_image(image, "ft_localize"); });
+  if (image_ok != FT_OK) return image_ok;
   if (!(K->fx > 0) || !(K->fy > 0) || !std::isfinite(K->fx) || !std::isfinite(K->fy) || !std::isfinite(K->cx) ||
       !std::isfinite(K->cy))
     return invalid("ft_localize: intrinsics need finite positive focal lengths and a finite principal point");
   return guarded([&] {
     const focustune::image::RgbaImage img = focustune::image::image_from_pixels(
-        image->pixels, image->width, image->height, channels, image->stride_bytes);
+        image->pixels, image->width, image->height, static_cast<uint32_t>(image->format), image->stride_bytes);
     const focustune::localize::Localization loc = localizer->localizer->localize(img, {K->fx, K->fy, K->cx, K->cy});
     pose->success = loc.success ? 1 : 0;
     for (int r = 0; r < 4; ++r)

@@ -10,6 +10,7 @@
 
 #include "backbone/backbone.h"
 #include "cli/common.h"
+#include "io/backbone_weights_file.h"
 #include "map/map_file.h"
 
 namespace focustune::cli {
@@ -26,7 +27,7 @@ int cmd_embed(const GlobalOptions& g, const EmbedOptions& o) {
   backbone::BackboneOptions bo;
   bo.name = m.backbone;
   bo.weights = backbone_weights(g, m.backbone, o.weights);
-  std::shared_ptr<const io::BackboneWeights> w = backbone::load_backbone_weights(bo);
+  std::shared_ptr<const weights::BackboneWeights> w = io::load_backbone_weights(bo.name, bo.weights);
   if (backbone::weights_hash(*w) != m.backbone_hash)
     fail(ErrorCode::InvalidArgument, bo.weights + " are not the " + m.backbone + " weights " + o.map +
                                          " was made with (weights hash differs); give those with --weights");

@@ -12,9 +12,10 @@
 #include "cli/progress.h"
 #include "image/augment.h"
 #include "io/ace_dataset.h"
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 #include "io/pose_file.h"
-#include "localize/evaluate.h"
+#include "jobs/evaluate.h"
+#include "jobs/head_sources.h"
 
 namespace focustune::cli {
 
@@ -23,7 +24,7 @@ namespace {
 struct EvalCliOptions {
   std::vector<std::string> inputs;  // [MAP] SPLIT
   HeadSourceArgs heads;
-  localize::EvaluateOptions eval;  // its height 0: the map's mapping height (kAceHeadHeight for ACE heads)
+  jobs::EvaluateOptions eval;  // its height 0: the map's mapping height (kAceHeadHeight for ACE heads)
   std::string out, json;
 };
 
@@ -40,10 +41,10 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
     split = o.inputs[1];
   }
   localize::HeadSource source = resolve_head_source(g, ha);
-  const io::Dataset dataset = io::read_ace_split(split);
+  const scene::Dataset dataset = io::read_ace_split(split);
 
   gpu::Context ctx(context_options(g));
-  localize::EvaluateOptions eo = o.eval;
+  jobs::EvaluateOptions eo = o.eval;
   auto progress = std::make_shared<ProgressLine>(!g.quiet && !g.verbose);
   size_t good = 0;
   eo.on_frame = [&g, progress, &good](size_t i, size_t total, const io::PoseRecord& r) {
@@ -58,7 +59,7 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
                   100.0 * double(good) / double(i + 1));
     progress->update("eval", i + 1, total, buf);
   };
-  const localize::EvaluationResult res = localize::evaluate(ctx, source, dataset, eo);
+  const jobs::EvaluationResult res = jobs::evaluate(ctx, source, dataset, eo);
   progress->finish();
 
   if (!o.out.empty()) {
@@ -66,7 +67,7 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
     for (const auto& f : res.frames) records.push_back(f.record);
     io::write_pose_file(o.out, records);
   }
-  if (!o.json.empty()) io::write_file_atomically(o.json, localize::metrics_json(res));
+  if (!o.json.empty()) storage::write_file_atomically(o.json, jobs::metrics_json(res));
   const eval::Accuracy& a = res.accuracy;
   std::printf("%zu frames: %.1f%% within 10cm/5deg, %.1f%% 5cm/5deg, %.1f%% 2cm/2deg, %.1f%% 1cm/1deg; "
               "median %.2f deg / %.2f cm\n",
@@ -96,9 +97,9 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code) {
   eval->add_option("inputs", o->inputs, "[MAP] SPLIT: the query split folder (ACE layout: rgb/, poses/, calibration/)")
       ->required();
   add_head_source_options(eval, o->heads);
-  localize::EvaluateOptions& e = o->eval;
+  jobs::EvaluateOptions& e = o->eval;
   eval->add_option("--height", e.height,
-                   "Resize queries to this many rows (default: the map's, " + std::to_string(localize::kAceHeadHeight) +
+                   "Resize queries to this many rows (default: the map's, " + std::to_string(jobs::kAceHeadHeight) +
                        " for --ace-head)")
       ->check(CLI::Range(image::kMinHeight, image::kMaxHeight));
   eval->add_option("--limit", e.limit, "Only the first N frames (sorted by name); 0: all");

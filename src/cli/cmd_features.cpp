@@ -6,8 +6,9 @@
 #include "backbone/features.h"
 #include "cli/common.h"
 #include "common/stopwatch.h"
+#include "io/backbone_weights_file.h"
 #include "io/image_file.h"
-#include "io/npy.h"
+#include "storage/npy.h"
 
 namespace focustune::cli {
 
@@ -18,12 +19,13 @@ int cmd_features(const GlobalOptions& g, const FeaturesOptions& o) {
   bo.weights = backbone_weights(g, bo.name, bo.weights);
 
   gpu::Context ctx(context_options(g));
+  bo.in_memory = io::load_backbone_weights(bo.name, bo.weights);
   auto net = backbone::create_backbone(ctx, bo);
   const auto t0 = std::chrono::steady_clock::now();
   backbone::FeatureMap map = backbone::compute_features(ctx, *net, img, o.height);
   const double ms = ms_since(t0);
   if (o.normalize) backbone::l2_normalize_descriptors(map);
-  io::write_npy(o.out, {map.channels, map.height, map.width}, map.values);
+  storage::write_npy(o.out, {map.channels, map.height, map.width}, map.values);
   if (!g.quiet)
     std::printf("%s features %ux%ux%u (image %ux%u, %s activations) in %.1f ms -> %s\n", net->name().c_str(),
                 map.channels, map.height, map.width, map.image_width, map.image_height,

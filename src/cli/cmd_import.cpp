@@ -10,8 +10,11 @@
 #include <string>
 
 #include "backbone/backbone.h"
+#include "weights/architecture.h"
 #include "cli/common.h"
-#include "head/ace_head_file.h"
+#include "io/backbone_weights_file.h"
+#include "io/ace_head_file.h"
+#include "jobs/head_sources.h"
 #include "image/gray_conversion.h"
 #include "localize/localizer.h"
 #include "map/map_file.h"
@@ -28,10 +31,10 @@ struct ImportOptions {
 
 int cmd_import_ace(const GlobalOptions& g, const ImportOptions& o) {
   map::Map m;
-  m.clusters.push_back(head::load_ace_head(o.head));
+  m.clusters.push_back(io::load_ace_head(o.head));
   backbone::BackboneOptions bo = o.backbone;
   bo.weights = backbone_weights(g, bo.name, bo.weights);
-  bo.in_memory = backbone::load_backbone_weights(bo);
+  bo.in_memory = io::load_backbone_weights(bo.name, bo.weights);
   gpu::Context ctx(context_options(g));
   const auto net = backbone::create_backbone(ctx, bo);
   if (net->channels() != m.clusters[0].spec.in_channels)
@@ -40,7 +43,7 @@ int cmd_import_ace(const GlobalOptions& g, const ImportOptions& o) {
                                          std::to_string(net->channels()));
   m.backbone = net->name();
   m.backbone_hash = net->weights_hash();
-  m.image_height = localize::kAceHeadHeight;
+  m.image_height = jobs::kAceHeadHeight;
   m.gray_mode = image::gray_mode_name(image::GrayMode::Luma);
   m.metadata["imported_from"] = std::filesystem::path(o.head).filename().string();
   // ACE's head saw its backbone's features in fp32 here (BackboneOptions' default), so Auto keeps
@@ -62,7 +65,7 @@ void add_import_command(CLI::App& app, const GlobalOptions& g, int& code) {
   cmd->add_option("head", o->head, "ACE's head file (head.pt)")->required();
   cmd->add_option("map", o->out, "Output map file")->required();
   cmd->add_option("--backbone", o->backbone.name, with_default("The backbone the head was trained on", o->backbone.name))
-      ->check(CLI::IsMember(backbone::backbone_names()));
+      ->check(CLI::IsMember(weights::backbone_names()));
   cmd->add_option("--weights", o->backbone.weights, backbone::weights_help());
   std::map<std::string, map::BackboneEmbedding> embed_words;
   for (const auto& [word, e] : map::backbone_embedding_words()) embed_words[word] = e;

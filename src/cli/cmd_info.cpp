@@ -20,7 +20,7 @@ int cmd_info(const GlobalOptions&, const std::string& path) {
               m.backbone_hash, m.image_height, m.gray_mode.c_str());
   if (m.embedded_backbone) {
     size_t values = 0;
-    for (const io::ConvLayer& l : m.embedded_backbone->weights->layers) values += l.weight.data.size() + l.bias.data.size();
+    for (const weights::ConvLayer& l : m.embedded_backbone->weights->layers) values += l.weight.data.size() + l.bias.data.size();
     std::printf("               embedded: %zu layers, %zu weights in %s (%zu bytes); needs no weights file\n",
                 m.embedded_backbone->weights->layers.size(), values, m.embedded_backbone->fp16 ? "fp16" : "fp32",
                 values * (m.embedded_backbone->fp16 ? 2 : 4));

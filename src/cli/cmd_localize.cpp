@@ -14,7 +14,7 @@
 #include "common/json_writer.h"
 #include "image/augment.h"
 #include "io/ace_dataset.h"
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 #include "io/image_file.h"
 #include "io/pose_file.h"
 
@@ -35,7 +35,7 @@ struct LocalizeCliOptions {
 // --intrinsics: "F" (principal point at the image centre), "fx,fy,cx,cy" (pixels of the image as
 // given), or a calibration file in ACE's format (a focal length or a 3x3 K).
 struct IntrinsicsArg {
-  io::Frame frame;  // K and principal_point_is_centre, as the dataset readers fill them
+  scene::Frame frame;  // K and principal_point_is_centre, as the dataset readers fill them
 };
 
 IntrinsicsArg parse_intrinsics(const std::string& text) {
@@ -153,8 +153,8 @@ int cmd_localize(const GlobalOptions& g, const LocalizeCliOptions& o) {
       std::fprintf(stderr, "%s: %u inliers (head %u), backbone %.1f ms, head %.1f ms, ransac %.1f ms\n", name.c_str(),
                    loc.inliers, loc.head, loc.backbone_ms, loc.head_ms, loc.ransac_ms);
   }
-  if (!o.out.empty()) io::write_file_atomically(o.out, lines);
-  if (!o.json.empty()) io::write_file_atomically(o.json, "[\n" + json_items + "\n]\n");
+  if (!o.out.empty()) storage::write_file_atomically(o.out, lines);
+  if (!o.json.empty()) storage::write_file_atomically(o.json, "[\n" + json_items + "\n]\n");
   if (!g.quiet) std::fprintf(stderr, "localized %u of %zu images\n", localized, files.size());
   print_profile(ctx, g);
   return kExitOk;

@@ -15,7 +15,7 @@
 #include "common/json_writer.h"
 #include "common/process_memory.h"
 #include "common/version.h"
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 #include "jobs/map_job.h"
 #include "mapping/map_settings.h"
 
@@ -130,7 +130,7 @@ int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
   }();
   progress->finish();
   const mapping::MapStats& st = job.mapping;
-  if (!json_path.empty()) io::write_file_atomically(json_path, stats_json(o, st, ctx.memory().stats()));
+  if (!json_path.empty()) storage::write_file_atomically(json_path, stats_json(o, st, ctx.memory().stats()));
   if (st.buffer_capacity < o.fill.buffer)  // a note even with --quiet: the map is not what was asked for
     std::fprintf(stderr, "focustune: note: --fit-buffer: %" PRIu64 " instances per head instead of %" PRIu64
                          " fitted in GPU memory\n", st.buffer_capacity, o.fill.buffer);

@@ -19,7 +19,7 @@
 #include "image/image.h"
 #include "io/ace_dataset.h"
 #include "io/ace_layout_writer.h"
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 #include "io/cambridge_dataset.h"
 #include "io/colmap_model.h"
 #include "io/colmap_writer.h"
@@ -27,7 +27,7 @@
 #include "io/nvm_model.h"
 #include "io/sevenscenes_dataset.h"
 #include "io/sfm_match.h"
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 #include "io/twelvescenes_dataset.h"
 
 namespace focustune::cli {
@@ -55,8 +55,8 @@ io::ImageTransfer transfer(const PrepareOptions& o) {
 
 // Writes each named split under the staging folder, renames it into place, says what went where.
 int write_splits(const PrepareOptions& o, const std::string& what,
-                 const std::vector<std::pair<std::string, const io::Dataset*>>& splits,
-                 const std::vector<std::string>& inputs, const io::SfmModel* train_sfm = nullptr) {
+                 const std::vector<std::pair<std::string, const scene::Dataset*>>& splits,
+                 const std::vector<std::string>& inputs, const scene::SfmModel* train_sfm = nullptr) {
   StagedFolder out(o.out, o.force, inputs);
   for (const auto& [name, ds] : splits)
     io::write_ace_split(*ds, (fs::path(out.path()) / name).string(), (fs::path(o.out) / name).string(), transfer(o));
@@ -76,8 +76,8 @@ int write_splits(const PrepareOptions& o, const std::string& what,
   return kExitOk;
 }
 
-void flatten_names(io::Dataset& ds, char separator) {
-  for (io::Frame& f : ds.frames) f.name = io::flatten_frame_name(f.name, separator);
+void flatten_names(scene::Dataset& ds, char separator) {
+  for (scene::Frame& f : ds.frames) f.name = io::flatten_frame_name(f.name, separator);
 }
 
 int prepare_7scenes(const PrepareOptions& o) {
@@ -87,12 +87,12 @@ int prepare_7scenes(const PrepareOptions& o) {
   for (const std::string& s : test_seqs)
     for (const std::string& t : train_seqs)
       if (s == t) fail(ErrorCode::Format, "7-Scenes '" + o.in + "': " + s + " is in both TrainSplit.txt and TestSplit.txt");
-  io::Dataset train = io::read_7scenes_sequences(o.in, train_seqs);
-  io::Dataset test = io::read_7scenes_sequences(o.in, test_seqs);
-  for (io::Dataset* ds : {&train, &test}) {
+  scene::Dataset train = io::read_7scenes_sequences(o.in, train_seqs);
+  scene::Dataset test = io::read_7scenes_sequences(o.in, test_seqs);
+  for (scene::Dataset* ds : {&train, &test}) {
     // ACE's files for the original poses: the focal alone, since 7-Scenes' principal point
     // (320, 240) is the centre of its 640x480 colour images. Names keep their sequence.
-    for (io::Frame& f : ds->frames) {
+    for (scene::Frame& f : ds->frames) {
       f.K = {f.K.fx, f.K.fy, 0, 0};
       f.principal_point_is_centre = true;
     }
@@ -104,9 +104,9 @@ int prepare_7scenes(const PrepareOptions& o) {
 int prepare_12scenes(const PrepareOptions& o) {
   io::TwelveScenes scene = io::read_12scenes(o.in);
   const geometry::Intrinsics K = scene.calibration.K;
-  for (io::Dataset* ds : {&scene.train, &scene.test}) {
+  for (scene::Dataset* ds : {&scene.train, &scene.test}) {
     if (!o.full_k)
-      for (io::Frame& f : ds->frames) {
+      for (scene::Frame& f : ds->frames) {
         // As DSAC* and ACE set 12-Scenes up: one focal, the mean of fx and fy, at the centre.
         const double focal = (K.fx + K.fy) / 2;
         f.K = {focal, focal, 0, 0};
@@ -127,10 +127,10 @@ int prepare_12scenes(const PrepareOptions& o) {
 // Frames of one Cambridge list that DSAC*'s and ACE's setup leaves out: those the NVM does not
 // hold (no focal length) and those whose world-to-camera translation exceeds 10 km (outliers of
 // the reconstruction). Removed from `ds` and `image_of_frame` alike; returns their names.
-std::vector<std::string> drop_cambridge_outliers(io::Dataset& ds, std::vector<int32_t>& image_of_frame, size_t& missing) {
+std::vector<std::string> drop_cambridge_outliers(scene::Dataset& ds, std::vector<int32_t>& image_of_frame, size_t& missing) {
   constexpr double kMaxTranslation = 10000;
   std::vector<std::string> dropped;
-  io::Dataset kept;
+  scene::Dataset kept;
   kept.root = ds.root;
   std::vector<int32_t> kept_images;
   for (size_t f = 0; f < ds.frames.size(); ++f) {
@@ -152,13 +152,13 @@ std::vector<std::string> drop_cambridge_outliers(io::Dataset& ds, std::vector<in
 
 int prepare_cambridge(const PrepareOptions& o) {
   const fs::path root = o.in;
-  io::Dataset train = io::read_cambridge(o.in, "dataset_train.txt");
-  io::Dataset test = io::read_cambridge(o.in, "dataset_test.txt");
+  scene::Dataset train = io::read_cambridge(o.in, "dataset_train.txt");
+  scene::Dataset test = io::read_cambridge(o.in, "dataset_test.txt");
   const std::string nvm = (root / "reconstruction.nvm").string();
-  std::vector<io::SfmModel> models = io::read_nvm(nvm);
+  std::vector<scene::SfmModel> models = io::read_nvm(nvm);
   if (models.size() > 1)
     std::fprintf(stderr, "focustune: %s holds %zu models; using the first\n", nvm.c_str(), models.size());
-  io::SfmModel& model = models.front();
+  scene::SfmModel& model = models.front();
   // The list and the model name an image alike up to the extension (.png list, .jpg model).
   std::vector<int32_t> train_image = io::match_frames_to_sfm(train, model).model_image_of_frame;
   std::vector<int32_t> test_image = io::match_frames_to_sfm(test, model).model_image_of_frame;
@@ -184,27 +184,27 @@ int prepare_cambridge(const PrepareOptions& o) {
   // The mapping images' sizes put the NVM's centre-relative observations into pixels.
   for (size_t f = 0; f < train.frames.size(); ++f) {
     const image::RgbaImage img = io::load_image(train.frames[f].image_path);
-    io::set_image_size(model, static_cast<size_t>(train_image[f]), img.width, img.height);
+    scene::set_image_size(model, static_cast<size_t>(train_image[f]), img.width, img.height);
   }
   // DSAC*'s and ACE's names: "seq1/frame00001.png" -> "seq1_frame00001.png".
   flatten_names(train, '_');
   flatten_names(test, '_');
-  const io::SfmModel sfm = sfm_for_frames(model, train_image, train);
+  const scene::SfmModel sfm = sfm_for_frames(model, train_image, train);
   return write_splits(o, "Cambridge " + o.in, {{"train", &train}, {"test", &test}}, {o.in}, &sfm);
 }
 
 int prepare_known_poses(const PrepareOptions& o) {
-  const io::Dataset ds = io::read_ace_split(o.in);
+  const scene::Dataset ds = io::read_ace_split(o.in);
   io::ColmapWriteOptions w;
   if (!o.image_ids.empty()) w.image_ids = read_image_ids(o.image_ids, ds);
-  const io::SfmModel model = known_poses_model(ds);
+  const scene::SfmModel model = known_poses_model(ds);
   StagedFolder out(o.out, o.force, {o.in});
   io::write_colmap_text_model(model, out.path(), w);
   out.commit();
   if (!o.image_list.empty()) {
     std::string list;
-    for (const io::Frame& f : ds.frames) list += f.name + "\n";
-    io::write_file_atomically(o.image_list, list);
+    for (const scene::Frame& f : ds.frames) list += f.name + "\n";
+    storage::write_file_atomically(o.image_list, list);
   }
   std::printf("known-poses model of %s -> %s: %zu images (%s), %zu cameras, no points%s%s\n", o.in.c_str(),
               o.out.c_str(), model.images.size(), o.image_ids.empty() ? "ids 1.." : "ids from the database list",
@@ -213,16 +213,16 @@ int prepare_known_poses(const PrepareOptions& o) {
 }
 
 // Which model images are queries: those a list names, or every Nth in name order.
-std::vector<bool> test_images(const PrepareOptions& o, const io::SfmModel& model) {
+std::vector<bool> test_images(const PrepareOptions& o, const scene::SfmModel& model) {
   std::vector<bool> is_test(model.images.size(), false);
   if (!o.test_list.empty() && o.test_every)
     fail(ErrorCode::InvalidArgument, "prepare colmap: --test-list and --test-every exclude each other");
   if (!o.test_list.empty()) {
     std::unordered_map<std::string, size_t> index;
     for (size_t i = 0; i < model.images.size(); ++i) index.emplace(model.images[i].name, i);
-    io::TextLines lines(o.test_list);
+    storage::TextLines lines(o.test_list);
     while (lines.next_data()) {
-      const std::string name(io::Fields(lines).rest());
+      const std::string name(storage::Fields(lines).rest());
       const auto it = index.find(name);
       if (it == index.end()) lines.fail("'" + name + "' is not an image of the model " + model.path);
       is_test[it->second] = true;
@@ -237,21 +237,21 @@ std::vector<bool> test_images(const PrepareOptions& o, const io::SfmModel& model
 }
 
 int prepare_colmap(const PrepareOptions& o) {
-  const io::SfmModel model = io::read_colmap_model(o.in);
+  const scene::SfmModel model = io::read_colmap_model(o.in);
   const std::vector<bool> is_test = test_images(o, model);
-  io::Dataset train, test;
+  scene::Dataset train, test;
   train.root = test.root = o.images;
   std::vector<int32_t> train_image;
   std::unordered_set<std::string> warned;
   for (size_t i = 0; i < model.images.size(); ++i) {
-    const io::SfmImage& im = model.images[i];
-    const io::SfmCamera& cam = model.cameras.at(static_cast<size_t>(im.camera));
+    const scene::SfmImage& im = model.images[i];
+    const scene::SfmCamera& cam = model.cameras.at(static_cast<size_t>(im.camera));
     if (cam.model != "PINHOLE" && cam.model != "SIMPLE_PINHOLE" && warned.insert(cam.model).second)
       std::fprintf(stderr,
                    "focustune: %s has %s cameras: their distortion is ignored (for distorted images run "
                    "`colmap image_undistorter` first and prepare its sparse/ and images/)\n",
                    model.path.c_str(), cam.model.c_str());
-    io::Frame f;
+    scene::Frame f;
     f.name = io::flatten_frame_name(im.name, '_');
     f.image_path = (fs::path(o.images) / im.name).string();
     f.camera_to_world = im.camera_to_world;
@@ -261,8 +261,8 @@ int prepare_colmap(const PrepareOptions& o) {
     if (!is_test[i]) train_image.push_back(static_cast<int32_t>(i));
   }
   if (train.frames.empty()) fail(ErrorCode::InvalidArgument, "prepare colmap: every image of " + model.path + " is a test image");
-  const io::SfmModel sfm = sfm_for_frames(model, train_image, train);
-  std::vector<std::pair<std::string, const io::Dataset*>> splits = {{"train", &train}};
+  const scene::SfmModel sfm = sfm_for_frames(model, train_image, train);
+  std::vector<std::pair<std::string, const scene::Dataset*>> splits = {{"train", &train}};
   if (!test.frames.empty()) splits.emplace_back("test", &test);
   return write_splits(o, "COLMAP model " + model.path, splits, {o.in, o.images}, &sfm);
 }

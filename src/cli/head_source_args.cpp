@@ -3,17 +3,19 @@
 #include <CLI/CLI.hpp>
 
 #include "backbone/backbone.h"
+#include "weights/architecture.h"
 #include "common/word_list.h"
 #include "image/gray_conversion.h"
+#include "jobs/head_sources.h"
 
 namespace focustune::cli {
 
 void add_head_source_options(CLI::App* cmd, HeadSourceArgs& a) {
   cmd->add_option("--ace-head", a.ace_head, "ACE's head file (head.pt) instead of a map");
   cmd->add_option("--backbone", a.backbone,
-                  or_list(backbone::backbone_names()) + " (default: the map's; for --ace-head " +
+                  or_list(weights::backbone_names()) + " (default: the map's; for --ace-head " +
                       backbone::BackboneOptions{}.name + ")")
-      ->check(CLI::IsMember(backbone::backbone_names()));
+      ->check(CLI::IsMember(weights::backbone_names()));
   cmd->add_option("--weights", a.weights, backbone::weights_help());
   cmd->add_option("--gray", a.gray,
                   "Grayscale conversion: " + or_list(image::gray_mode_names()) +
@@ -33,7 +35,7 @@ void add_ransac_options(CLI::App* cmd, pose::RansacOptions& r) {
 localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourceArgs& a) {
   localize::HeadSource s;
   if (!a.ace_head.empty()) {
-    s = localize::head_source_from_ace_head(a.ace_head, a.backbone.empty() ? backbone::BackboneOptions{}.name : a.backbone);
+    s = jobs::head_source_from_ace_head(a.ace_head, a.backbone.empty() ? backbone::BackboneOptions{}.name : a.backbone);
   } else {
     s = localize::head_source_from_map(a.map);
     if (!a.backbone.empty() && a.backbone != s.backbone.name)
@@ -41,7 +43,7 @@ localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourc
                                            a.backbone + " (leave out --backbone)");
   }
   if (!a.gray.empty()) s.gray = image::gray_mode_from_name(a.gray);
-  localize::choose_backbone_weights(s, a.weights, [&] { return backbone_weights(g, s.backbone.name, ""); });
+  jobs::choose_backbone_weights(s, a.weights, [&] { return backbone_weights(g, s.backbone.name, ""); });
   s.backbone.precision = a.precision;
   return s;
 }

@@ -4,6 +4,7 @@
 #include <map>
 
 #include "backbone/backbone.h"
+#include "weights/architecture.h"
 #include "cli/common.h"
 #include "common/version.h"
 #include "common/word_list.h"
@@ -53,8 +54,8 @@ int main(int argc, char** argv) {
   features->add_option("image", fo.image, "Image file (anything OpenCV decodes)")->required();
   features->add_option("-o,--out", fo.out, "Output .npy file")->required();
   features->add_option("--backbone", fo.backbone.name,
-                       with_default(focustune::or_list(focustune::backbone::backbone_names()), fo.backbone.name))
-      ->check(CLI::IsMember(focustune::backbone::backbone_names()));
+                       with_default(focustune::or_list(focustune::weights::backbone_names()), fo.backbone.name))
+      ->check(CLI::IsMember(focustune::weights::backbone_names()));
   features->add_option("--weights", fo.backbone.weights, focustune::backbone::weights_help());
   features->add_option("--height", fo.height, with_default("Resize to this many rows first", fo.height))
       ->check(CLI::Range(focustune::image::kMinHeight, focustune::image::kMaxHeight));

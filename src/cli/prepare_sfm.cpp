@@ -6,15 +6,15 @@
 #include "common/error.h"
 #include "image/image.h"
 #include "io/image_file.h"
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 
 namespace focustune::cli {
 
-io::SfmModel sfm_for_frames(const io::SfmModel& model, const std::vector<int32_t>& model_image_of_frame,
-                            const io::Dataset& frames) {
+scene::SfmModel sfm_for_frames(const scene::SfmModel& model, const std::vector<int32_t>& model_image_of_frame,
+                            const scene::Dataset& frames) {
   if (model_image_of_frame.size() != frames.frames.size())
     fail(ErrorCode::Internal, "sfm_for_frames: match and frames differ in size");
-  io::SfmModel out;
+  scene::SfmModel out;
   out.path = model.path;
   constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
   std::vector<uint32_t> new_point(model.points.size(), kUnused);
@@ -23,8 +23,8 @@ io::SfmModel sfm_for_frames(const io::SfmModel& model, const std::vector<int32_t
     const int32_t i = model_image_of_frame[f];
     if (i < 0 || static_cast<size_t>(i) >= model.images.size())
       fail(ErrorCode::InvalidArgument, "frame '" + frames.frames[f].name + "' has no image in SfM model '" + model.path + "'");
-    const io::SfmImage& src = model.images[static_cast<size_t>(i)];
-    io::SfmImage im;
+    const scene::SfmImage& src = model.images[static_cast<size_t>(i)];
+    scene::SfmImage im;
     im.name = frames.frames[f].name;
     im.camera_to_world = frames.frames[f].camera_to_world;
     im.source_id = src.source_id;
@@ -48,19 +48,19 @@ io::SfmModel sfm_for_frames(const io::SfmModel& model, const std::vector<int32_t
   return out;
 }
 
-io::SfmModel known_poses_model(const io::Dataset& frames) {
-  io::SfmModel m;
+scene::SfmModel known_poses_model(const scene::Dataset& frames) {
+  scene::SfmModel m;
   m.path = frames.root;
-  for (const io::Frame& f : frames.frames) {
+  for (const scene::Frame& f : frames.frames) {
     // The image size is only in the file; the principal point of a focal-only frame is its centre.
     const image::RgbaImage img = io::load_image(f.image_path);
-    io::SfmCamera cam;
+    scene::SfmCamera cam;
     cam.width = img.width;
     cam.height = img.height;
     cam.K = f.intrinsics(img.width, img.height);
     cam.model = "PINHOLE";
     cam.params = {cam.K.fx, cam.K.fy, cam.K.cx, cam.K.cy};
-    io::SfmImage im;
+    scene::SfmImage im;
     im.name = f.name;
     im.camera_to_world = f.camera_to_world;
     im.camera = static_cast<int32_t>(m.cameras.size());
@@ -70,15 +70,15 @@ io::SfmModel known_poses_model(const io::Dataset& frames) {
   return m;
 }
 
-std::vector<uint32_t> read_image_ids(const std::string& path, const io::Dataset& frames) {
+std::vector<uint32_t> read_image_ids(const std::string& path, const scene::Dataset& frames) {
   std::unordered_map<std::string, size_t> frame_of;
   for (size_t f = 0; f < frames.frames.size(); ++f) frame_of.emplace(frames.frames[f].name, f);
   std::vector<uint32_t> ids(frames.frames.size(), 0);
   std::unordered_map<uint64_t, size_t> line_of_id;
   std::unordered_map<std::string, size_t> line_of_name;
-  io::TextLines lines(path);
+  storage::TextLines lines(path);
   while (lines.next_data()) {
-    io::Fields f(lines);
+    storage::Fields f(lines);
     const uint64_t id = f.count("IMAGE_ID");
     if (id == 0 || id > std::numeric_limits<uint32_t>::max()) lines.fail("IMAGE_ID " + std::to_string(id) + " is out of range");
     const std::string name(f.rest());

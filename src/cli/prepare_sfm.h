@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "io/dataset.h"
-#include "io/sfm_model.h"
+#include "scene/dataset.h"
+#include "scene/sfm_model.h"
 
 namespace focustune::cli {
 
@@ -14,17 +14,17 @@ namespace focustune::cli {
 // holding the camera and observations of its matched image in `model`
 // (`model_image_of_frame[f]`, as io::match_frames_to_sfm gives), and only the points these
 // images observe. Error(InvalidArgument) naming a frame without a match.
-io::SfmModel sfm_for_frames(const io::SfmModel& model, const std::vector<int32_t>& model_image_of_frame,
-                            const io::Dataset& frames);
+scene::SfmModel sfm_for_frames(const scene::SfmModel& model, const std::vector<int32_t>& model_image_of_frame,
+                            const scene::Dataset& frames);
 
 // A model of the frames' cameras (PINHOLE, one per frame, sized from the image files) and poses,
 // with no points: the seed of COLMAP's point_triangulator.
-io::SfmModel known_poses_model(const io::Dataset& frames);
+scene::SfmModel known_poses_model(const scene::Dataset& frames);
 
 // Per frame, its id in `path`: lines "IMAGE_ID NAME" (COLMAP's database images table; '#'
 // comments and blank lines skipped, names may hold spaces). Ids of names that are not frames are
 // ignored. Error(Format) with "file:line" for a malformed line or a name or id given twice;
 // Error(InvalidArgument) naming the first frame without an id.
-std::vector<uint32_t> read_image_ids(const std::string& path, const io::Dataset& frames);
+std::vector<uint32_t> read_image_ids(const std::string& path, const scene::Dataset& frames);
 
 }  // namespace focustune::cli

@@ -61,7 +61,7 @@ MaskResult focus_mask(const std::vector<Eigen::Vector3d>& seeds, const mapping::
   return out;
 }
 
-std::vector<Eigen::Vector3d> seed_points(const io::SfmModel& model, mapping::SeedMode mode, int64_t image) {
+std::vector<Eigen::Vector3d> seed_points(const scene::SfmModel& model, mapping::SeedMode mode, int64_t image) {
   if (mode == mapping::SeedMode::AllVisible) return model.points;
   std::vector<Eigen::Vector3d> s;
   for (uint32_t i : model.images.at(size_t(image)).observed_points) s.push_back(model.points.at(i));

@@ -25,6 +25,6 @@ MaskResult focus_mask(const std::vector<Eigen::Vector3d>& seeds, const mapping::
                       const std::vector<float>& validity, mapping::SamplingMode sampling, double tolerance_px = 1e-3);
 
 // The seeds of FocusMaskArgs: the points model image `image` observes, or all points.
-std::vector<Eigen::Vector3d> seed_points(const io::SfmModel& model, mapping::SeedMode mode, int64_t image);
+std::vector<Eigen::Vector3d> seed_points(const scene::SfmModel& model, mapping::SeedMode mode, int64_t image);
 
 }  // namespace focustune::cpu_reference

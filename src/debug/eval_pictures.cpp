@@ -11,7 +11,7 @@
 #include "debug/debug_dir.h"
 #include "debug/png_file.h"
 #include "debug/svg_plot.h"
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 
 namespace focustune::debug {
 namespace {
@@ -111,7 +111,7 @@ void write_error_curves(const std::string& path, const std::vector<eval::PoseErr
     rot.push_back(e.rotation_deg);
     trans.push_back(100 * e.translation_m);
   }
-  io::write_file_atomically(path, svg_document({error_plot(rot, "rotation", "deg", 1, 30, "#1f77b4"),
+  storage::write_file_atomically(path, svg_document({error_plot(rot, "rotation", "deg", 1, 30, "#1f77b4"),
                                                 error_plot(trans, "translation", "cm", 1, 100, "#d62728")}));
 }
 

@@ -10,7 +10,7 @@
 #include "debug/debug_dir.h"
 #include "debug/png_file.h"
 #include "debug/svg_plot.h"
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 
 namespace focustune::debug {
 
@@ -20,7 +20,7 @@ std::string mask_picture_path(const std::string& debug_dir, uint64_t visit, cons
   return debug_dir + "/masks/" + prefix + picture_stem(frame_name) + ".png";
 }
 
-void write_mask_picture(const std::string& path, const MaskPicture& p) {
+void write_mask_picture(const std::string& path, const records::VisitPicture& p) {
   const size_t px = size_t(p.width) * p.height;
   const uint32_t cells_y = (p.height + 7) / 8;
   if (p.gray.size() != px || p.validity.size() != px || p.cells_x != (p.width + 7) / 8 ||
@@ -50,13 +50,13 @@ void write_mask_picture(const std::string& path, const MaskPicture& p) {
   write_png(path, out);
 }
 
-void write_training_curve(const std::string& path, const std::vector<TrainingRow>& rows) {
+void write_training_curve(const std::string& path, const std::vector<records::TrainingRow>& rows) {
   const size_t n = rows.size();
   Plot plot;
   plot.title = "Training: " + std::to_string(n) + " iterations";
   plot.x = {"iteration", 0, double(std::max<size_t>(n, 1))};
   double max_loss = 0;
-  for (const TrainingRow& r : rows)
+  for (const records::TrainingRow& r : rows)
     if (std::isfinite(r.loss)) max_loss = std::max(max_loss, r.loss);
   plot.y = {"batch loss", 0, max_loss > 0 ? max_loss * 1.05 : 1.0};
   plot.y_right = PlotAxis{"valid share", 0, 1};
@@ -68,18 +68,18 @@ void write_training_curve(const std::string& path, const std::vector<TrainingRow
     v.y.push_back(rows[i].valid);
   }
   plot.series = {l, v};
-  io::write_file_atomically(path, svg_document({plot}));
+  storage::write_file_atomically(path, svg_document({plot}));
 }
 
-void write_training_table(const std::string& path, const std::vector<TrainingRow>& rows) {
+void write_training_table(const std::string& path, const std::vector<records::TrainingRow>& rows) {
   std::string text = "head\titeration\tlr\tloss\tvalid\n";
   char line[160];
-  for (const TrainingRow& r : rows) {
+  for (const records::TrainingRow& r : rows) {
     std::snprintf(line, sizeof line, "%u\t%llu\t%.6g\t%.9g\t%.6f\n", r.head, static_cast<unsigned long long>(r.iteration),
                   r.lr, r.loss, r.valid);
     text += line;
   }
-  io::write_file_atomically(path, text);
+  storage::write_file_atomically(path, text);
 }
 
 }  // namespace focustune::debug

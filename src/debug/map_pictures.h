@@ -12,37 +12,21 @@
 #include <string>
 #include <vector>
 
-#include "image/gray_conversion.h"
+#include "records/training_row.h"
+#include "records/visit_picture.h"
 
 namespace focustune::debug {
-
-struct MaskPicture {
-  uint32_t width = 0, height = 0;   // of the warped image
-  std::vector<float> gray;          // width * height: the backbone's input, normalised by `conversion`
-  std::vector<float> validity;      // width * height, 1 = inside the source frame
-  image::GrayConversion conversion;
-  uint32_t cells_x = 0;             // of the feature grid, (width + 7) / 8
-  std::vector<uint32_t> mask;       // per cell, 1 = allowed (focus_mask's output)
-  std::vector<uint32_t> sampled;    // cell indices drawn into the buffer (y * cells_x + x)
-};
 
 // DIR/masks/visit0003_frame-000012.png for visit 3 of frame "frame-000012.color.png".
 std::string mask_picture_path(const std::string& debug_dir, uint64_t visit, const std::string& frame_name);
 
-void write_mask_picture(const std::string& path, const MaskPicture& picture);
-
-// One training iteration of one head, as map_scene records it with --debug-dir.
-struct TrainingRow {
-  uint32_t head = 0;
-  uint64_t iteration = 0;  // of this head
-  double lr = 0, loss = 0, valid = 0;
-};
+void write_mask_picture(const std::string& path, const records::VisitPicture& picture);
 
 // Every head's iterations in training order; thinned to at most 2000 points per curve.
-void write_training_curve(const std::string& path, const std::vector<TrainingRow>& rows);
+void write_training_curve(const std::string& path, const std::vector<records::TrainingRow>& rows);
 
 // The same rows as text, for scripts that compare runs (tools/reference/train_head.py --log writes
 // the columns after `head`): "head iteration lr loss valid", tab-separated, with a header line.
-void write_training_table(const std::string& path, const std::vector<TrainingRow>& rows);
+void write_training_table(const std::string& path, const std::vector<records::TrainingRow>& rows);
 
 }  // namespace focustune::debug

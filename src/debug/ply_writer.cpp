@@ -2,7 +2,7 @@
 
 #include <cstring>
 
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 
 namespace focustune::debug {
 namespace {
@@ -34,7 +34,7 @@ std::string ply_bytes(const std::vector<ColouredPoint>& points) {
 }
 
 void write_ply(const std::string& path, const std::vector<ColouredPoint>& points) {
-  io::write_file_atomically(path, ply_bytes(points));
+  storage::write_file_atomically(path, ply_bytes(points));
 }
 
 }  // namespace focustune::debug

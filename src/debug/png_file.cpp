@@ -5,14 +5,14 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "common/error.h"
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 
 namespace focustune::debug {
 
 void write_png(const std::string& path, const cv::Mat& picture) {
   std::vector<uchar> bytes;
   if (!cv::imencode(".png", picture, bytes)) fail(ErrorCode::Io, "debug: cannot encode " + path + " as PNG");
-  io::write_file_atomically(path, bytes.data(), bytes.size());
+  storage::write_file_atomically(path, bytes.data(), bytes.size());
 }
 
 cv::Mat bgr_picture(const image::RgbaImage& img) {

@@ -1,2 +1,2 @@
-# The scene-coordinate head: its layers, initialisation, dehomogenisation and ACE's head files.
-focustune_layer(head DEPENDS common io)
+# The scene-coordinate head: its layers, initialisation and dehomogenisation (ACE's head files: io).
+focustune_layer(head DEPENDS common)

@@ -11,7 +11,7 @@
 #include <Eigen/LU>
 
 #include "common/error.h"
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 
 namespace focustune::io {
 
@@ -63,7 +63,7 @@ std::map<std::string, std::string> index_by_key(const fs::path& dir, const std::
   return out;
 }
 
-std::string range_where(const TextLines& lines, size_t first_line, size_t last_line) {
+std::string range_where(const storage::TextLines& lines, size_t first_line, size_t last_line) {
   return lines.path() + ":" + std::to_string(first_line) + "-" + std::to_string(last_line);
 }
 
@@ -75,14 +75,8 @@ bool is_image_name(const std::string& name) {
 }
 
 void check_rigid_pose(const geometry::Pose& pose, const std::string& where) {
-  if (!pose.allFinite()) fail(ErrorCode::Format, where + ": the pose has non-finite values");
-  const Eigen::Matrix3d r = pose.topLeftCorner<3, 3>();
-  const double off = (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (off > kRotationTolerance)
-    fail(ErrorCode::Format, where + ": the rotation is not orthonormal (max |R^T R - I| = " + std::to_string(off) +
-                                ", tolerance " + std::to_string(kRotationTolerance) + ")");
-  const double det = r.determinant();
-  if (det < 0) fail(ErrorCode::Format, where + ": the rotation is a reflection (determinant " + std::to_string(det) + ")");
+  const std::string problem = geometry::rigid_pose_problem(pose);
+  if (!problem.empty()) fail(ErrorCode::Format, where + ": " + problem);
 }
 
 std::string format_pose_file(const geometry::Pose& p) {
@@ -96,7 +90,7 @@ std::string format_pose_file(const geometry::Pose& p) {
 }
 
 geometry::Pose read_pose_file(const std::string& path) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   geometry::Pose pose;
   size_t row_line[4] = {0, 0, 0, 0};
   for (int r = 0; r < 4; ++r) {
@@ -104,7 +98,7 @@ geometry::Pose read_pose_file(const std::string& path) {
       focustune::fail(ErrorCode::Format, lines.where() + ": the file ends after " + std::to_string(r) +
                                              " rows, expected a 4x4 camera-to-world matrix");
     row_line[r] = lines.line_number();
-    Fields f(lines);
+    storage::Fields f(lines);
     for (int c = 0; c < 4; ++c) pose(r, c) = f.number("a matrix value (4 per row)");
     f.expect_end("4 values");
   }
@@ -114,7 +108,7 @@ geometry::Pose read_pose_file(const std::string& path) {
     fail(ErrorCode::Format, path + ":" + std::to_string(row_line[3]) + ": the last row must be 0 0 0 1");
   for (int r = 0; r < 3; ++r) {
     const double n = pose.block<1, 3>(r, 0).norm();
-    if (std::abs(n - 1.0) > kRotationTolerance)
+    if (std::abs(n - 1.0) > geometry::kRotationTolerance)
       fail(ErrorCode::Format, path + ":" + std::to_string(row_line[r]) + ": rotation row " + std::to_string(r + 1) +
                                   " has norm " + std::to_string(n) + ", expected 1 (a rigid camera-to-world pose)");
   }
@@ -122,14 +116,14 @@ geometry::Pose read_pose_file(const std::string& path) {
   return pose;
 }
 
-void read_calibration_file(const std::string& path, Frame& frame) {
-  TextLines lines(path);
+void read_calibration_file(const std::string& path, scene::Frame& frame) {
+  storage::TextLines lines(path);
   std::vector<double> v;
   size_t first_line = 0, last_line = 0;
   while (lines.next_data()) {
     if (!first_line) first_line = lines.line_number();
     last_line = lines.line_number();
-    Fields f(lines);
+    storage::Fields f(lines);
     while (!f.at_end()) {
       v.push_back(f.number("a calibration value"));
       if (v.size() > 9) lines.fail("more than 9 values; expected 1 (the focal length) or 9 (a 3x3 K)");
@@ -154,7 +148,7 @@ void read_calibration_file(const std::string& path, Frame& frame) {
   frame.principal_point_is_centre = false;
 }
 
-Dataset read_ace_split(const std::string& dir) {
+scene::Dataset read_ace_split(const std::string& dir) {
   const fs::path root = dir;
   std::vector<std::string> images;
   for (const std::string& name : list_files(root / "rgb", "rgb"))
@@ -170,7 +164,7 @@ Dataset read_ace_split(const std::string& dir) {
   const auto poses = index_by_key(root / "poses", "poses", first_dot);
   const auto calibrations = index_by_key(root / "calibration", "calibration", first_dot);
 
-  Dataset ds;
+  scene::Dataset ds;
   ds.root = dir;
   ds.frames.reserve(images.size());
   for (const std::string& name : images) {
@@ -183,7 +177,7 @@ Dataset read_ace_split(const std::string& dir) {
     if (calib == calibrations.end())
       fail(ErrorCode::Format, "ACE split '" + dir + "': image '" + name + "' has no calibration file '" + key +
                                   ".*.txt' in '" + (root / "calibration").string() + "'");
-    Frame fr;
+    scene::Frame fr;
     fr.name = name;
     fr.image_path = (root / "rgb" / name).string();
     fr.camera_to_world = read_pose_file((root / "poses" / pose->second).string());

@@ -4,7 +4,7 @@
 // a 3x3 K). Also the pose and calibration file readers the other layouts share.
 #include <string>
 
-#include "io/dataset.h"
+#include "scene/dataset.h"
 
 namespace focustune::io {
 
@@ -15,7 +15,7 @@ namespace focustune::io {
 // rgb/, poses/ or calibration/ is missing or rgb/ has no images; Error(Format) naming the image
 // when its pose or calibration file is missing, and naming the folder when poses/ or calibration/
 // holds files of frames without an image; pose and calibration errors as below.
-Dataset read_ace_split(const std::string& dir);
+scene::Dataset read_ace_split(const std::string& dir);
 
 // A 4x4 camera-to-world matrix, one row per line. Error(Format) with "file:line" when a value is
 // not a finite number, a row has the wrong count, the last row is not 0 0 0 1 (within 1e-6) or
@@ -29,13 +29,10 @@ bool is_image_name(const std::string& name);
 
 // One value (the focal length: fx = fy = f, principal_point_is_centre) or nine (a 3x3 K, with no
 // skew and last row 0 0 1). Fills `frame.K` and `frame.principal_point_is_centre`.
-void read_calibration_file(const std::string& path, Frame& frame);
-
-// Accepted deviation of a pose's rotation from orthonormal (max |R^T R - I|).
-constexpr double kRotationTolerance = 1e-3;
+void read_calibration_file(const std::string& path, scene::Frame& frame);
 
 // A pose as read from a file (any layout): Error(Format, "where: ...") unless finite with a
-// rotation orthonormal within kRotationTolerance and determinant > 0.
+// rotation orthonormal within geometry::kRotationTolerance and determinant > 0.
 void check_rigid_pose(const geometry::Pose& pose, const std::string& where);
 
 }  // namespace focustune::io

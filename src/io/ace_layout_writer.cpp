@@ -24,7 +24,7 @@ std::string without_extension(const std::string& name) {
 }
 
 
-std::string calibration_text(const Frame& f) {
+std::string calibration_text(const scene::Frame& f) {
   char buf[256];
   if (f.principal_point_is_centre) {
     if (f.K.fx != f.K.fy)
@@ -55,7 +55,7 @@ void make_dirs(const fs::path& p) {
   if (ec) fail(ErrorCode::Io, "cannot create the folder '" + p.string() + "': " + ec.message());
 }
 
-void place_image(const Frame& f, const fs::path& target, const fs::path& final_rgb, ImageTransfer how) {
+void place_image(const scene::Frame& f, const fs::path& target, const fs::path& final_rgb, ImageTransfer how) {
   std::error_code ec;
   const fs::path source = fs::absolute(f.image_path, ec);
   if (ec || !fs::is_regular_file(source, ec))
@@ -89,13 +89,13 @@ std::string flatten_frame_name(const std::string& relative_path, char separator)
   return s;
 }
 
-void write_ace_split(const Dataset& dataset, const std::string& dir, const std::string& final_dir, ImageTransfer images) {
+void write_ace_split(const scene::Dataset& dataset, const std::string& dir, const std::string& final_dir, ImageTransfer images) {
   if (dataset.frames.empty()) fail(ErrorCode::InvalidArgument, "ACE split '" + final_dir + "': no frames to write");
   // The file keys read_ace_split will look for: the name up to its first '.' when that tells the
   // frames apart, else the name without its extension.
   std::map<std::string, int> prefix_count;
   std::set<std::string> names;
-  for (const Frame& f : dataset.frames) {
+  for (const scene::Frame& f : dataset.frames) {
     if (f.name.empty() || f.name.find('/') != std::string::npos || f.name.find('\\') != std::string::npos ||
         f.name == "." || f.name == "..")
       fail(ErrorCode::InvalidArgument, "ACE split '" + final_dir + "': frame name '" + f.name +
@@ -113,7 +113,7 @@ void write_ace_split(const Dataset& dataset, const std::string& dir, const std::
   const fs::path root = dir;
   const fs::path final_rgb = fs::absolute(fs::path(final_dir) / "rgb");
   for (const char* sub : {"rgb", "poses", "calibration"}) make_dirs(root / sub);
-  for (const Frame& f : dataset.frames) {
+  for (const scene::Frame& f : dataset.frames) {
     check_rigid_pose(f.camera_to_world, "frame '" + f.name + "'");
     const std::string key = first_dot ? before_first_dot(f.name) : without_extension(f.name);
     const std::string pose_name = first_dot ? key + ".pose.txt" : key + ".txt";

@@ -4,7 +4,7 @@
 // which holds the focal lengths (io/nvm_model.h; fill them with io/sfm_match.h).
 #include <string>
 
-#include "io/dataset.h"
+#include "scene/dataset.h"
 
 namespace focustune::io {
 
@@ -12,6 +12,6 @@ namespace focustune::io {
 // (K all 0, principal_point_is_centre) until set from the SfM model (intrinsics_from_sfm).
 // Error(Io) if the list cannot be read; Error(Format) with "file:line" on malformed lines,
 // quaternions whose norm is not 1 within 1e-3, and names listed twice.
-Dataset read_cambridge(const std::string& scene_dir, const std::string& list = "dataset_train.txt");
+scene::Dataset read_cambridge(const std::string& scene_dir, const std::string& list = "dataset_train.txt");
 
 }  // namespace focustune::io

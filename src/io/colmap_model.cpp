@@ -7,7 +7,7 @@
 #include <unordered_map>
 
 #include "common/error.h"
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 
 namespace focustune::io {
 
@@ -108,9 +108,9 @@ void check_camera(const RawCamera& c, const std::function<void(const std::string
 // ---- text ----
 
 void read_cameras_txt(const std::string& path, RawModel& m) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   while (lines.next_data()) {
-    Fields f(lines);
+    storage::Fields f(lines);
     RawCamera c;
     c.where = {&m.cameras_path, false, lines.line_number()};
     c.id = f.integer("CAMERA_ID");
@@ -129,9 +129,9 @@ void read_cameras_txt(const std::string& path, RawModel& m) {
 }
 
 void read_images_txt(const std::string& path, RawModel& m) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   while (lines.next_data()) {
-    Fields f(lines);
+    storage::Fields f(lines);
     RawImage im;
     im.where = {&m.images_path, false, lines.line_number()};
     im.id = f.integer("IMAGE_ID");
@@ -140,11 +140,11 @@ void read_images_txt(const std::string& path, RawModel& m) {
     im.camera_id = f.integer("CAMERA_ID");
     im.name = std::string(f.rest());
     if (im.name.empty()) lines.fail("the line ends after CAMERA_ID, expected NAME");
-    if (const std::string problem = quaternion_norm_problem(im.q); !problem.empty()) lines.fail(problem);
+    if (const std::string problem = scene::quaternion_norm_problem(im.q); !problem.empty()) lines.fail(problem);
     // The POINTS2D line follows, possibly empty (an image without keypoints): not next_data().
     if (!lines.next())
       lines.fail("the file ends after image " + std::to_string(im.id) + ", expected its POINTS2D line");
-    Fields p(lines);
+    storage::Fields p(lines);
     uint64_t n = 0;
     while (!p.at_end()) {
       RawObservation o;
@@ -161,9 +161,9 @@ void read_images_txt(const std::string& path, RawModel& m) {
 }
 
 void read_points_txt(const std::string& path, RawModel& m) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   while (lines.next_data()) {
-    Fields f(lines);
+    storage::Fields f(lines);
     RawPoint pt;
     pt.where = {&m.points_path, false, lines.line_number()};
     pt.id = f.integer("POINT3D_ID");
@@ -184,7 +184,7 @@ void read_points_txt(const std::string& path, RawModel& m) {
 
 // ---- binary ----
 
-uint64_t read_count(BinaryReader& r, const char* what, size_t min_bytes_each) {
+uint64_t read_count(storage::BinaryReader& r, const char* what, size_t min_bytes_each) {
   const size_t at = r.offset();
   const uint64_t n = r.read<uint64_t>(what);
   // A count the rest of the file cannot hold is a corrupt or truncated file, not a reason to
@@ -195,12 +195,12 @@ uint64_t read_count(BinaryReader& r, const char* what, size_t min_bytes_each) {
   return n;
 }
 
-void expect_file_end(const BinaryReader& r) {
+void expect_file_end(const storage::BinaryReader& r) {
   if (r.remaining()) r.fail(std::to_string(r.remaining()) + " bytes left after the last record");
 }
 
 void read_cameras_bin(const std::string& path, RawModel& m) {
-  BinaryReader r(path);
+  storage::BinaryReader r(path);
   const uint64_t n = read_count(r, "the number of cameras", 24);
   for (uint64_t i = 0; i < n; ++i) {
     RawCamera c;
@@ -220,7 +220,7 @@ void read_cameras_bin(const std::string& path, RawModel& m) {
 }
 
 void read_images_bin(const std::string& path, RawModel& m) {
-  BinaryReader r(path);
+  storage::BinaryReader r(path);
   const uint64_t n = read_count(r, "the number of images", 73);
   m.images.reserve(n);
   for (uint64_t i = 0; i < n; ++i) {
@@ -230,7 +230,7 @@ void read_images_bin(const std::string& path, RawModel& m) {
     const size_t q_at = r.offset();
     for (int k = 0; k < 4; ++k) im.q[k] = r.read_finite("a quaternion value");
     for (int k = 0; k < 3; ++k) im.t[k] = r.read_finite("a translation value");
-    if (const std::string problem = quaternion_norm_problem(im.q); !problem.empty()) r.fail_at(q_at, problem);
+    if (const std::string problem = scene::quaternion_norm_problem(im.q); !problem.empty()) r.fail_at(q_at, problem);
     im.camera_id = r.read<uint32_t>("CAMERA_ID");
     im.name = r.read_cstring("the image name");
     if (im.name.empty()) r.fail("image " + std::to_string(im.id) + " has an empty name");
@@ -250,7 +250,7 @@ void read_images_bin(const std::string& path, RawModel& m) {
 }
 
 void read_points_bin(const std::string& path, RawModel& m) {
-  BinaryReader r(path);
+  storage::BinaryReader r(path);
   const uint64_t n = read_count(r, "the number of points", 43);
   m.points.reserve(n);
   for (uint64_t i = 0; i < n; ++i) {
@@ -292,7 +292,7 @@ std::unordered_map<int64_t, uint32_t> index_of_id(const std::vector<T>& v) {
   return map;
 }
 
-SfmModel assemble(RawModel& raw, const std::string& path) {
+scene::SfmModel assemble(RawModel& raw, const std::string& path) {
   sort_unique_by_id(raw.cameras, "camera");
   sort_unique_by_id(raw.images, "image");
   sort_unique_by_id(raw.points, "point");
@@ -300,11 +300,11 @@ SfmModel assemble(RawModel& raw, const std::string& path) {
   const auto image_index = index_of_id(raw.images);
   const auto point_index = index_of_id(raw.points);
 
-  SfmModel model;
+  scene::SfmModel model;
   model.path = path;
   model.cameras.reserve(raw.cameras.size());
   for (const RawCamera& c : raw.cameras) {
-    SfmCamera cam;
+    scene::SfmCamera cam;
     cam.width = static_cast<uint32_t>(c.width);
     cam.height = static_cast<uint32_t>(c.height);
     cam.model = c.model->name;
@@ -321,10 +321,10 @@ SfmModel assemble(RawModel& raw, const std::string& path) {
 
   model.images.reserve(raw.images.size());
   for (RawImage& im : raw.images) {
-    SfmImage out;
+    scene::SfmImage out;
     out.name = std::move(im.name);
     out.source_id = im.id;
-    out.camera_to_world = pose_from_world_to_camera(im.q, im.t);
+    out.camera_to_world = scene::pose_from_world_to_camera(im.q, im.t);
     const auto cam = camera_index.find(im.camera_id);
     if (cam == camera_index.end())
       im.where.fail("image " + std::to_string(im.id) + " refers to camera " + std::to_string(im.camera_id) +
@@ -369,7 +369,7 @@ int colmap_model_param_count(const std::string& model) {
   return m ? m->params : -1;
 }
 
-SfmModel read_colmap_model(const std::string& path, ColmapFormat format) {
+scene::SfmModel read_colmap_model(const std::string& path, ColmapFormat format) {
   std::error_code ec;
   fs::path dir = path;
   if (!fs::is_directory(dir, ec)) {

@@ -2,7 +2,7 @@
 // COLMAP sparse models (cameras, images, points3D; .txt or .bin as COLMAP 3.x writes them).
 #include <string>
 
-#include "io/sfm_model.h"
+#include "scene/sfm_model.h"
 
 namespace focustune::io {
 
@@ -17,7 +17,7 @@ enum class ColmapFormat { Auto, Text, Binary };
 // Error(Io) naming the file if one is missing or unreadable; Error(Format) with "file:line"
 // (text) or "file: byte offset N" (binary) on malformed content, unknown camera models,
 // quaternions whose norm is not 1 within 1e-3, and ids that refer to nothing.
-SfmModel read_colmap_model(const std::string& path, ColmapFormat format = ColmapFormat::Auto);
+scene::SfmModel read_colmap_model(const std::string& path, ColmapFormat format = ColmapFormat::Auto);
 
 // The number of parameters of a COLMAP camera model, or -1 if the name is unknown.
 int colmap_model_param_count(const std::string& model);

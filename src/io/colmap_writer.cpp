@@ -6,7 +6,7 @@
 #include <unordered_set>
 
 #include "common/error.h"
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 #include "io/colmap_model.h"
 
 namespace focustune::io {
@@ -19,10 +19,10 @@ std::string g17(double v) {
   return buf;
 }
 
-std::string camera_line(const SfmCamera& cam, size_t index, const std::string& where) {
+std::string camera_line(const scene::SfmCamera& cam, size_t index, const std::string& where) {
   const std::string id = std::to_string(index + 1);
   if (cam.width == 0 || cam.height == 0)
-    fail(ErrorCode::InvalidArgument, where + ": camera " + id + " has no image size (set_image_size first)");
+    fail(ErrorCode::InvalidArgument, where + ": camera " + id + " has no image size (scene::set_image_size first)");
   std::string line = id + " ";
   const int n = colmap_model_param_count(cam.model);
   if (n >= 0 && static_cast<size_t>(n) == cam.params.size()) {
@@ -31,7 +31,7 @@ std::string camera_line(const SfmCamera& cam, size_t index, const std::string& w
     return line;
   }
   if (!cam.principal_point_known)
-    fail(ErrorCode::InvalidArgument, where + ": camera " + id + " has no principal point (set_image_size first)");
+    fail(ErrorCode::InvalidArgument, where + ": camera " + id + " has no principal point (scene::set_image_size first)");
   if (!(cam.K.fx > 0) || !(cam.K.fy > 0))
     fail(ErrorCode::InvalidArgument, where + ": camera " + id + " has a focal length <= 0");
   return line + "PINHOLE " + std::to_string(cam.width) + " " + std::to_string(cam.height) + " " + g17(cam.K.fx) + " " +
@@ -51,7 +51,7 @@ std::string world_to_camera(const geometry::Pose& camera_to_world) {
 
 }  // namespace
 
-void write_colmap_text_model(const SfmModel& model, const std::string& dir, const ColmapWriteOptions& options) {
+void write_colmap_text_model(const scene::SfmModel& model, const std::string& dir, const ColmapWriteOptions& options) {
   namespace fs = std::filesystem;
   const std::string where = "COLMAP model '" + dir + "'";
   const size_t n_images = model.images.size();
@@ -79,7 +79,7 @@ void write_colmap_text_model(const SfmModel& model, const std::string& dir, cons
                        "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
                        "# Number of images: " + std::to_string(n_images) + "\n";
   for (size_t i = 0; i < n_images; ++i) {
-    const SfmImage& im = model.images[i];
+    const scene::SfmImage& im = model.images[i];
     if (im.camera < 0 || static_cast<size_t>(im.camera) >= model.cameras.size())
       fail(ErrorCode::InvalidArgument, where + ": image '" + im.name + "' has no camera");
     if (im.name.empty() || im.name.find_first_of("\n\r") != std::string::npos)
@@ -113,9 +113,9 @@ void write_colmap_text_model(const SfmModel& model, const std::string& dir, cons
   }
 
   const fs::path root = dir;
-  write_file_atomically((root / "cameras.txt").string(), cameras);
-  write_file_atomically((root / "images.txt").string(), images);
-  write_file_atomically((root / "points3D.txt").string(), points);
+  storage::write_file_atomically((root / "cameras.txt").string(), cameras);
+  storage::write_file_atomically((root / "images.txt").string(), images);
+  storage::write_file_atomically((root / "points3D.txt").string(), points);
 }
 
 }  // namespace focustune::io

@@ -4,7 +4,7 @@
 #include <cstdint>
 
 #include "common/error.h"
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 
 namespace focustune::io {
 
@@ -15,9 +15,9 @@ struct FixedK {
   geometry::Intrinsics K;
 };
 
-FixedK read_header(TextLines& lines) {
+FixedK read_header(storage::TextLines& lines) {
   if (!lines.next_data()) focustune::fail(ErrorCode::Format, lines.path() + ": the file is empty, expected 'NVM_V3'");
-  Fields f(lines);
+  storage::Fields f(lines);
   const std::string_view magic = f.token("NVM_V3");
   if (magic != "NVM_V3") {
     if (magic.substr(0, 6) == "NVM_V3") lines.fail("unsupported NVM variant '" + std::string(magic) + "'");
@@ -37,9 +37,9 @@ FixedK read_header(TextLines& lines) {
 }
 
 // A line holding only a count; `false` at the end of the file.
-bool read_count_line(TextLines& lines, const char* what, uint64_t& n) {
+bool read_count_line(storage::TextLines& lines, const char* what, uint64_t& n) {
   if (!lines.next_data()) return false;
-  Fields f(lines);
+  storage::Fields f(lines);
   n = f.count(what);
   if (!f.at_end())
     lines.fail(std::string("expected ") + what + " alone on the line, found more fields (is the previous count right?)");
@@ -47,19 +47,19 @@ bool read_count_line(TextLines& lines, const char* what, uint64_t& n) {
 }
 
 // Fails with a hint when a record line is a lone number: the count before it is likely wrong.
-void check_not_a_count(TextLines& lines, const std::string& record) {
-  Fields f(lines);
+void check_not_a_count(storage::TextLines& lines, const std::string& record) {
+  storage::Fields f(lines);
   f.token(record.c_str());
   if (f.at_end()) lines.fail("expected " + record + ", found a line with one field (is the count before it right?)");
 }
 
-void read_camera(TextLines& lines, const FixedK& fixed, SfmModel& model, size_t index, size_t n) {
+void read_camera(storage::TextLines& lines, const FixedK& fixed, scene::SfmModel& model, size_t index, size_t n) {
   const std::string record = "camera " + std::to_string(index + 1) + " of " + std::to_string(n);
   if (!lines.next_data())
     focustune::fail(ErrorCode::Format, lines.path() + ":" + std::to_string(lines.line_number()) + ": the file ends before " + record);
   check_not_a_count(lines, record);
-  Fields f(lines);
-  SfmImage im;
+  storage::Fields f(lines);
+  scene::SfmImage im;
   im.name = std::string(f.token("the image name"));
   const double focal = f.number("the focal length");
   if (!(focal > 0)) lines.fail("focal length " + std::to_string(focal) + " is not positive");
@@ -71,12 +71,12 @@ void read_camera(TextLines& lines, const FixedK& fixed, SfmModel& model, size_t 
   const int64_t zero = f.integer("the trailing 0");
   if (zero != 0) lines.fail("expected the camera line to end with 0, found " + std::to_string(zero));
   f.expect_end("the camera line's trailing 0");
-  if (const std::string problem = quaternion_norm_problem(q); !problem.empty()) lines.fail(problem);
-  im.camera_to_world = pose_from_rotation_and_centre(q, c);
+  if (const std::string problem = scene::quaternion_norm_problem(q); !problem.empty()) lines.fail(problem);
+  im.camera_to_world = scene::pose_from_rotation_and_centre(q, c);
   im.camera = static_cast<int32_t>(model.cameras.size());
   im.source_id = static_cast<int64_t>(index);
 
-  SfmCamera cam;
+  scene::SfmCamera cam;
   cam.model = "NVM";
   cam.params = {focal, radial};
   if (fixed.given) {
@@ -89,12 +89,12 @@ void read_camera(TextLines& lines, const FixedK& fixed, SfmModel& model, size_t 
   model.images.push_back(std::move(im));
 }
 
-void read_point(TextLines& lines, SfmModel& model, size_t index, size_t n) {
+void read_point(storage::TextLines& lines, scene::SfmModel& model, size_t index, size_t n) {
   const std::string record = "point " + std::to_string(index + 1) + " of " + std::to_string(n);
   if (!lines.next_data())
     focustune::fail(ErrorCode::Format, lines.path() + ":" + std::to_string(lines.line_number()) + ": the file ends before " + record);
   check_not_a_count(lines, record);
-  Fields f(lines);
+  storage::Fields f(lines);
   Eigen::Vector3d x;
   for (int i = 0; i < 3; ++i) x[i] = f.number("a point coordinate (x y z)");
   for (int i = 0; i < 3; ++i) {
@@ -111,7 +111,7 @@ void read_point(TextLines& lines, SfmModel& model, size_t index, size_t n) {
     if (image < 0 || static_cast<uint64_t>(image) >= model.images.size())
       lines.fail("measurement " + std::to_string(k + 1) + " refers to image " + std::to_string(image) +
                  ", the model has " + std::to_string(model.images.size()));
-    SfmImage& im = model.images[static_cast<size_t>(image)];
+    scene::SfmImage& im = model.images[static_cast<size_t>(image)];
     const geometry::Intrinsics& K = model.cameras[static_cast<size_t>(im.camera)].K;
     im.observed_points.push_back(point);
     im.observed_xy.emplace_back(u + K.cx, v + K.cy);
@@ -127,14 +127,14 @@ void read_point(TextLines& lines, SfmModel& model, size_t index, size_t n) {
 // otherwise allocate gigabytes, or throw std::length_error, before the records are read).
 constexpr uint64_t kMaxReserve = 1 << 16;
 
-std::vector<SfmModel> read_nvm(const std::string& path) {
-  TextLines lines(path);
+std::vector<scene::SfmModel> read_nvm(const std::string& path) {
+  storage::TextLines lines(path);
   const FixedK fixed = read_header(lines);
-  std::vector<SfmModel> models;
+  std::vector<scene::SfmModel> models;
   for (;;) {
     uint64_t n_cameras = 0;
     if (!read_count_line(lines, "the number of cameras", n_cameras) || n_cameras == 0) break;
-    SfmModel model;
+    scene::SfmModel model;
     model.path = path;
     model.images.reserve(std::min<uint64_t>(n_cameras, kMaxReserve));
     for (uint64_t i = 0; i < n_cameras; ++i) read_camera(lines, fixed, model, i, n_cameras);

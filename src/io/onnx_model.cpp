@@ -9,6 +9,7 @@
 #include <iterator>
 #include <algorithm>
 
+#include "weights/architecture.h"
 #include "common/half.h"
 
 namespace focustune::io {
@@ -66,7 +67,7 @@ std::vector<int64_t> OnnxNode::get_ints(const std::string& attr, const std::vect
   return a ? a->ints : fallback;
 }
 
-const TensorFile* OnnxModel::find_tensor(const std::string& name) const {
+const storage::TensorFile* OnnxModel::find_tensor(const std::string& name) const {
   for (const auto& t : initializers)
     if (t.name == name) return &t;
   auto it = constants.find(name);
@@ -78,14 +79,14 @@ const TensorFile* OnnxModel::find_tensor(const std::string& name) const {
 namespace {
 
 template <typename Stored, typename Field, typename Convert>
-void fill_from(TensorFile& out, const onnx::TensorProto& t, const Field& field, int64_t numel, const std::string& what,
+void fill_from(storage::TensorFile& out, const onnx::TensorProto& t, const Field& field, int64_t numel, const std::string& what,
                Convert convert) {
   if (t.has_raw_data()) {
     const std::string& raw = t.raw_data();
     // Compared by division: numel * sizeof(Stored) can wrap around for an absurd shape.
     if (raw.size() % sizeof(Stored) != 0 || raw.size() / sizeof(Stored) != static_cast<size_t>(numel))
       fail(ErrorCode::Format, what + ": raw_data holds " + std::to_string(raw.size()) + " bytes, shape " +
-                                  shape_string(out.shape) + " needs " + std::to_string(numel) + " values of " +
+                                  storage::shape_string(out.shape) + " needs " + std::to_string(numel) + " values of " +
                                   std::to_string(sizeof(Stored)) + " bytes");
     out.data.resize(numel);
     for (int64_t i = 0; i < numel; ++i) {
@@ -97,7 +98,7 @@ void fill_from(TensorFile& out, const onnx::TensorProto& t, const Field& field, 
   }
   if (field.size() != numel)
     fail(ErrorCode::Format, what + ": holds " + std::to_string(field.size()) + " values, shape " +
-                                shape_string(out.shape) + " needs " + std::to_string(numel));
+                                storage::shape_string(out.shape) + " needs " + std::to_string(numel));
   out.data.resize(numel);
   for (int64_t i = 0; i < numel; ++i) out.data[i] = convert(static_cast<Stored>(field.Get(static_cast<int>(i))));
 }
@@ -109,36 +110,36 @@ float bf16_to_float(uint16_t b) {
   return f;
 }
 
-TensorFile convert_tensor(const onnx::TensorProto& t, const std::string& what) {
-  TensorFile out;
+storage::TensorFile convert_tensor(const onnx::TensorProto& t, const std::string& what) {
+  storage::TensorFile out;
   out.name = t.name();
   out.shape.assign(t.dims().begin(), t.dims().end());
-  const int64_t numel = checked_numel(out.shape, what);
+  const int64_t numel = storage::checked_numel(out.shape, what);
   if (t.data_location() == onnx::TensorProto::EXTERNAL)
     fail(ErrorCode::Format, what + ": stored as external data, which this reader does not support");
   if (t.has_segment()) fail(ErrorCode::Format, what + ": stored in segments, which this reader does not support");
   const auto as_float = [](auto v) { return static_cast<float>(v); };
   switch (t.data_type()) {
     case onnx::TensorProto::FLOAT:
-      out.dtype = StoredType::F32;
+      out.dtype = storage::StoredType::F32;
       fill_from<float>(out, t, t.float_data(), numel, what, as_float);
       break;
     case onnx::TensorProto::FLOAT16:
-      out.dtype = StoredType::F16;
+      out.dtype = storage::StoredType::F16;
       fill_from<uint16_t>(out, t, t.int32_data(), numel, what, [](uint16_t h) { return half_to_float(h); });
       break;
     case onnx::TensorProto::BFLOAT16:
-      out.dtype = StoredType::BF16;
+      out.dtype = storage::StoredType::BF16;
       fill_from<uint16_t>(out, t, t.int32_data(), numel, what, bf16_to_float);
       break;
     case onnx::TensorProto::DOUBLE:
-      out.dtype = StoredType::F64;
+      out.dtype = storage::StoredType::F64;
       fill_from<double>(out, t, t.double_data(), numel, what, as_float);
       break;
     case onnx::TensorProto::INT64:
     case onnx::TensorProto::INT32: {
       const bool wide = t.data_type() == onnx::TensorProto::INT64;
-      out.dtype = wide ? StoredType::I64 : StoredType::I32;
+      out.dtype = wide ? storage::StoredType::I64 : storage::StoredType::I32;
       // Integers are read twice (exact and as float) so shape constants keep values like INT64_MAX.
       out.int_data.reserve(numel);
       const auto keep = [&out](auto v) {
@@ -152,7 +153,7 @@ TensorFile convert_tensor(const onnx::TensorProto& t, const std::string& what) {
       break;
     }
     default:
-      out.dtype = StoredType::Other;
+      out.dtype = storage::StoredType::Other;
       break;
   }
   return out;
@@ -198,19 +199,19 @@ OnnxAttribute convert_attribute(const onnx::AttributeProto& a, const std::string
 
 // A Constant node's value in whichever attribute form it uses; false for forms we do not need
 // (sparse tensors, strings).
-bool constant_value(const OnnxNode& node, TensorFile& value) {
+bool constant_value(const OnnxNode& node, storage::TensorFile& value) {
   for (const auto& a : node.attributes) {
     if (a.name == "value" && a.type == OnnxAttribute::Type::Tensor) {
       value = a.tensor;
     } else if (a.name == "value_float") {
-      value = TensorFile{"", {}, {a.f}, {}, StoredType::F32};
+      value = storage::TensorFile{"", {}, {a.f}, {}, storage::StoredType::F32};
     } else if (a.name == "value_floats") {
-      value = TensorFile{"", {static_cast<int64_t>(a.floats.size())}, a.floats, {}, StoredType::F32};
+      value = storage::TensorFile{"", {static_cast<int64_t>(a.floats.size())}, a.floats, {}, storage::StoredType::F32};
     } else if (a.name == "value_int") {
-      value = TensorFile{"", {}, {static_cast<float>(a.i)}, {a.i}, StoredType::I64};
+      value = storage::TensorFile{"", {}, {static_cast<float>(a.i)}, {a.i}, storage::StoredType::I64};
     } else if (a.name == "value_ints") {
-      value = TensorFile{"", {static_cast<int64_t>(a.ints.size())}, {a.ints.begin(), a.ints.end()}, a.ints,
-                         StoredType::I64};
+      value = storage::TensorFile{"", {static_cast<int64_t>(a.ints.size())}, {a.ints.begin(), a.ints.end()}, a.ints,
+                         storage::StoredType::I64};
     } else {
       continue;
     }
@@ -269,7 +270,7 @@ OnnxModel parse_onnx_model(const void* data, size_t size, const std::string& nam
     for (const auto& a : n.attribute()) node.attributes.push_back(convert_attribute(a, what));
     if (node.op_type == "Constant" && (node.domain.empty() || node.domain == "ai.onnx")) {
       if (node.outputs.size() != 1) fail(ErrorCode::Format, what + ": a Constant needs exactly one output");
-      TensorFile value;
+      storage::TensorFile value;
       if (constant_value(node, value)) {
         value.name = node.outputs[0];
         m.constants[value.name] = std::move(value);
@@ -298,46 +299,6 @@ OnnxModel read_onnx_model(const std::string& path) {
 
 // ---- XFeat: the expected architecture and the graph walk that checks it ----
 
-const std::vector<XFeatLayerSpec>& xfeat_layer_specs() {
-  // docs/backbones.md#xfeat. Every layer has a bias (BatchNorm folded in) and pad = kernel / 2.
-  static const std::vector<XFeatLayerSpec> specs = {
-      //  name        in   out  k  stride relu
-      {"block1.0",    1,   4,   3, 1,     true},
-      {"block1.1",    4,   8,   3, 2,     true},
-      {"block1.2",    8,   8,   3, 1,     true},
-      {"block1.3",    8,   24,  3, 2,     true},
-      {"skip1",       1,   24,  1, 1,     false},  // after avgpool 4x4 stride 4 of the normalised image
-      {"block2.0",    24,  24,  3, 1,     true},   // on block1 + skip1
-      {"block2.1",    24,  24,  3, 1,     true},
-      {"block3.0",    24,  64,  3, 2,     true},
-      {"block3.1",    64,  64,  3, 1,     true},
-      {"block3.2",    64,  64,  1, 1,     true},   // -> x3, 1/8
-      {"block4.0",    64,  64,  3, 2,     true},
-      {"block4.1",    64,  64,  3, 1,     true},
-      {"block4.2",    64,  64,  3, 1,     true},   // -> x4, 1/16
-      {"block5.0",    64,  128, 3, 2,     true},
-      {"block5.1",    128, 128, 3, 1,     true},
-      {"block5.2",    128, 128, 3, 1,     true},
-      {"block5.3",    128, 64,  1, 1,     true},   // -> x5, 1/32
-      {"fusion.0",    64,  64,  3, 1,     true},   // on x3 + up(x4) + up(x5)
-      {"fusion.1",    64,  64,  3, 1,     true},
-      {"fusion.2",    64,  64,  1, 1,     false},  // -> the 64-d descriptors
-  };
-  return specs;
-}
-
-const ConvLayer& XFeatWeights::layer(const std::string& name) const {
-  for (const auto& l : layers)
-    if (l.name == name) return l;
-  fail(ErrorCode::InvalidArgument, "XFeat has no layer named '" + name + "'");
-}
-
-int64_t XFeatWeights::parameter_count() const {
-  int64_t n = 0;
-  for (const auto& l : layers) n += l.weight.numel() + l.bias.numel();
-  return n;
-}
-
 namespace {
 
 // A tensor on the descriptor path and what it is, for messages ("block3's output").
@@ -365,8 +326,8 @@ class XFeatMatcher {
         if (!in.empty()) consumers_[in].push_back(i);
   }
 
-  XFeatWeights run() {
-    XFeatWeights w;
+  weights::XFeatWeights run() {
+    weights::XFeatWeights w;
     const PathTensor image = graph_input();
     const PathTensor gray = channel_mean(image);
     const PathTensor norm = instance_norm(gray, w.instance_norm_epsilon);
@@ -417,10 +378,10 @@ class XFeatMatcher {
     return *found;
   }
 
-  const TensorFile& tensor_input(const OnnxNode& n, size_t i, const std::string& what) const {
-    const TensorFile* t = i < n.inputs.size() && !n.inputs[i].empty() ? m_.find_tensor(n.inputs[i]) : nullptr;
+  const storage::TensorFile& tensor_input(const OnnxNode& n, size_t i, const std::string& what) const {
+    const storage::TensorFile* t = i < n.inputs.size() && !n.inputs[i].empty() ? m_.find_tensor(n.inputs[i]) : nullptr;
     if (!t) refuse(what + " (node " + n.name + "): input " + std::to_string(i) + " is not a constant tensor");
-    if (t->dtype == StoredType::Other)
+    if (t->dtype == storage::StoredType::Other)
       refuse(what + " (node " + n.name + "): tensor '" + t->name + "' has an unsupported element type");
     return *t;
   }
@@ -449,8 +410,8 @@ class XFeatMatcher {
   PathTensor instance_norm(const PathTensor& gray, float& epsilon) const {
     const std::string what = "instance normalisation";
     const OnnxNode& n = reader(gray, "InstanceNormalization", what);
-    const TensorFile& scale = tensor_input(n, 1, what);
-    const TensorFile& bias = tensor_input(n, 2, what);
+    const storage::TensorFile& scale = tensor_input(n, 1, what);
+    const storage::TensorFile& bias = tensor_input(n, 2, what);
     if (scale.data != std::vector<float>{1.0f} || bias.data != std::vector<float>{0.0f})
       refuse(what + " (node " + n.name + "): expected no affine part (one channel, scale 1, bias 0), found scale " +
              scale.shape_str() + " bias " + bias.shape_str() +
@@ -555,11 +516,11 @@ class XFeatMatcher {
     return s;
   }
 
-  ConvLayer conv(const XFeatLayerSpec& spec, PathTensor& x) const {
+  weights::ConvLayer conv(const weights::LayerSpec& spec, PathTensor& x) const {
     const std::string what = std::string("layer ") + spec.name;
     const OnnxNode& n = reader(x, "Conv", what);
     const std::string at = what + " (node " + n.name + ")";
-    const TensorFile& weight = tensor_input(n, 1, what);
+    const storage::TensorFile& weight = tensor_input(n, 1, what);
     if (weight.shape.size() != 4) refuse(at + ": expected a 4-D weight, found " + weight.shape_str());
     const int64_t group = n.get_int("group", 1);
     const auto kernel = n.get_ints("kernel_shape", {weight.shape[2], weight.shape[3]});
@@ -580,11 +541,11 @@ class XFeatMatcher {
     if (found != expected) refuse(at + ": expected " + expected + ", found " + found);
 
     if (n.inputs.size() < 3 || n.inputs[2].empty()) refuse(at + ": expected a bias, found none");
-    const TensorFile& bias = tensor_input(n, 2, what);
+    const storage::TensorFile& bias = tensor_input(n, 2, what);
     if (bias.shape != std::vector<int64_t>{spec.out_channels})
       refuse(at + ": expected a bias of shape [" + std::to_string(spec.out_channels) + "], found " + bias.shape_str());
-    if (is_integer_type(weight.dtype) || is_integer_type(bias.dtype))
-      refuse(at + ": expected floating-point weights, found " + stored_type_name(weight.dtype));
+    if (storage::is_integer_type(weight.dtype) || storage::is_integer_type(bias.dtype))
+      refuse(at + ": expected floating-point weights, found " + storage::stored_type_name(weight.dtype));
 
     std::string out = n.outputs.at(0);
     if (spec.relu) {
@@ -596,14 +557,14 @@ class XFeatMatcher {
       refuse(at + ": expected no ReLU after the conv, found its output read by " + readers(out));
     }
     x = {out, std::string(spec.name) + "'s output"};
-    return ConvLayer{spec.name, weight, bias, spec.stride, pad, spec.relu};
+    return weights::ConvLayer{spec.name, weight, bias, spec.stride, pad, spec.relu};
   }
 
   // All table rows of `block` ("block3" matches block3.0, block3.1, ...; "skip1" matches itself),
   // chained from `x`; returns the block's output.
-  PathTensor convs(const std::string& block, PathTensor x, XFeatWeights& w) const {
+  PathTensor convs(const std::string& block, PathTensor x, weights::XFeatWeights& w) const {
     bool any = false;
-    for (const auto& spec : xfeat_layer_specs()) {
+    for (const auto& spec : weights::xfeat_layer_specs()) {
       const std::string name = spec.name;
       if (name != block && name.rfind(block + ".", 0) != 0) continue;
       w.layers.push_back(conv(spec, x));
@@ -620,7 +581,7 @@ class XFeatMatcher {
 
 }  // namespace
 
-XFeatWeights extract_xfeat_weights(const OnnxModel& model) {
+weights::XFeatWeights extract_xfeat_weights(const OnnxModel& model) {
   try {
     return XFeatMatcher(model).run();
   } catch (const Error& e) {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "io/conv_weights.h"
-#include "io/tensor_file.h"
+#include "weights/conv_weights.h"
+#include "storage/tensor_file.h"
 
 namespace focustune::io {
 
@@ -23,7 +23,7 @@ struct OnnxAttribute {
   std::vector<float> floats;
   std::vector<int64_t> ints;
   std::vector<std::string> strings;
-  TensorFile tensor;  // Type::Tensor only
+  storage::TensorFile tensor;  // Type::Tensor only
 };
 
 const char* onnx_attribute_type_name(OnnxAttribute::Type t);
@@ -54,13 +54,13 @@ struct OnnxModel {
   int64_t opset = 0;  // of the default ("" / "ai.onnx") domain
   std::string producer;
   std::vector<OnnxNode> nodes;              // in graph order
-  std::vector<TensorFile> initializers;     // in file order
-  std::map<std::string, TensorFile> constants;  // Constant nodes' values, by output name
+  std::vector<storage::TensorFile> initializers;     // in file order
+  std::map<std::string, storage::TensorFile> constants;  // Constant nodes' values, by output name
   std::vector<OnnxValueInfo> inputs;        // graph inputs that are not initialisers
   std::vector<OnnxValueInfo> outputs;
 
   // An initialiser or a Constant node's value by tensor name; nullptr when neither.
-  const TensorFile* find_tensor(const std::string& name) const;
+  const storage::TensorFile* find_tensor(const std::string& name) const;
 };
 
 // Error(Io) when the file cannot be read, Error(Format) when it is not a well-formed ONNX model
@@ -72,33 +72,11 @@ OnnxModel parse_onnx_model(const void* data, size_t size, const std::string& nam
 
 // ---- XFeat ----
 
-// One row of the expected architecture (pad = kernel / 2 throughout).
-struct XFeatLayerSpec {
-  const char* name;  // "block3.0": XFeat's module names, block_fusion shortened to fusion
-  int in_channels, out_channels, kernel, stride;
-  bool relu;  // a ReLU follows the convolution
-};
-// block1.0-3, skip1, block2.0-1, block3.0-2, block4.0-2, block5.0-3, fusion.0-2, in that order.
-const std::vector<XFeatLayerSpec>& xfeat_layer_specs();
-
-// The descriptor path of XFeat, as the graph computes it:
-//   g = mean over RGB; n = InstanceNorm(g, epsilon), no affine
-//   x1 = block1(n) + skip1(avgpool4x4(n)); x2 = block2(x1)
-//   x3 = block3(x2); x4 = block4(x3); x5 = block5(x4)
-//   out = fusion(x3 + up(x4) + up(x5)), up = bilinear, align_corners = false, to x3's size
-// `layers` in xfeat_layer_specs() order.
-struct XFeatWeights : BackboneWeights {
-  std::string descriptor_output;  // the graph output the fusion block writes
-
-  const ConvLayer& layer(const std::string& name) const;  // Error(InvalidArgument) if unknown
-  int64_t parameter_count() const;
-};
-
 // Walks the graph from its input along the descriptor path and checks every node against the
 // table; the first difference is an Error(Format) like
 //   "xfeat.onnx: layer block3.0 (node Conv_21): expected conv 24->64 3x3 stride 2 pad 1, found conv 24->32 3x3 stride 2 pad 1".
 // Nodes off the path (the keypoint and heatmap heads) are ignored.
-XFeatWeights extract_xfeat_weights(const OnnxModel& model);
-inline XFeatWeights load_xfeat_onnx(const std::string& path) { return extract_xfeat_weights(read_onnx_model(path)); }
+weights::XFeatWeights extract_xfeat_weights(const OnnxModel& model);
+inline weights::XFeatWeights load_xfeat_onnx(const std::string& path) { return extract_xfeat_weights(read_onnx_model(path)); }
 
 }  // namespace focustune::io

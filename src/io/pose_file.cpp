@@ -3,9 +3,9 @@
 #include <Eigen/Geometry>
 #include <cstdio>
 
-#include "io/atomic_file.h"
-#include "io/sfm_model.h"
-#include "io/text_lines.h"
+#include "storage/atomic_file.h"
+#include "scene/sfm_model.h"
+#include "storage/text_lines.h"
 
 namespace focustune::io {
 
@@ -39,23 +39,23 @@ std::string format_localization(const std::string& name, const geometry::Pose& c
 void write_pose_file(const std::string& path, const std::vector<PoseRecord>& records) {
   std::string text;
   for (const PoseRecord& r : records) text += format_pose_record(r) + "\n";
-  write_file_atomically(path, text);
+  storage::write_file_atomically(path, text);
 }
 
 std::vector<PoseRecord> read_pose_file_ace(const std::string& path) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   std::vector<PoseRecord> out;
   while (lines.next_data()) {
-    Fields f(lines);
+    storage::Fields f(lines);
     PoseRecord r;
     r.name = std::string(f.token("the frame name"));
     Eigen::Vector4d q;
     for (int k = 0; k < 4; ++k) q[k] = f.number("a quaternion component");
     Eigen::Vector3d t;
     for (int k = 0; k < 3; ++k) t[k] = f.number("a translation component");
-    const std::string problem = quaternion_norm_problem(q);
+    const std::string problem = scene::quaternion_norm_problem(q);
     if (!problem.empty()) lines.fail(problem);
-    r.camera_to_world = pose_from_world_to_camera(q, t);
+    r.camera_to_world = scene::pose_from_world_to_camera(q, t);
     r.rotation_error_deg = f.number("the rotation error");
     r.translation_error_m = f.number("the translation error");
     const uint64_t inl = f.count("the inlier count");

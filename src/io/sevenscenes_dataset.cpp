@@ -7,7 +7,7 @@
 
 #include "common/error.h"
 #include "io/ace_dataset.h"
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 
 namespace focustune::io {
 
@@ -25,10 +25,10 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 }  // namespace
 
 std::vector<std::string> read_7scenes_split_file(const std::string& path) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   std::vector<std::string> out;
   while (lines.next_data()) {
-    Fields f(lines);
+    storage::Fields f(lines);
     const std::string_view t = f.token("a sequence name");
     f.expect_end("the sequence name");
     constexpr std::string_view kPrefix = "sequence";
@@ -47,7 +47,7 @@ std::vector<std::string> read_7scenes_split_file(const std::string& path) {
   return out;
 }
 
-Dataset read_7scenes_sequences(const std::string& scene_dir, const std::vector<std::string>& sequences) {
+scene::Dataset read_7scenes_sequences(const std::string& scene_dir, const std::vector<std::string>& sequences) {
   const fs::path root = scene_dir;
   std::error_code ec;
   if (!fs::is_directory(root, ec)) fail(ErrorCode::Io, "7-Scenes scene '" + scene_dir + "' is not a folder");
@@ -61,7 +61,7 @@ Dataset read_7scenes_sequences(const std::string& scene_dir, const std::vector<s
     if (seqs.empty()) fail(ErrorCode::Io, "7-Scenes scene '" + scene_dir + "' has no seq-* folders");
   }
 
-  Dataset ds;
+  scene::Dataset ds;
   ds.root = scene_dir;
   for (const std::string& seq : seqs) {
     const fs::path dir = root / seq;
@@ -78,7 +78,7 @@ Dataset read_7scenes_sequences(const std::string& scene_dir, const std::vector<s
       const fs::path pose = dir / (stem + kPoseSuffix);
       if (!fs::is_regular_file(pose, ec))
         fail(ErrorCode::Format, "7-Scenes: frame '" + (dir / name).string() + "' has no pose file '" + pose.string() + "'");
-      Frame fr;
+      scene::Frame fr;
       fr.name = seq + "/" + name;
       fr.image_path = (dir / name).string();
       fr.camera_to_world = read_pose_file(pose.string());
@@ -87,7 +87,7 @@ Dataset read_7scenes_sequences(const std::string& scene_dir, const std::vector<s
       ds.frames.push_back(std::move(fr));
     }
   }
-  std::sort(ds.frames.begin(), ds.frames.end(), [](const Frame& a, const Frame& b) { return a.name < b.name; });
+  std::sort(ds.frames.begin(), ds.frames.end(), [](const scene::Frame& a, const scene::Frame& b) { return a.name < b.name; });
   return ds;
 }
 

@@ -48,12 +48,12 @@ std::vector<std::string> keys_of(const std::vector<std::string>& names, F key) {
 
 }  // namespace
 
-SfmMatch match_frames_to_sfm(const Dataset& dataset, const SfmModel& model, size_t min_matched) {
+SfmMatch match_frames_to_sfm(const scene::Dataset& dataset, const scene::SfmModel& model, size_t min_matched) {
   std::vector<std::string> frames, images;
   frames.reserve(dataset.frames.size());
-  for (const Frame& f : dataset.frames) frames.push_back(normalised(f.name));
+  for (const scene::Frame& f : dataset.frames) frames.push_back(normalised(f.name));
   images.reserve(model.images.size());
-  for (const SfmImage& im : model.images) images.push_back(normalised(im.name));
+  for (const scene::SfmImage& im : model.images) images.push_back(normalised(im.name));
 
   SfmMatch m;
   m.model_image_of_frame.assign(frames.size(), -1);
@@ -98,22 +98,22 @@ SfmMatch match_frames_to_sfm(const Dataset& dataset, const SfmModel& model, size
   return m;
 }
 
-void intrinsics_from_sfm(Dataset& dataset, const SfmModel& model, const SfmMatch& match, double focal_scale) {
+void intrinsics_from_sfm(scene::Dataset& dataset, const scene::SfmModel& model, const SfmMatch& match, double focal_scale) {
   if (match.model_image_of_frame.size() != dataset.frames.size())
     fail(ErrorCode::InvalidArgument, "intrinsics_from_sfm: the match has " +
                                          std::to_string(match.model_image_of_frame.size()) + " frames, the dataset " +
                                          std::to_string(dataset.frames.size()));
   if (!(focal_scale > 0)) fail(ErrorCode::InvalidArgument, "intrinsics_from_sfm: focal_scale must be positive");
   for (size_t f = 0; f < dataset.frames.size(); ++f) {
-    Frame& fr = dataset.frames[f];
+    scene::Frame& fr = dataset.frames[f];
     const int32_t i = match.model_image_of_frame[f];
     if (i < 0 || static_cast<size_t>(i) >= model.images.size())
       fail(ErrorCode::InvalidArgument, "intrinsics_from_sfm: frame '" + fr.name + "' has no image in SfM model '" +
                                            model.path + "'");
-    const SfmImage& im = model.images[static_cast<size_t>(i)];
+    const scene::SfmImage& im = model.images[static_cast<size_t>(i)];
     if (im.camera < 0 || static_cast<size_t>(im.camera) >= model.cameras.size())
       fail(ErrorCode::InvalidArgument, "intrinsics_from_sfm: model image '" + im.name + "' has no camera");
-    const SfmCamera& cam = model.cameras[static_cast<size_t>(im.camera)];
+    const scene::SfmCamera& cam = model.cameras[static_cast<size_t>(im.camera)];
     fr.K = {cam.K.fx * focal_scale, cam.K.fy * focal_scale, 0, 0};
     fr.principal_point_is_centre = !cam.principal_point_known;
     if (cam.principal_point_known) {

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/dataset.h"
-#include "io/sfm_model.h"
+#include "scene/dataset.h"
+#include "scene/sfm_model.h"
 
 namespace focustune::io {
 
@@ -25,12 +25,12 @@ struct SfmMatch {
 // they are unique among both the frames and the model images (an ambiguous basename is not a
 // match). Error(InvalidArgument) when fewer than `min_matched` frames match, saying how many
 // did and giving an example name from each side.
-SfmMatch match_frames_to_sfm(const Dataset& dataset, const SfmModel& model, size_t min_matched = 1);
+SfmMatch match_frames_to_sfm(const scene::Dataset& dataset, const scene::SfmModel& model, size_t min_matched = 1);
 
 // Sets each frame's intrinsics from its matched model image's camera (Cambridge: the NVM
 // focal lengths), scaled by `focal_scale` (the dataset images' size over the model's). An
 // unknown principal point stays unknown (principal_point_is_centre). Error(InvalidArgument)
 // naming the first frame without a match.
-void intrinsics_from_sfm(Dataset& dataset, const SfmModel& model, const SfmMatch& match, double focal_scale = 1.0);
+void intrinsics_from_sfm(scene::Dataset& dataset, const scene::SfmModel& model, const SfmMatch& match, double focal_scale = 1.0);
 
 }  // namespace focustune::io

@@ -16,14 +16,14 @@ namespace focustune::io {
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "storages are read as little-endian bytes in place");
 
-const TensorFile* StateDict::find(const std::string& name) const {
+const storage::TensorFile* StateDict::find(const std::string& name) const {
   for (const auto& t : tensors)
     if (t.name == name) return &t;
   return nullptr;
 }
 
-const TensorFile& StateDict::at(const std::string& name) const {
-  const TensorFile* t = find(name);
+const storage::TensorFile& StateDict::at(const std::string& name) const {
+  const storage::TensorFile* t = find(name);
   if (!t) fail(ErrorCode::Format, path + ": no tensor named '" + name + "'");
   return *t;
 }
@@ -117,7 +117,7 @@ class ZipArchive {
 // ---- pickle values ----
 
 struct Storage {
-  StoredType type = StoredType::F32;
+  storage::StoredType type = storage::StoredType::F32;
   size_t element_bytes = 4;
   int64_t numel = 0;
   std::shared_ptr<const std::string> bytes;
@@ -135,7 +135,7 @@ struct Value {
   std::vector<ValuePtr> items;  // Tuple, List
   std::vector<std::pair<ValuePtr, ValuePtr>> entries;  // Dict, in insertion order
   Storage storage;
-  std::shared_ptr<TensorFile> tensor;
+  std::shared_ptr<storage::TensorFile> tensor;
 };
 
 const char* kind_name(Value::Kind k) {
@@ -162,16 +162,16 @@ ValuePtr new_value(Value::Kind k) {
 }
 
 struct StorageKind {
-  StoredType type;
+  storage::StoredType type;
   size_t bytes;
 };
 
 // The globals a state_dict needs; anything else is refused before it could mean anything.
 const std::map<std::string, StorageKind>& storage_globals() {
   static const std::map<std::string, StorageKind> m = {
-      {"torch.FloatStorage", {StoredType::F32, 4}},  {"torch.HalfStorage", {StoredType::F16, 2}},
-      {"torch.BFloat16Storage", {StoredType::BF16, 2}}, {"torch.DoubleStorage", {StoredType::F64, 8}},
-      {"torch.LongStorage", {StoredType::I64, 8}},   {"torch.IntStorage", {StoredType::I32, 4}},
+      {"torch.FloatStorage", {storage::StoredType::F32, 4}},  {"torch.HalfStorage", {storage::StoredType::F16, 2}},
+      {"torch.BFloat16Storage", {storage::StoredType::BF16, 2}}, {"torch.DoubleStorage", {storage::StoredType::F64, 8}},
+      {"torch.LongStorage", {storage::StoredType::I64, 8}},   {"torch.IntStorage", {storage::StoredType::I32, 4}},
   };
   return m;
 }
@@ -182,17 +182,17 @@ const char* const kRebuildParameter = "torch._utils._rebuild_parameter";
 float element(const Storage& s, int64_t index, int64_t* exact) {
   const char* p = s.bytes->data() + static_cast<size_t>(index) * s.element_bytes;
   switch (s.type) {
-    case StoredType::F32: {
+    case storage::StoredType::F32: {
       float v;
       std::memcpy(&v, p, 4);
       return v;
     }
-    case StoredType::F16: {
+    case storage::StoredType::F16: {
       uint16_t h;
       std::memcpy(&h, p, 2);
       return half_to_float(h);
     }
-    case StoredType::BF16: {
+    case storage::StoredType::BF16: {
       uint16_t h;
       std::memcpy(&h, p, 2);
       const uint32_t x = static_cast<uint32_t>(h) << 16;
@@ -200,22 +200,22 @@ float element(const Storage& s, int64_t index, int64_t* exact) {
       std::memcpy(&v, &x, 4);
       return v;
     }
-    case StoredType::F64: {
+    case storage::StoredType::F64: {
       double v;
       std::memcpy(&v, p, 8);
       return static_cast<float>(v);
     }
-    case StoredType::I64: {
+    case storage::StoredType::I64: {
       std::memcpy(exact, p, 8);
       return static_cast<float>(*exact);
     }
-    case StoredType::I32: {
+    case storage::StoredType::I32: {
       int32_t v;
       std::memcpy(&v, p, 4);
       *exact = v;
       return static_cast<float>(v);
     }
-    case StoredType::Other: break;
+    case storage::StoredType::Other: break;
   }
   return 0.0f;
 }
@@ -375,7 +375,7 @@ class Unpickler {
     // Checked by division too: the product wraps around for an absurd numel.
     if (bytes->size() != need || bytes->size() / kind->second.bytes != static_cast<size_t>(numel))
       bad("storage '" + key + "' holds " + std::to_string(bytes->size()) + " bytes, its " + std::to_string(numel) + " " +
-          stored_type_name(kind->second.type) + " elements need " + std::to_string(numel) + " x " +
+          storage::stored_type_name(kind->second.type) + " elements need " + std::to_string(numel) + " x " +
           std::to_string(kind->second.bytes));
     ValuePtr v = make(Value::Kind::Storage);
     v->storage = Storage{kind->second.type, kind->second.bytes, numel, bytes};
@@ -402,10 +402,10 @@ class Unpickler {
     const std::vector<int64_t> size = int_tuple(args[2], "size");
     const std::vector<int64_t> stride = int_tuple(args[3], "stride");
     if (size.size() != stride.size()) bad("tensor size and stride have different ranks");
-    auto t = std::make_shared<TensorFile>();
+    auto t = std::make_shared<storage::TensorFile>();
     t->shape = size;
     t->dtype = st.type;
-    const int64_t numel = checked_numel(size, path_ + ": tensor");
+    const int64_t numel = storage::checked_numel(size, path_ + ": tensor");
     // Only a broadcast view (stride 0) has more elements than its storage; the cap keeps a corrupt
     // size from turning into a huge allocation.
     if (numel > (int64_t{1} << 31)) bad("tensor of " + std::to_string(numel) + " elements is too large");
@@ -416,16 +416,16 @@ class Unpickler {
       int64_t last = offset;
       for (size_t d = 0; d < size.size(); ++d) {
         if (stride[d] < 0) bad("negative strides are not supported");
-        if (size[d] > 1 && stride[d] > st.numel) bad("tensor stride " + shape_string(stride) + " leaves its storage");
+        if (size[d] > 1 && stride[d] > st.numel) bad("tensor stride " + storage::shape_string(stride) + " leaves its storage");
         last += (size[d] - 1) * stride[d];
       }
       if (last >= st.numel)
-        bad("tensor view (offset " + std::to_string(offset) + ", size " + shape_string(size) + ", stride " +
-            shape_string(stride) + ") reaches element " + std::to_string(last) + " of a storage of " +
+        bad("tensor view (offset " + std::to_string(offset) + ", size " + storage::shape_string(size) + ", stride " +
+            storage::shape_string(stride) + ") reaches element " + std::to_string(last) + " of a storage of " +
             std::to_string(st.numel));
     }
     t->data.resize(static_cast<size_t>(numel));
-    if (is_integer_type(st.type)) t->int_data.resize(static_cast<size_t>(numel));
+    if (storage::is_integer_type(st.type)) t->int_data.resize(static_cast<size_t>(numel));
     // Odometer over the index in C order: works for any strides, contiguous or not.
     std::vector<int64_t> idx(size.size(), 0);
     int64_t src = offset;
@@ -626,7 +626,7 @@ StateDict read_torch_state_dict(const std::string& path) {
       fail(ErrorCode::Format, path + ": a state_dict key is a " + std::string(kind_name(key->kind)) + ", expected a string");
     if (value->kind != Value::Kind::Tensor)
       fail(ErrorCode::Format, path + ": entry '" + key->s + "' is a " + kind_name(value->kind) + ", expected a tensor");
-    TensorFile t = *value->tensor;
+    storage::TensorFile t = *value->tensor;
     t.name = key->s;
     dict.tensors.push_back(std::move(t));
   }
@@ -639,11 +639,11 @@ std::string state_dict_mismatch(const StateDict& dict, const std::vector<Expecte
   std::string missing, extra, shapes;
   const auto add = [](std::string& list, const std::string& item) { list += (list.empty() ? "" : ", ") + item; };
   for (const auto& e : expected) {
-    const TensorFile* t = dict.find(e.name);
+    const storage::TensorFile* t = dict.find(e.name);
     if (!t)
       add(missing, e.name);
     else if (t->shape != e.shape)
-      add(shapes, e.name + " is " + t->shape_str() + ", expected " + shape_string(e.shape));
+      add(shapes, e.name + " is " + t->shape_str() + ", expected " + storage::shape_string(e.shape));
   }
   for (const auto& t : dict.tensors) {
     bool known = false;

@@ -5,16 +5,16 @@
 #include <string>
 #include <vector>
 
-#include "io/tensor_file.h"
+#include "storage/tensor_file.h"
 
 namespace focustune::io {
 
 struct StateDict {
   std::string path;                // for messages
-  std::vector<TensorFile> tensors;  // in the order the dict was saved
+  std::vector<storage::TensorFile> tensors;  // in the order the dict was saved
 
-  const TensorFile* find(const std::string& name) const;
-  const TensorFile& at(const std::string& name) const;  // Error(Format) naming the file and the tensor
+  const storage::TensorFile* find(const std::string& name) const;
+  const storage::TensorFile& at(const std::string& name) const;  // Error(Format) naming the file and the tensor
 };
 
 // Error(Io) when the file cannot be read; Error(Format) naming the file (and the pickle opcode or

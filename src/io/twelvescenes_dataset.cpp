@@ -7,7 +7,7 @@
 
 #include "common/error.h"
 #include "io/ace_dataset.h"
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 
 namespace focustune::io {
 
@@ -28,7 +28,7 @@ bool parse_u64(std::string_view s, uint64_t& v) {
 }
 
 // "key = value..." -> the key, and `f` left at the first value.
-std::string_view key_of(Fields& f) {
+std::string_view key_of(storage::Fields& f) {
   const std::string_view key = f.token("a key");
   if (f.at_end() || f.token("'='") != "=") return {};
   return key;
@@ -37,9 +37,9 @@ std::string_view key_of(Fields& f) {
 // The tracker marks a lost frame by writing inf or nan into its pose (printf spells them "inf",
 // "-nan", MSVC "1.#INF"): such a file is a skipped frame, not a broken one.
 bool has_non_finite_token(const std::string& path) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   while (lines.next_data()) {
-    Fields f(lines);
+    storage::Fields f(lines);
     while (!f.at_end()) {
       std::string t(f.token("a value"));
       for (char& c : t) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -52,11 +52,11 @@ bool has_non_finite_token(const std::string& path) {
 }  // namespace
 
 TwelveScenesCalibration read_12scenes_info(const std::string& path) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   TwelveScenesCalibration c;
   bool have_k = false;
   while (lines.next_data()) {
-    Fields f(lines);
+    storage::Fields f(lines);
     const std::string_view key = key_of(f);
     if (key == "m_colorWidth" || key == "m_colorHeight") {
       const uint64_t v = f.count(std::string(key).c_str());
@@ -81,9 +81,9 @@ TwelveScenesCalibration read_12scenes_info(const std::string& path) {
 }
 
 FrameRange read_12scenes_split_file(const std::string& path) {
-  TextLines lines(path);
+  storage::TextLines lines(path);
   if (!lines.next_data()) fail(ErrorCode::Format, path + ": the file is empty, expected 'sequence0 [frames=N] ...'");
-  Fields f(lines);
+  storage::Fields f(lines);
   const std::string_view seq = f.token("the sequence name");
   if (seq != "sequence0") lines.fail("expected 'sequence0' (the test sequence) first, found '" + std::string(seq.substr(0, 40)) + "'");
   // "[frames=357]  [start=0 ; end=356]": key=value tokens, brackets and ';' as separators.
@@ -143,7 +143,7 @@ TwelveScenes read_12scenes(const std::string& scene_dir) {
       (is_test ? out.skipped_test : out.skipped_train).push_back(name);
       continue;
     }
-    Frame fr;
+    scene::Frame fr;
     fr.name = name;
     fr.image_path = (data / name).string();
     fr.camera_to_world = read_pose_file(pose.string());

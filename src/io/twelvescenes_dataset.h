@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "io/dataset.h"
+#include "scene/dataset.h"
 
 namespace focustune::io {
 
@@ -33,7 +33,7 @@ struct FrameRange {
 FrameRange read_12scenes_split_file(const std::string& path);
 
 struct TwelveScenes {
-  Dataset train, test;  // frames with valid poses, sorted by name, K from info.txt
+  scene::Dataset train, test;  // frames with valid poses, sorted by name, K from info.txt
   // Frames whose pose file holds an infinite or NaN value (the tracker lost them): left out.
   std::vector<std::string> skipped_train, skipped_test;
   TwelveScenesCalibration calibration;

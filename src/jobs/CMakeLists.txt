@@ -1,2 +1,3 @@
-# What a user runs that spans mapping and localization (the map's debug point cloud).
-focustune_layer(jobs DEPENDS backbone common debug gpu io localize mapping)
+# What a user runs on files, over the runtime: mapping a scene folder (with --debug-dir),
+# evaluating a split, heads and weights from their files, the map's debug point cloud.
+focustune_layer(jobs DEPENDS backbone common debug eval gpu image io localize mapping pose scene)

@@ -1,7 +1,9 @@
 #pragma once
-// `focustune map` as a job: the mapping itself (mapping/map_scene.h), then, with a debug folder,
-// the learnt point cloud of the map just written (map_point_cloud.h), which localizes mapping
-// frames with it and so needs the localization layer that mapping never sees.
+// `focustune map` as a job: the inputs read from files (scene_inputs.h) and the weights from
+// their file, the mapping itself (mapping/map_scene.h) with --debug-dir's pictures
+// (map_debug_files.h), then, with a debug folder, the learnt point cloud of the map just written
+// (map_point_cloud.h), which localizes mapping frames with it and so needs the localization layer
+// that mapping never sees.
 #include <cstdint>
 
 #include "gpu/context.h"
@@ -14,8 +16,9 @@ struct MapJobStats {
   uint64_t debug_points = 0;  // in points.ply (with a debug folder)
 };
 
-// Errors as mapping::map_scene reports them; Error(Interrupted) from the point cloud leaves the
-// map written.
+// Error(InvalidArgument) when no scene folder, map file, weights or (for focus sampling) SfM
+// model is named; the readers' errors naming the file; then mapping::map_scene's.
+// Error(Interrupted) from the point cloud leaves the map written.
 MapJobStats map_scene(gpu::Context& ctx, const mapping::MapOptions& options);
 
 }  // namespace focustune::jobs

@@ -5,6 +5,7 @@
 #include "common/error.h"
 #include "debug/point_cloud.h"
 #include "io/image_file.h"
+#include "jobs/head_sources.h"
 #include "localize/localizer.h"
 
 namespace focustune::jobs {
@@ -16,10 +17,10 @@ std::vector<size_t> spaced_frames(size_t n, size_t count) {
   return idx;
 }
 
-uint64_t write_point_cloud(gpu::Context& ctx, const io::Dataset& frames, const PointCloudOptions& o,
+uint64_t write_point_cloud(gpu::Context& ctx, const scene::Dataset& frames, const PointCloudOptions& o,
                            const std::string& path) {
   localize::HeadSource source = localize::head_source_from_map(o.map);
-  localize::choose_backbone_weights(source, "", [&] { return o.backbone.weights; });
+  choose_backbone_weights(source, "", [&] { return o.backbone.weights; });
   source.backbone.precision = o.backbone.precision;
   localize::LocalizerOptions lo;
   lo.ransac.threshold_px = o.threshold_px;
@@ -29,7 +30,7 @@ uint64_t write_point_cloud(gpu::Context& ctx, const io::Dataset& frames, const P
     if (o.stop_requested && o.stop_requested())
       fail(ErrorCode::Interrupted, "map: interrupted while writing the debug point cloud; the map " + o.map +
                                        " was written, " + path + " was not");
-    const io::Frame& f = frames.frames[i];
+    const scene::Frame& f = frames.frames[i];
     const image::RgbaImage img = io::load_image(f.image_path);
     const geometry::Intrinsics K = f.intrinsics(img.width, img.height);
     localize::Localization loc = localizer.localize(img, K);

@@ -10,7 +10,7 @@
 
 #include "backbone/backbone.h"
 #include "gpu/context.h"
-#include "io/dataset.h"
+#include "scene/dataset.h"
 
 namespace focustune::jobs {
 
@@ -27,7 +27,7 @@ struct PointCloudOptions {
 std::vector<size_t> spaced_frames(size_t n, size_t count);
 
 // Writes the PLY and returns its number of points.
-uint64_t write_point_cloud(gpu::Context& ctx, const io::Dataset& frames, const PointCloudOptions& options,
+uint64_t write_point_cloud(gpu::Context& ctx, const scene::Dataset& frames, const PointCloudOptions& options,
                            const std::string& path);
 
 }  // namespace focustune::jobs

@@ -1,2 +1,2 @@
-# A query image to a pose: backbone, heads, RANSAC; evaluation against ground truth.
-focustune_layer(localize DEPENDS backbone common debug eval geometry gpu head image io map nn pose)
+# A query image to a pose: backbone, heads, RANSAC (evaluating a split is jobs's).
+focustune_layer(localize DEPENDS backbone common geometry gpu head image map nn pose)

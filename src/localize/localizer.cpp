@@ -5,7 +5,6 @@
 #include "common/error.h"
 #include "common/stopwatch.h"
 #include "gpu/scratch_buffer.h"
-#include "head/ace_head_file.h"
 #include "localize/head_inference.h"
 #include "map/map_file.h"
 #include "nn/ops/image_warp.h"
@@ -17,8 +16,9 @@ using Clock = SteadyClock;
 
 }  // namespace
 
-HeadSource head_source_from_map(const std::string& map_path) {
-  map::Map m = map::read_map(map_path);
+HeadSource head_source_from_map(const std::string& map_path) { return head_source_from_map(map::read_map(map_path), map_path); }
+
+HeadSource head_source_from_map(map::Map m, const std::string& map_path) {
   HeadSource s;
   s.heads = std::move(m.clusters);
   s.backbone.name = m.backbone;
@@ -26,28 +26,11 @@ HeadSource head_source_from_map(const std::string& map_path) {
   if (m.embedded_backbone) {
     s.backbone.in_memory = m.embedded_backbone->weights;
     s.backbone.weights = map_path + " (embedded backbone)";
+    s.embedded_weights = true;
   }
   s.gray = image::gray_mode_from_name(m.gray_mode).value_or(image::GrayMode::MeanRgb);
   s.height = m.image_height;
   s.origin = map_path;
-  return s;
-}
-
-void choose_backbone_weights(HeadSource& source, const std::string& given,
-                             const std::function<std::string()>& fallback) {
-  if (given.empty() && source.backbone.in_memory) return;
-  source.backbone.in_memory.reset();
-  source.backbone.weights = given.empty() ? fallback() : given;
-}
-
-HeadSource head_source_from_ace_head(const std::string& head_path, const std::string& backbone_name) {
-  HeadSource s;
-  s.heads.push_back(head::load_ace_head(head_path));
-  s.backbone.name = backbone_name;
-  // ACE's loader converts to gray with luma weights before its encoder (or XFeat).
-  s.gray = image::GrayMode::Luma;
-  s.height = kAceHeadHeight;
-  s.origin = head_path;
   return s;
 }
 
@@ -57,7 +40,7 @@ Localizer::Localizer(gpu::Context& ctx, const HeadSource& source, const Localize
   if (height_ < 8) fail(ErrorCode::InvalidArgument, "localize: the query height must be at least 8 rows");
   net_ = backbone::create_backbone(ctx, source.backbone);
   // A map's own embedded weights may be rounded to fp16, so their hash is not the mapping one.
-  if (source.backbone_hash && !source.backbone.in_memory && *source.backbone_hash != net_->weights_hash())
+  if (source.backbone_hash && !source.embedded_weights && *source.backbone_hash != net_->weights_hash())
     fail(ErrorCode::InvalidArgument, "localize: " + source.origin + " was made with other " + source.backbone.name +
                                          " weights than " + source.backbone.weights + " (weights hash differs)");
   for (const head::HeadParams& h : source.heads) {

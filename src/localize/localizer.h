@@ -15,6 +15,7 @@
 #include "geometry/camera.h"
 #include "gpu/context.h"
 #include "head/head_spec.h"
+#include "map/map_file.h"
 #include "image/gray_conversion.h"
 #include "image/image.h"
 #include "pose/ransac.h"
@@ -26,9 +27,9 @@ class HeadInference;
 // Everything that fixes what the heads expect as input.
 struct HeadSource {
   std::vector<head::HeadParams> heads;  // one per cluster, all on the same backbone features
-  // A map with embedded weights fills in `in_memory`; otherwise the caller fills in the weights
-  // file (and activation storage). use_weights_file() switches to a file.
+  // The backbone and its weights (in_memory): a map's embedded copy, or a file the tools read.
   backbone::BackboneOptions backbone;
+  bool embedded_weights = false;  // in_memory is the map's own copy (maybe fp16-rounded: no hash check)
   // Grayscale conversion the heads were trained with; unset: the backbone's own. ACE's XFeat
   // reference head needs Luma (its loader's grayscale); offset and scale stay the backbone's.
   std::optional<image::GrayMode> gray;
@@ -40,20 +41,11 @@ struct HeadSource {
 };
 
 // A focustune map: its heads, backbone name and hash (and weights, when embedded), gray conversion
-// and mapping height.
+// and mapping height. A map without embedded weights leaves backbone.in_memory empty: the tools
+// read a weights file into it (jobs/head_sources.h).
 HeadSource head_source_from_map(const std::string& map_path);
-
-// The weights a localizer uses: `given` when not empty (the user's choice wins, checked against
-// the map's hash), else the map's embedded ones, else `fallback()` (the default file). Drops the
-// embedded copy when a file is used.
-void choose_backbone_weights(HeadSource& source, const std::string& given,
-                             const std::function<std::string()>& fallback);
-// The rows ACE's code maps and queries at (its image_height), so the rows its heads expect.
-constexpr uint32_t kAceHeadHeight = 480;
-
-// ACE's head.pt (a single head), trained at kAceHeadHeight rows on luma gray; the backbone is the
-// caller's.
-HeadSource head_source_from_ace_head(const std::string& head_path, const std::string& backbone_name);
+// The same from a map in memory (just made, say); `origin` names it in messages.
+HeadSource head_source_from_map(map::Map map, const std::string& origin);
 
 struct LocalizerOptions {
   uint32_t height = 0;  // rows the query is resized to; 0: the source's height

@@ -1,2 +1,2 @@
 # The map file: heads, backbone identity and metadata.
-focustune_layer(map DEPENDS common head io)
+focustune_layer(map DEPENDS common head storage weights)

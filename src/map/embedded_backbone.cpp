@@ -15,7 +15,7 @@ namespace {
 // what would let a damaged header ask for more than the section holds before the check.
 constexpr uint32_t kMaxChannels = 1u << 16, kMaxKernel = 64, kMaxLayers = 4096;
 
-void put_values(io::ByteWriter& w, const io::TensorFile& t, bool fp16, const std::string& what) {
+void put_values(storage::ByteWriter& w, const storage::TensorFile& t, bool fp16, const std::string& what) {
   for (float x : t.data) {
     if (!std::isfinite(x)) fail(ErrorCode::InvalidArgument, "map: embedded backbone " + what + " holds a non-finite value");
     if (fp16) {
@@ -27,11 +27,11 @@ void put_values(io::ByteWriter& w, const io::TensorFile& t, bool fp16, const std
   }
 }
 
-io::TensorFile get_values(ByteReader& r, std::vector<int64_t> shape, bool fp16, const std::string& name) {
-  io::TensorFile t;
+storage::TensorFile get_values(ByteReader& r, std::vector<int64_t> shape, bool fp16, const std::string& name) {
+  storage::TensorFile t;
   t.name = name;
   t.shape = std::move(shape);
-  t.dtype = fp16 ? io::StoredType::F16 : io::StoredType::F32;
+  t.dtype = fp16 ? storage::StoredType::F16 : storage::StoredType::F32;
   const size_t n = size_t(t.numel()), bytes = fp16 ? 2 : 4;
   const char* p = r.take(n * bytes, ("the values of " + name).c_str());
   t.data.resize(n);
@@ -70,11 +70,11 @@ const char* backbone_embedding_help() {
 
 std::string encode_backbone_section(const EmbeddedBackbone& b) {
   if (!b.weights || b.weights->layers.empty()) fail(ErrorCode::InvalidArgument, "map: no backbone weights to embed");
-  io::ByteWriter w;
+  storage::ByteWriter w;
   w.u32(b.fp16 ? 1 : 0);
   w.f64(b.weights->instance_norm_epsilon);
   w.u32(uint32_t(b.weights->layers.size()));
-  for (const io::ConvLayer& l : b.weights->layers) {
+  for (const weights::ConvLayer& l : b.weights->layers) {
     const std::vector<int64_t>& s = l.weight.shape;
     if (s.size() != 4 || l.bias.shape != std::vector<int64_t>{s[0]} || l.weight.data.size() != size_t(l.weight.numel()) ||
         l.bias.data.size() != size_t(s[0]))
@@ -95,14 +95,14 @@ EmbeddedBackbone decode_backbone_section(ByteReader& r) {
   const uint32_t storage = r.u32();
   if (storage > 1) r.bad("unknown storage " + std::to_string(storage) + " of the embedded backbone");
   b.fp16 = storage == 1;
-  auto w = std::make_shared<io::BackboneWeights>();
+  auto w = std::make_shared<weights::BackboneWeights>();
   const double eps = r.f64();
   if (!(eps > 0 && eps < 1)) r.bad("implausible instance-norm epsilon of the embedded backbone");
   w->instance_norm_epsilon = float(eps);
   const uint32_t n = r.u32();
   if (n == 0 || n > kMaxLayers) r.bad("implausible layer count " + std::to_string(n) + " of the embedded backbone");
   for (uint32_t i = 0; i < n; ++i) {
-    io::ConvLayer l;
+    weights::ConvLayer l;
     l.name = r.str();
     l.stride = int(r.u32());
     l.pad = int(r.u32());

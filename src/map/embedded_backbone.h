@@ -12,8 +12,8 @@
 #include <utility>
 #include <vector>
 
-#include "io/binary_writer.h"
-#include "io/conv_weights.h"
+#include "storage/binary_writer.h"
+#include "weights/conv_weights.h"
 #include "map/byte_reader.h"
 
 namespace focustune::map {
@@ -26,7 +26,7 @@ const std::vector<std::pair<std::string, BackboneEmbedding>>& backbone_embedding
 const char* backbone_embedding_help();
 
 struct EmbeddedBackbone {
-  std::shared_ptr<const io::BackboneWeights> weights;
+  std::shared_ptr<const weights::BackboneWeights> weights;
   bool fp16 = true;  // stored rounded to fp16 (half the bytes); widened to fp32 when read
 };
 

@@ -7,8 +7,8 @@
 #include <iterator>
 
 #include "common/error.h"
-#include "io/atomic_file.h"
-#include "io/binary_writer.h"
+#include "storage/atomic_file.h"
+#include "storage/binary_writer.h"
 #include "map/byte_reader.h"
 #include "map/embedded_backbone.h"
 #include "common/half.h"
@@ -21,7 +21,7 @@ constexpr char kMagic[8] = {'F', 'T', 'M', 'A', 'P', 0, 0, 0};
 constexpr uint32_t kMeta = 0x4154454d, kHead = 0x44414548, kCluster = 0x54534c43;  // "META" "HEAD" "CLST"
 constexpr uint32_t kBackbone = 0x4e424b42;                                        // "BKBN"
 
-void section(io::ByteWriter& w, uint32_t tag, const std::string& payload) {
+void section(storage::ByteWriter& w, uint32_t tag, const std::string& payload) {
   w.u32(tag);
   w.u64(payload.size());
   w.raw(payload.data(), payload.size());
@@ -41,7 +41,7 @@ std::string encode_map(const Map& m) {
   for (const auto& c : m.clusters)
     if (!same_spec(c.spec, spec)) fail(ErrorCode::InvalidArgument, "map: the clusters' heads differ in configuration");
 
-  io::ByteWriter meta;
+  storage::ByteWriter meta;
   std::map<std::string, std::string> kv = m.metadata;
   kv["backbone"] = m.backbone;
   kv["backbone_hash"] = std::to_string(m.backbone_hash);
@@ -52,7 +52,7 @@ std::string encode_map(const Map& m) {
     meta.str(k);
     meta.str(v);
   }
-  io::ByteWriter hs;
+  storage::ByteWriter hs;
   hs.u32(spec.in_channels);
   hs.u32(spec.width);
   hs.u32(spec.blocks);
@@ -61,7 +61,7 @@ std::string encode_map(const Map& m) {
   hs.f64(spec.min_scale);
   hs.f64(spec.beta());
 
-  io::ByteWriter w;
+  storage::ByteWriter w;
   w.raw(kMagic, 8);
   w.u32(kMapVersion);
   w.u32(uint32_t(2 + m.clusters.size() + (m.embedded_backbone ? 1 : 0)));
@@ -71,7 +71,7 @@ std::string encode_map(const Map& m) {
   for (const auto& c : m.clusters) {
     if (const head::Layer* bad = head::first_non_finite_layer(c))
       fail(ErrorCode::InvalidArgument, "map: layer " + bad->name + " holds a non-finite weight");
-    io::ByteWriter cw;
+    storage::ByteWriter cw;
     for (int k = 0; k < 3; ++k) cw.f64(c.mean[k]);
     cw.u32(uint32_t(c.layers.size()));
     for (size_t i = 0; i < c.layers.size(); ++i) {
@@ -93,7 +93,7 @@ std::string encode_map(const Map& m) {
   return std::move(w.bytes());
 }
 
-void write_map(const std::string& path, const Map& map) { io::write_file_atomically(path, encode_map(map)); }
+void write_map(const std::string& path, const Map& map) { storage::write_file_atomically(path, encode_map(map)); }
 
 Map decode_map(const std::string& b, const std::string& name) {
   if (b.size() < 8 + 4 + 4 + 8 || std::memcmp(b.data(), kMagic, 8) != 0)
@@ -107,7 +107,7 @@ Map decode_map(const std::string& b, const std::string& name) {
     fail(ErrorCode::Format, name + ": map version " + std::to_string(version) + " is newer than this focustune (" +
                                 std::to_string(kMapVersion) + "); upgrade focustune");
   if (version == 0) r.bad("map version 0 is invalid");
-  if (io::fnv1a64(b.data(), body) != stored)
+  if (storage::fnv1a64(b.data(), body) != stored)
     fail(ErrorCode::Format, name + ": checksum mismatch: the file is damaged or truncated");
   const uint32_t sections = r.u32();
   Map m;

@@ -35,7 +35,7 @@ struct Map {
   std::optional<EmbeddedBackbone> embedded_backbone;
 };
 
-// Writes atomically (io/atomic_file.h); weights are rounded to fp16. Error(InvalidArgument) for an
+// Writes atomically (storage/atomic_file.h); weights are rounded to fp16. Error(InvalidArgument) for an
 // empty map or clusters with different specs; Error(Io) naming the path.
 void write_map(const std::string& path, const Map& map);
 std::string encode_map(const Map& map);

@@ -4,9 +4,7 @@
 
 #include "common/statistics.h"
 #include "common/stopwatch.h"
-#include "debug/map_pictures.h"
 #include "gpu/scratch_buffer.h"
-#include "io/image_file.h"
 #include "mapping/permutation.h"
 #include "mapping/sample_cells.h"
 #include "nn/ops/image_warp.h"
@@ -29,8 +27,8 @@ struct Visit {
 Visit visit_frame(gpu::Context& ctx, gpu::Stream& s, VisitScratch& b, const FillSources& src, uint32_t fi,
                   uint32_t pass, const FillOptions& fill, const SamplingOptions& sampling, uint64_t seed,
                   TrainingBuffer& buffer) {
-  const io::Frame& f = src.inputs.frames.frames[fi];
-  const image::RgbaImage img = io::load_image(f.image_path);
+  const scene::Frame& f = src.inputs.frames.frames[fi];
+  const image::RgbaImage img = src.inputs.images(fi);
   const image::Augmentation aug = image::sample_augmentation(fill.augmentation, seed, fi, pass);
   const image::WarpPlan plan =
       image::plan_warp(img.width, img.height, f.intrinsics(img.width, img.height), fill.height, aug);
@@ -61,11 +59,11 @@ Visit visit_frame(gpu::Context& ctx, gpu::Stream& s, VisitScratch& b, const Fill
   return {view, buffer.commit_visit()};
 }
 
-// The visit's picture (debug/map_pictures.h): its warped image, validity and mask downloaded
-// after its submit, with the cells the buffer drew.
-void picture_visit(gpu::Context& ctx, const std::string& path, const Visit& v, const image::GrayConversion& conversion,
-                   const VisitScratch& b, const TrainingBuffer& buffer) {
-  debug::MaskPicture p;
+// The visit's picture: its warped image, validity and mask downloaded after its submit, with the
+// cells the buffer drew.
+records::VisitPicture picture_visit(gpu::Context& ctx, const Visit& v, const image::GrayConversion& conversion,
+                           const VisitScratch& b, const TrainingBuffer& buffer) {
+  records::VisitPicture p;
   p.width = v.view.width;
   p.height = v.view.height;
   p.conversion = conversion;
@@ -78,7 +76,7 @@ void picture_visit(gpu::Context& ctx, const std::string& path, const Visit& v, c
   ctx.download(b.validity, p.validity.data(), px * 4);
   ctx.download(b.mask, p.mask.data(), VkDeviceSize(v.view.cells()) * 4);
   p.sampled = buffer.download_sampled_cells(v.stats.written);
-  debug::write_mask_picture(path, p);
+  return p;
 }
 
 uint64_t instances(const TrainingBuffers& buffers) {
@@ -96,7 +94,7 @@ bool all_full(const TrainingBuffers& buffers) {
 }  // namespace
 
 FillStats fill_buffers(gpu::Context& ctx, const FillSources& src, const FillOptions& fill,
-                       const SamplingOptions& sampling, uint64_t seed, const DebugOptions& debug,
+                       const SamplingOptions& sampling, uint64_t seed, MapObserver* observer,
                        const MapMonitor& monitor, TrainingBuffers& buffers) {
   FillStats st;
   const uint32_t frames = static_cast<uint32_t>(src.inputs.frames.frames.size());
@@ -115,9 +113,9 @@ FillStats fill_buffers(gpu::Context& ctx, const FillSources& src, const FillOpti
       const auto t_visit = SteadyClock::now();
       const Visit v = visit_frame(ctx, s, scratch, src, fi, pass, fill, sampling, seed, buffer);
       visit_seconds.push_back(seconds_since(t_visit));
-      if (!debug.dir.empty() && st.visits < debug.visits)
-        picture_visit(ctx, debug::mask_picture_path(debug.dir, st.visits, src.inputs.frames.frames[fi].name), v,
-                      src.net.gray_conversion(), scratch, buffer);
+      if (observer && observer->wants_visit(st.visits))
+        observer->on_visit(st.visits, src.inputs.frames.frames[fi],
+                           picture_visit(ctx, v, src.net.gray_conversion(), scratch, buffer));
       st.visits++;
       st.cells += v.view.cells();
       st.allowed_cells += v.stats.allowed;

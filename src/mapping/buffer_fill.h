@@ -10,6 +10,7 @@
 #include "mapping/focus_mask.h"
 #include "mapping/map_inputs.h"
 #include "mapping/map_monitor.h"
+#include "mapping/map_observer.h"
 #include "mapping/map_options.h"
 #include "mapping/training_buffer.h"
 
@@ -30,10 +31,10 @@ struct FillStats {
   double median_visit_seconds = 0;
 };
 
-// With debug.dir set, the first debug.visits visits are pictured (debug/map_pictures.h).
-// Error(Interrupted) when the monitor says stop; the loaders' errors for a frame that fails.
+// The visits the observer (may be null) wants are pictured for it. Error(Interrupted) when the
+// monitor says stop; the image source's errors for a frame that fails.
 FillStats fill_buffers(gpu::Context& ctx, const FillSources& sources, const FillOptions& fill,
-                       const SamplingOptions& sampling, uint64_t seed, const DebugOptions& debug,
+                       const SamplingOptions& sampling, uint64_t seed, MapObserver* observer,
                        const MapMonitor& monitor, TrainingBuffers& buffers);
 
 }  // namespace focustune::mapping

@@ -3,7 +3,7 @@
 #include <vector>
 
 #include "common/error.h"
-#include "io/npy.h"
+#include "storage/npy.h"
 
 namespace focustune::mapping {
 
@@ -14,16 +14,16 @@ void write_buffer_npy(const TrainingBuffer& buffer, const std::string& prefix) {
   if (table.size() >= (size_t(1) << 24))
     fail(ErrorCode::InvalidArgument, prefix + "_visits.npy: " + std::to_string(table.size()) +
                                          " visits do not fit float32 indices exactly");
-  io::write_npy(prefix + "_features.npy", {n, int64_t(buffer.channels())}, b.features);
-  io::write_npy(prefix + "_pixels.npy", {n, 2}, b.pixels);
-  io::write_npy(prefix + "_visits.npy", {n}, std::vector<float>(b.visits.begin(), b.visits.end()));
+  storage::write_npy(prefix + "_features.npy", {n, int64_t(buffer.channels())}, b.features);
+  storage::write_npy(prefix + "_pixels.npy", {n, 2}, b.pixels);
+  storage::write_npy(prefix + "_visits.npy", {n}, std::vector<float>(b.visits.begin(), b.visits.end()));
   std::vector<float> rows;
   rows.reserve(table.size() * 16);
   for (const VisitRecord& r : table) {
     rows.insert(rows.end(), r.camera_from_world, r.camera_from_world + 12);
     rows.insert(rows.end(), r.K, r.K + 4);
   }
-  io::write_npy(prefix + "_visit_table.npy", {int64_t(table.size()), 16}, rows);
+  storage::write_npy(prefix + "_visit_table.npy", {int64_t(table.size()), 16}, rows);
 }
 
 }  // namespace focustune::mapping

@@ -4,9 +4,9 @@
 #include <cstring>
 
 #include "common/error.h"
-#include "io/atomic_file.h"
-#include "io/binary_writer.h"
-#include "io/text_lines.h"
+#include "storage/atomic_file.h"
+#include "storage/binary_writer.h"
+#include "storage/text_lines.h"
 
 namespace focustune::mapping {
 
@@ -15,7 +15,7 @@ namespace {
 constexpr char kMagic[8] = {'F', 'T', 'C', 'K', 'P', 'T', 0, 0};
 
 template <class T>
-std::vector<T> read_array(io::BinaryReader& r, const char* what) {
+std::vector<T> read_array(storage::BinaryReader& r, const char* what) {
   const uint64_t n = r.read<uint64_t>(what);
   // Checked before allocating: a damaged count could ask for terabytes.
   if (n > r.remaining() / sizeof(T))
@@ -26,7 +26,7 @@ std::vector<T> read_array(io::BinaryReader& r, const char* what) {
   return v;
 }
 
-std::string read_string(io::BinaryReader& r, const char* what) {
+std::string read_string(storage::BinaryReader& r, const char* what) {
   const uint32_t n = r.read<uint32_t>(what);
   if (n > r.remaining()) r.fail(std::string(what) + " runs past the end");
   std::string s(n, '\0');
@@ -37,7 +37,7 @@ std::string read_string(io::BinaryReader& r, const char* what) {
 }  // namespace
 
 std::string encode_checkpoint(const MapCheckpoint& c) {
-  io::ByteWriter w;
+  storage::ByteWriter w;
   w.raw(kMagic, 8);
   w.u32(kCheckpointVersion);
   w.u32(uint32_t(c.settings.size()));
@@ -61,10 +61,10 @@ std::string encode_checkpoint(const MapCheckpoint& c) {
 }
 
 void write_checkpoint(const std::string& path, const MapCheckpoint& c) {
-  io::write_file_atomically(path, encode_checkpoint(c));
+  storage::write_file_atomically(path, encode_checkpoint(c));
 }
 
-MapCheckpoint read_checkpoint(const std::string& path) { return decode_checkpoint(io::read_whole_file(path), path); }
+MapCheckpoint read_checkpoint(const std::string& path) { return decode_checkpoint(storage::read_whole_file(path), path); }
 
 MapCheckpoint decode_checkpoint(std::string data, const std::string& path) {
   if (data.size() < 8 + 4 + 8 || std::memcmp(data.data(), kMagic, 8) != 0)
@@ -72,7 +72,7 @@ MapCheckpoint decode_checkpoint(std::string data, const std::string& path) {
   const size_t body = data.size() - 8;
   uint64_t stored;
   std::memcpy(&stored, data.data() + body, 8);
-  const uint64_t actual = io::fnv1a64(data.data(), body);
+  const uint64_t actual = storage::fnv1a64(data.data(), body);
   uint32_t version;
   std::memcpy(&version, data.data() + 8, 4);
   if (version > kCheckpointVersion)
@@ -80,7 +80,7 @@ MapCheckpoint decode_checkpoint(std::string data, const std::string& path) {
                                 " is newer than this focustune's (" + std::to_string(kCheckpointVersion) + ")");
   if (actual != stored) fail(ErrorCode::Format, path + ": checksum mismatch: the checkpoint is damaged or truncated");
   data.resize(body);
-  io::BinaryReader r(path, std::move(data));
+  storage::BinaryReader r(path, std::move(data));
   char magic[8];
   r.read_bytes(magic, 8, "the header");
   if (r.read<uint32_t>("the version") == 0) r.fail("checkpoint version 0 is invalid");

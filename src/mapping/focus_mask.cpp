@@ -25,7 +25,7 @@ CameraView warped_view(const image::WarpPlan& plan, const geometry::Pose& camera
   return v;
 }
 
-FocusSeeds::FocusSeeds(gpu::Context& ctx, const io::SfmModel& model) {
+FocusSeeds::FocusSeeds(gpu::Context& ctx, const scene::SfmModel& model) {
   const std::string op = "focus seeds";
   points_ = nn::checked_count(model.points.size(), op, "points");
   std::vector<float> xyz;
@@ -35,7 +35,7 @@ FocusSeeds::FocusSeeds(gpu::Context& ctx, const io::SfmModel& model) {
   if (xyz.empty()) xyz.assign(3, 0.0f);  // a buffer of size 0 cannot be bound
   std::vector<uint32_t> indices;
   first_.push_back(0);
-  for (const io::SfmImage& im : model.images) {
+  for (const scene::SfmImage& im : model.images) {
     for (uint32_t p : im.observed_points) {
       if (p >= points_)
         fail(ErrorCode::InvalidArgument, op + ": image '" + im.name + "' observes point " + std::to_string(p) +

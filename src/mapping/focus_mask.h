@@ -11,7 +11,7 @@
 #include "geometry/camera.h"
 #include "gpu/stream.h"
 #include "image/augment.h"
-#include "io/sfm_model.h"
+#include "scene/sfm_model.h"
 #include "mapping/sampling_options.h"
 
 namespace focustune::mapping {
@@ -33,7 +33,7 @@ CameraView warped_view(const image::WarpPlan& plan, const geometry::Pose& camera
 // The SfM model's points (fp32 xyz) and every image's observed point indices, uploaded once.
 class FocusSeeds {
  public:
-  FocusSeeds(gpu::Context& ctx, const io::SfmModel& model);
+  FocusSeeds(gpu::Context& ctx, const scene::SfmModel& model);
   uint32_t points() const { return points_; }
   size_t images() const { return first_.size() - 1; }
   uint32_t first_observation(size_t image) const { return first_.at(image); }

@@ -3,36 +3,36 @@
 #include <string>
 
 #include "common/error.h"
-#include "io/ace_dataset.h"
-#include "io/colmap_model.h"
-#include "io/image_file.h"
-#include "io/sfm_match.h"
 
 namespace focustune::mapping {
 
-io::Dataset read_mapping_frames(const InputOptions& input) {
-  io::Dataset scene = io::read_ace_split(input.scene);
-  if (input.max_frames > 0 && scene.frames.size() > input.max_frames) scene.frames.resize(input.max_frames);
-  return scene;
-}
-
-MapInputs read_map_inputs(const InputOptions& input, SamplingMode sampling, uint32_t clusters, uint64_t seed) {
-  MapInputs in;
-  in.frames = read_mapping_frames(input);
-  const size_t frames = in.frames.frames.size();
-  for (const io::Frame& f : in.frames.frames) io::check_image_decodes(f.image_path);
-  if (clusters > frames)
-    fail(ErrorCode::InvalidArgument, "map: " + std::to_string(clusters) + " clusters for " + std::to_string(frames) +
-                                         " mapping frames of " + input.scene);
-  std::vector<Eigen::Vector3d> centres;
-  for (const io::Frame& f : in.frames.frames) centres.push_back(f.camera_to_world.topRightCorner<3, 1>());
-  in.clustering = cluster_cameras(centres, clusters, seed);
-  in.model_image.assign(frames, -1);
-  if (sampling == SamplingMode::Focus) {
-    in.model = io::read_colmap_model(input.sfm);
-    // Every mapping frame needs its seeds; a frame the model lacks would silently sample nothing.
-    in.model_image = io::match_frames_to_sfm(in.frames, *in.model, frames).model_image_of_frame;
+MapInputs make_map_inputs(scene::Dataset frames, FrameImages images, std::optional<scene::SfmModel> model,
+                          std::vector<int32_t> model_image, uint32_t clusters, uint64_t seed,
+                          const std::string& origin) {
+  const size_t n = frames.frames.size();
+  if (n == 0) fail(ErrorCode::InvalidArgument, "map: " + origin + " has no mapping frame");
+  if (!images) fail(ErrorCode::InvalidArgument, "map: " + origin + ": no way to read the frames' images");
+  if (clusters > n)
+    fail(ErrorCode::InvalidArgument, "map: " + std::to_string(clusters) + " clusters for " + std::to_string(n) +
+                                         " mapping frames of " + origin);
+  if (model_image.empty()) model_image.assign(n, -1);
+  if (model_image.size() != n)
+    fail(ErrorCode::InvalidArgument, "map: " + origin + ": " + std::to_string(model_image.size()) +
+                                         " SfM image indices for " + std::to_string(n) + " frames");
+  for (size_t i = 0; i < n; ++i) {
+    const int32_t m = model_image[i];
+    if (m < -1 || (m >= 0 && (!model || size_t(m) >= model->images.size())))
+      fail(ErrorCode::InvalidArgument, "map: " + origin + ": frame " + std::to_string(i) + " points at SfM image " +
+                                           std::to_string(m) + ", which the model does not have");
   }
+  MapInputs in;
+  std::vector<Eigen::Vector3d> centres;
+  for (const scene::Frame& f : frames.frames) centres.push_back(f.camera_to_world.topRightCorner<3, 1>());
+  in.clustering = cluster_cameras(centres, clusters, seed);
+  in.frames = std::move(frames);
+  in.images = std::move(images);
+  in.model = std::move(model);
+  in.model_image = std::move(model_image);
   return in;
 }
 

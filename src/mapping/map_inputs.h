@@ -1,32 +1,37 @@
 #pragma once
-// Mapping's first step: the mapping frames, their split into clusters and, for focus sampling,
-// the SfM model with each frame's image in it. Everything is read and checked before any GPU
-// work, so a wrong folder, a frame that does not decode or a model that does not know a frame is
-// reported in seconds.
+// Mapping's inputs in memory: the posed frames, their split into clusters, each frame's image on
+// demand and, for focus sampling, the SfM model with each frame's image in it. The tools read
+// them from a scene folder and a COLMAP model (jobs/scene_inputs.h); an app hands them over
+// through the C API (ft_mapper).
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <vector>
 
-#include "io/dataset.h"
-#include "io/sfm_model.h"
+#include "image/image.h"
 #include "mapping/clusters.h"
-#include "mapping/map_options.h"
+#include "scene/dataset.h"
+#include "scene/sfm_model.h"
 
 namespace focustune::mapping {
 
+// Frame i's pixels, decoded when the fill reaches it (a scene's frames need not fit in memory).
+// Its errors are the fill's.
+using FrameImages = std::function<image::RgbaImage(uint32_t frame)>;
+
 struct MapInputs {
-  io::Dataset frames;     // sorted by name, InputOptions::max_frames applied
+  scene::Dataset frames;
+  FrameImages images;
   Clustering clustering;  // the head each frame feeds, and each head's mean camera centre
-  std::optional<io::SfmModel> model;  // focus sampling only
-  std::vector<int32_t> model_image;   // per frame: its image in `model`, -1 without a model
+  std::optional<scene::SfmModel> model;  // focus sampling only
+  std::vector<int32_t> model_image;      // per frame: its image in `model`, -1 without a model
 };
 
-// The split's frames, the first max_frames of them when set (also what the debug point cloud
-// localizes). Error(Io/Format) naming the folder or file.
-io::Dataset read_mapping_frames(const InputOptions& input);
-
-// Error(Io/Format) naming the folder, file or model; Error(InvalidArgument) when a frame's image
-// does not decode, there are more clusters than frames, or the model lacks a mapping frame.
-MapInputs read_map_inputs(const InputOptions& input, SamplingMode sampling, uint32_t clusters, uint64_t seed);
+// Clusters the frames' camera centres (clusters.h) and checks that everything fits together:
+// Error(InvalidArgument) for no frame, more clusters than frames, a model_image list of another
+// length or pointing outside the model. `origin` names the inputs in messages.
+MapInputs make_map_inputs(scene::Dataset frames, FrameImages images, std::optional<scene::SfmModel> model,
+                          std::vector<int32_t> model_image, uint32_t clusters, uint64_t seed,
+                          const std::string& origin);
 
 }  // namespace focustune::mapping

@@ -10,11 +10,9 @@
 #include "common/error.h"
 #include "common/statistics.h"
 #include "common/stopwatch.h"
-#include "debug/debug_dir.h"
-#include "debug/map_pictures.h"
+#include "storage/atomic_file.h"
 #include "mapping/buffer_budget.h"
 #include "mapping/buffer_fill.h"
-#include "mapping/buffer_npy.h"
 #include "mapping/map_inputs.h"
 #include "mapping/map_monitor.h"
 #include "mapping/map_settings.h"
@@ -112,18 +110,17 @@ bool training_diverged(double first_loss, double final_loss) {
   return !std::isfinite(final_loss) || final_loss > 10 * first_loss;
 }
 
-MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
+MappedScene map_scene(gpu::Context& ctx, const MapInputs& in, const MapOptions& o, MapObserver* observer) {
   check_map_options(o);
+  if (!o.backbone.in_memory)
+    fail(ErrorCode::InvalidArgument, "map: no backbone weights in memory (" + o.backbone.name + ")");
+  if (o.sampling.mode == SamplingMode::Focus && !in.model)
+    fail(ErrorCode::InvalidArgument, "map: --sampling focus needs an SfM model");
   const MapMonitor monitor(o);
-  const bool debug = !o.debug.dir.empty();
   MapStats st;
   const auto t_fill = SteadyClock::now();
-  const MapInputs in = read_map_inputs(o.input, o.sampling.mode, o.clusters, o.seed);
   st.images = in.frames.frames.size();
-  if (debug) debug::make_directory(o.debug.dir + "/masks");
-  backbone::BackboneOptions bo = o.backbone;
-  bo.in_memory = backbone::load_backbone_weights(bo);  // kept for the map to embed
-  const std::unique_ptr<backbone::Backbone> net = backbone::create_backbone(ctx, bo);
+  const std::unique_ptr<backbone::Backbone> net = backbone::create_backbone(ctx, o.backbone);
   std::optional<FocusSeeds> seeds;
   if (in.model) seeds.emplace(ctx, *in.model);
   const std::optional<MapCheckpoint> resumed = read_resume_checkpoint(o.checkpoint);
@@ -132,31 +129,32 @@ MapStats map_scene(gpu::Context& ctx, const MapOptions& o) {
   std::map<std::string, std::string> settings = resume_settings(ctx, o, in, *net, layout, resumed);
 
   TrainingBuffers buffers = make_buffers(ctx, layout, o.clusters);
-  const FillStats fill = fill_buffers(ctx, {in, *net, seeds ? &*seeds : nullptr}, o.fill, o.sampling, o.seed, o.debug,
-                                      monitor, buffers);
+  const FillStats fill = fill_buffers(ctx, {in, *net, seeds ? &*seeds : nullptr}, o.fill, o.sampling, o.seed,
+                                      observer, monitor, buffers);
   add_fill_stats(st, fill, buffers);
   refuse_empty_buffers(buffers, fill, o);
   st.fill_seconds = seconds_since(t_fill);
-  if (debug && o.debug.buffer)
-    for (uint32_t c = 0; c < o.clusters; ++c)
-      write_buffer_npy(*buffers[c], o.debug.dir + "/buffer" + std::to_string(c));
+  if (observer) observer->on_buffers_filled(buffers);
 
   std::vector<uint64_t> hashes;
   if (!o.checkpoint.file.empty()) hashes = buffer_hashes(buffers, resumed, o.checkpoint.file);
   const auto t_train = SteadyClock::now();
   TrainingCheckpoints checkpoints(o.checkpoint, resumed ? &*resumed : nullptr, std::move(settings), std::move(hashes));
-  std::vector<debug::TrainingRow> curve;
+  std::vector<records::TrainingRow> curve;
+  const bool rows = observer && observer->wants_training_rows();
   const TrainedHeads trained =
-      train_heads(ctx, buffers, in.clustering, o.training, o.seed, checkpoints, monitor, debug ? &curve : nullptr);
+      train_heads(ctx, buffers, in.clustering, o.training, o.seed, checkpoints, monitor, rows ? &curve : nullptr);
   add_training_stats(st, trained, in, buffers);
-  st.map_bytes = write_scene_map(o, *net, *bo.in_memory, trained, st);
+  MappedScene out;
+  out.map = make_scene_map(o, *net, *o.backbone.in_memory, trained, st);
+  const std::string bytes = map::encode_map(out.map);
+  if (!o.out.empty()) storage::write_file_atomically(o.out, bytes);
+  st.map_bytes = bytes.size();
   st.train_seconds = checkpoints.seconds_before() + seconds_since(t_train);
   checkpoints.remove();
-  if (debug) {
-    debug::write_training_curve(o.debug.dir + "/training.svg", curve);
-    debug::write_training_table(o.debug.dir + "/training.tsv", curve);
-  }
-  return st;
+  if (rows) observer->on_training_rows(curve);
+  out.stats = st;
+  return out;
 }
 
 }  // namespace focustune::mapping

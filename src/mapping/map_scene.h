@@ -2,22 +2,26 @@
 // Mapping one scene end to end (docs/method.md), as a pipeline of steps, each in its own file and
 // taking its group of the options (map_options.h):
 //
-//   read the inputs      map_inputs.h      frames, clusters, the SfM model; checked before any GPU work
+//   the inputs           map_inputs.h      frames and their images, clusters, the SfM model (in memory)
 //   plan the buffers     buffer_budget.h   what fits in GPU memory; a checkpoint to go on from (resume.h)
 //   fill                 buffer_fill.h     augmented visits -> backbone -> focus mask -> sampled cells
 //   train each head      train_heads.h     ACE's training, one head per cluster, checkpointed
 //   write the map        scene_map.h       heads, backbone identity, metadata
-//   debug output         --debug-dir       mask pictures (fill), training curve, buffers as .npy
+//   debug output         map_observer.h    what --debug-dir pictures (the tools write the files)
 //
 // With clusters > 1 the mapping cameras are split by hierarchical k-means (clusters.h) and each
 // cluster gets its own buffer and head, with the cluster's mean camera centre as the head's mean.
 // The fill is shared: one pass over the frames, each visit's features going into its cluster's
-// buffer, instead of one full mapping run per cluster as the reference does. The learnt point
-// cloud of --debug-dir needs a localizer, so jobs/map_job.h makes it once the map is written.
+// buffer, instead of one full mapping run per cluster as the reference does. Reading a scene
+// folder, the weights file and writing --debug-dir are the tools' (jobs/map_job.h), and so is the
+// learnt point cloud, which needs a localizer.
 #include <cstdint>
 #include <vector>
 
 #include "gpu/context.h"
+#include "map/map_file.h"
+#include "mapping/map_inputs.h"
+#include "mapping/map_observer.h"
 #include "mapping/map_options.h"
 
 namespace focustune::mapping {
@@ -57,9 +61,15 @@ struct MapStats {
   std::vector<ClusterStats> clusters;
 };
 
-// Error(Io/Format) naming the scene folder or SfM model when they are missing or malformed;
-// Error(InvalidArgument) for unusable options (check_map_options), frames the SfM model does not
-// know, or a fill that yields no instance at all.
-MapStats map_scene(gpu::Context& ctx, const MapOptions& options);
+struct MappedScene {
+  MapStats stats;
+  map::Map map;  // also written to options.out when that is set
+};
+
+// options.backbone.in_memory must hold the weights (Error(InvalidArgument) otherwise, as for
+// unusable options (check_map_options), focus sampling without a model, or a fill that yields no
+// instance at all); Error(Io) naming options.out when it cannot be written. `observer` may be null.
+MappedScene map_scene(gpu::Context& ctx, const MapInputs& inputs, const MapOptions& options,
+                      MapObserver* observer = nullptr);
 
 }  // namespace focustune::mapping

@@ -5,6 +5,7 @@
 #include "backbone/backbone.h"
 #include "common/error.h"
 #include "map/embedded_backbone.h"
+#include "weights/architecture.h"
 #include "train/head_trainer.h"
 
 namespace focustune::mapping {
@@ -21,7 +22,7 @@ bool focus(const MapOptions& o) { return o.sampling.mode == SamplingMode::Focus;
 
 std::vector<std::pair<std::string, std::string>> backbone_words() {
   std::vector<std::pair<std::string, std::string>> w;
-  for (const std::string& n : backbone::backbone_names()) w.push_back({n, n});
+  for (const std::string& n : weights::backbone_names()) w.push_back({n, n});
   return w;
 }
 
@@ -158,12 +159,6 @@ const std::vector<MapSetting>& map_settings() {
 }
 
 void check_map_options(const MapOptions& o) {
-  const auto required = [](const std::string& v, const char* what) {
-    if (v.empty()) fail(ErrorCode::InvalidArgument, std::string("map: no ") + what + " given");
-  };
-  required(o.input.scene, "scene folder");
-  required(o.out, "output map file");
-  required(o.backbone.weights, "backbone weights");
   for (const MapSetting& s : map_settings()) {
     try {
       s.check(o);
@@ -171,8 +166,6 @@ void check_map_options(const MapOptions& o) {
       fail(ErrorCode::InvalidArgument, std::string("map: ") + e.what());
     }
   }
-  if (focus(o) && o.input.sfm.empty())
-    fail(ErrorCode::InvalidArgument, "map: --sampling focus needs an SfM model (--sfm)");
   if (o.fill.augmentation.scale_max < o.fill.augmentation.scale_min)
     fail(ErrorCode::InvalidArgument, "map: --scale-max must be at least --scale-min");
 }

@@ -18,7 +18,8 @@ using MapSetting = settings::Setting<MapOptions>;
 const std::vector<MapSetting>& map_settings();
 
 // Error(InvalidArgument) naming the flag of the first setting out of its range, then of settings
-// that contradict each other (focus sampling without an SfM model, scale_max below scale_min).
+// that contradict each other (scale_max below scale_min). Which files are named is the tools'
+// check (jobs/map_job.h).
 void check_map_options(const MapOptions& options);
 
 // The settings `where` keeps (one Record) that apply to this run, by name: exact values for

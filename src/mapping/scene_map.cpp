@@ -1,6 +1,5 @@
 #include "mapping/scene_map.h"
 
-#include <filesystem>
 #include <memory>
 
 #include "common/number_text.h"
@@ -9,7 +8,7 @@
 
 namespace focustune::mapping {
 
-uint64_t write_scene_map(const MapOptions& o, const backbone::Backbone& net, const io::BackboneWeights& weights,
+map::Map make_scene_map(const MapOptions& o, const backbone::Backbone& net, const weights::BackboneWeights& weights,
                          const TrainedHeads& trained, const MapStats& stats) {
   map::Map m;
   for (const TrainedHead& h : trained.heads) m.clusters.push_back(h.params);
@@ -20,7 +19,7 @@ uint64_t write_scene_map(const MapOptions& o, const backbone::Backbone& net, con
   if (o.embed_backbone != map::BackboneEmbedding::Off) {
     const bool fp16 = o.embed_backbone == map::BackboneEmbedding::Fp16 ||
                       (o.embed_backbone == map::BackboneEmbedding::Auto && net.feature_dtype() == nn::DType::F16);
-    m.embedded_backbone = map::EmbeddedBackbone{std::make_shared<io::BackboneWeights>(weights), fp16};
+    m.embedded_backbone = map::EmbeddedBackbone{std::make_shared<weights::BackboneWeights>(weights), fp16};
   }
   MapOptions took_effect = o;
   took_effect.fill.buffer = stats.buffer_capacity;
@@ -32,8 +31,7 @@ uint64_t write_scene_map(const MapOptions& o, const backbone::Backbone& net, con
   m.metadata["iterations"] = std::to_string(stats.iterations);
   m.metadata["allowed_cells"] = number_text(stats.allowed_cell_fraction);
   m.metadata["final_loss"] = number_text(stats.final_loss);
-  map::write_map(o.out, m);
-  return std::filesystem::file_size(o.out);
+  return m;
 }
 
 }  // namespace focustune::mapping

@@ -20,7 +20,7 @@ struct HeadRun {
   uint32_t clusters;
   TrainingCheckpoints& checkpoints;
   const MapMonitor& monitor;
-  std::vector<debug::TrainingRow>* curve;
+  std::vector<records::TrainingRow>* curve;
   uint64_t done = 0, all = 0;  // iterations of all heads, for the progress
   uint64_t resumed_iterations = 0;
 };
@@ -88,7 +88,7 @@ TrainedHead train_head(HeadRun& run, const TrainingBuffer& buffer, uint32_t c, c
 
 TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, const Clustering& clustering,
                          const TrainingOptions& training, uint64_t seed, TrainingCheckpoints& checkpoints,
-                         const MapMonitor& monitor, std::vector<debug::TrainingRow>* curve) {
+                         const MapMonitor& monitor, std::vector<records::TrainingRow>* curve) {
   head::HeadSpec spec;
   spec.in_channels = buffers.at(0)->channels();
   spec.width = training.head_width;

@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "debug/map_pictures.h"
 #include "gpu/context.h"
 #include "mapping/clusters.h"
 #include "mapping/map_monitor.h"
+#include "mapping/map_observer.h"
 #include "mapping/map_options.h"
 #include "mapping/train_on_buffer.h"
 #include "mapping/training_buffer.h"
@@ -23,12 +23,12 @@ struct TrainedHeads {
   uint64_t resumed_iterations = 0;  // done by earlier runs (from the checkpoint)
 };
 
-// `curve` (debug pictures) receives every iteration's row when not null. Error(Interrupted) when
+// `curve` (MapObserver's training rows) receives every iteration's row when not null. Error(Interrupted) when
 // the monitor says stop (the progress is in the checkpoint when there is one); Error(Format)
 // when a checkpoint's heads do not fit this training; Error(InvalidArgument) when a head's
 // weights overflowed (its checkpoint is removed: it holds the same weights).
 TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, const Clustering& clustering,
                          const TrainingOptions& training, uint64_t seed, TrainingCheckpoints& checkpoints,
-                         const MapMonitor& monitor, std::vector<debug::TrainingRow>* curve);
+                         const MapMonitor& monitor, std::vector<records::TrainingRow>* curve);
 
 }  // namespace focustune::mapping

@@ -7,7 +7,7 @@
 
 #include "common/error.h"
 #include "common/half.h"
-#include "io/binary_writer.h"
+#include "storage/binary_writer.h"
 #include "nn/ops/checked_args.h"
 #include "nn/ops/launch.h"
 
@@ -176,7 +176,7 @@ void TrainingBuffer::download_targets(const BufferChunk& ch, uint64_t n, BufferC
 
 uint64_t TrainingBuffer::content_hash() const {
   if (pending_) fail(ErrorCode::InvalidArgument, "training buffer: hash while a visit is pending");
-  uint64_t h = io::fnv1a64(&size_, sizeof size_);
+  uint64_t h = storage::fnv1a64(&size_, sizeof size_);
   // In slices: a chunk's features can be ~1 GB at the paper's 8M instances.
   constexpr VkDeviceSize kSlice = VkDeviceSize(16) << 20;
   std::vector<char> bytes;
@@ -190,10 +190,10 @@ uint64_t TrainingBuffer::content_hash() const {
         const VkDeviceSize part = std::min(kSlice, length - at);
         bytes.resize(part);
         ctx_.download(ch.buffer, bytes.data(), part, offset + at);
-        h = io::fnv1a64(bytes.data(), part, h);
+        h = storage::fnv1a64(bytes.data(), part, h);
       }
   }
-  return io::fnv1a64(visits_.data(), visits_.size() * sizeof(VisitRecord), h);
+  return storage::fnv1a64(visits_.data(), visits_.size() * sizeof(VisitRecord), h);
 }
 
 gpu::Buffer TrainingBuffer::upload_visit_table() const {

@@ -11,8 +11,10 @@ endif()
 set(FUZZ_READER_SOURCES
   src/common/error.cpp src/head/head_spec.cpp src/map/map_file.cpp src/map/embedded_backbone.cpp
   src/mapping/checkpoint.cpp src/common/half.cpp
-  src/io/atomic_file.cpp src/io/binary_writer.cpp src/io/colmap_model.cpp src/io/nvm_model.cpp src/io/onnx_model.cpp
-  src/io/pose_file.cpp src/io/text_lines.cpp src/io/torch_state_dict.cpp)
+  src/storage/atomic_file.cpp src/storage/binary_writer.cpp src/storage/text_lines.cpp
+  src/weights/architecture.cpp src/weights/conv_weights.cpp
+  src/io/colmap_model.cpp src/io/nvm_model.cpp src/io/onnx_model.cpp
+  src/io/pose_file.cpp src/io/torch_state_dict.cpp)
 list(TRANSFORM FUZZ_READER_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)
 add_library(focustune_readers STATIC ${FUZZ_READER_SOURCES})
 target_include_directories(focustune_readers PUBLIC ${CMAKE_SOURCE_DIR}/src)

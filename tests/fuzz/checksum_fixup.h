@@ -7,14 +7,14 @@
 #include <cstring>
 #include <string>
 
-#include "io/binary_writer.h"
+#include "storage/binary_writer.h"
 
 namespace focustune::fuzz {
 
 inline std::string with_checksum(const uint8_t* data, size_t size) {
   std::string b(reinterpret_cast<const char*>(data), size);
   if (b.size() >= 16) {
-    const uint64_t sum = io::fnv1a64(b.data(), b.size() - 8);
+    const uint64_t sum = storage::fnv1a64(b.data(), b.size() - 8);
     std::memcpy(&b[b.size() - 8], &sum, 8);
   }
   return b;

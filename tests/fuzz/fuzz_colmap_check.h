@@ -9,8 +9,8 @@ namespace focustune::fuzz {
 inline int fuzz_colmap(const uint8_t* data, size_t size, io::ColmapFormat format, const char* ext) {
   const std::string dir = colmap_input_to_dir(data, size, ext);
   try {
-    const io::SfmModel m = io::read_colmap_model(dir, format);
-    for (const io::SfmImage& im : m.images) {
+    const scene::SfmModel m = io::read_colmap_model(dir, format);
+    for (const scene::SfmImage& im : m.images) {
       if (im.camera < 0 || size_t(im.camera) >= m.cameras.size()) __builtin_trap();
       if (im.observed_points.size() != im.observed_xy.size()) __builtin_trap();
       for (uint32_t p : im.observed_points)

@@ -8,7 +8,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
     const focustune::io::OnnxModel m = focustune::io::parse_onnx_model(data, size, "fuzz.onnx");
-    const focustune::io::XFeatWeights w = focustune::io::extract_xfeat_weights(m);
+    const focustune::weights::XFeatWeights w = focustune::io::extract_xfeat_weights(m);
     (void)w.parameter_count();
   } catch (const focustune::Error&) {
   }

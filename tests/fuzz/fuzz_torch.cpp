@@ -12,8 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (path.empty()) return 0;
   try {
     const focustune::io::StateDict d = focustune::io::read_torch_state_dict(path);
-    for (const focustune::io::TensorFile& t : d.tensors)
-      if (t.dtype != focustune::io::StoredType::Other && size_t(t.numel()) != t.data.size()) __builtin_trap();
+    for (const focustune::storage::TensorFile& t : d.tensors)
+      if (t.dtype != focustune::storage::StoredType::Other && size_t(t.numel()) != t.data.size()) __builtin_trap();
   } catch (const focustune::Error&) {
   }
   return 0;

@@ -21,7 +21,7 @@
 #include "fuzz_input.h"
 #include "head/head_spec.h"
 #include "io/pose_file.h"
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 #include "map/map_file.h"
 #include "mapping/checkpoint.h"
 #include "torch_pt_writer.h"

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <utility>
 
-namespace focustune::io {
+namespace focustune::storage {
 
 // Reads the whole file at construction (Error(Io) naming it if it cannot be read). Lines end at
 // '\n'; a trailing '\r' is dropped so that files written on Windows parse the same.
@@ -98,4 +98,4 @@ class BinaryReader {
 // The whole file, or Error(Io) naming it.
 std::string read_whole_file(const std::string& path);
 
-}  // namespace focustune::io
+}  // namespace focustune::storage

@@ -1,6 +1,6 @@
 #pragma once
 // Relocalization of a query split with trained heads (`focustune eval`, docs/defaults.md#metrics):
-// every frame through the Localizer (localizer.h), then ACE's accuracy metrics against the
+// every frame through the Localizer (localize/localizer.h), then ACE's accuracy metrics against the
 // split's ground truth.
 #include <cstdint>
 #include <functional>
@@ -11,12 +11,12 @@
 #include "eval/metrics.h"
 #include "eval/segments.h"
 #include "gpu/context.h"
-#include "io/dataset.h"
+#include "scene/dataset.h"
 #include "io/pose_file.h"
 #include "localize/localizer.h"
 #include "pose/ransac.h"
 
-namespace focustune::localize {
+namespace focustune::jobs {
 
 struct EvaluateOptions {
   uint32_t height = 0;    // rows of the resized query image; 0: the source's (ACE's image_height 480)
@@ -60,7 +60,7 @@ struct EvaluationResult {
 
 // Error(InvalidArgument) as the Localizer reports it, or when the dataset has no frames; image and
 // weight errors as their loaders report them.
-EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io::Dataset& dataset,
+EvaluationResult evaluate(gpu::Context& ctx, const localize::HeadSource& source, const scene::Dataset& dataset,
                           const EvaluateOptions& options);
 
 // The metrics as a JSON object (frames, median_rotation_deg, median_translation_cm, pct_*,
@@ -69,4 +69,4 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
 // pct_5cm_5deg as worst_segment_*).
 std::string metrics_json(const EvaluationResult& result);
 
-}  // namespace focustune::localize
+}  // namespace focustune::jobs

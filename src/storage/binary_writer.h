@@ -1,13 +1,13 @@
 #pragma once
 // Little-endian binary output for focustune's own file formats (the map, the training
 // checkpoint): numbers and length-prefixed strings appended to one byte string, which the caller
-// writes atomically (io/atomic_file.h), and the FNV-1a checksum those formats end with.
+// writes atomically (storage/atomic_file.h), and the FNV-1a checksum those formats end with.
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-namespace focustune::io {
+namespace focustune::storage {
 
 // 64-bit FNV-1a; `h` continues an earlier hash, so several pieces hash as one.
 uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h = 0xcbf29ce484222325ull);
@@ -35,4 +35,4 @@ class ByteWriter {
   std::string out_;
 };
 
-}  // namespace focustune::io
+}  // namespace focustune::storage

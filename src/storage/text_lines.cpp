@@ -1,4 +1,4 @@
-#include "io/text_lines.h"
+#include "storage/text_lines.h"
 
 #include <cerrno>
 #include <charconv>
@@ -8,7 +8,7 @@
 
 #include "common/error.h"
 
-namespace focustune::io {
+namespace focustune::storage {
 
 std::string read_whole_file(const std::string& path) {
   // stdio with one sized read: the 40 MB COLMAP images.txt should cost a memcpy, not a stream loop.
@@ -182,4 +182,4 @@ void BinaryReader::fail_at(size_t at, const std::string& message) const {
   focustune::fail(ErrorCode::Format, path_ + ": byte offset " + std::to_string(at) + ": " + message);
 }
 
-}  // namespace focustune::io
+}  // namespace focustune::storage

@@ -8,7 +8,7 @@
 
 #include "geometry/camera.h"
 
-namespace focustune::io {
+namespace focustune::scene {
 
 struct Frame {
   std::string name;        // relative to the split's image folder ("frame-000000.color.jpg", "seq1/frame00001.png")
@@ -34,4 +34,4 @@ struct Dataset {
   std::vector<Frame> frames;  // sorted by name
 };
 
-}  // namespace focustune::io
+}  // namespace focustune::scene

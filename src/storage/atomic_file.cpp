@@ -1,4 +1,4 @@
-#include "io/atomic_file.h"
+#include "storage/atomic_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -11,7 +11,7 @@
 
 #include "common/error.h"
 
-namespace focustune::io {
+namespace focustune::storage {
 
 namespace {
 
@@ -94,4 +94,4 @@ void write_file_atomically(const std::string& path, const void* data, size_t byt
   f.commit();
 }
 
-}  // namespace focustune::io
+}  // namespace focustune::storage

@@ -5,7 +5,7 @@
 #include <cstddef>
 #include <string>
 
-namespace focustune::io {
+namespace focustune::storage {
 
 class AtomicFile {
  public:
@@ -38,4 +38,4 @@ inline void write_file_atomically(const std::string& path, const std::string& by
   write_file_atomically(path, bytes.data(), bytes.size());
 }
 
-}  // namespace focustune::io
+}  // namespace focustune::storage

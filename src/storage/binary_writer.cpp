@@ -1,6 +1,6 @@
-#include "io/binary_writer.h"
+#include "storage/binary_writer.h"
 
-namespace focustune::io {
+namespace focustune::storage {
 
 uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h) {
   const auto* p = static_cast<const unsigned char*>(data);
@@ -8,4 +8,4 @@ uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h) {
   return h;
 }
 
-}  // namespace focustune::io
+}  // namespace focustune::storage

@@ -1,4 +1,4 @@
-#include "localize/evaluate.h"
+#include "jobs/evaluate.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,12 +18,12 @@
 #include "image/image.h"
 #include "io/image_file.h"
 
-namespace focustune::localize {
+namespace focustune::jobs {
 namespace {
 
 using Clock = SteadyClock;
 
-std::string picture_label(const io::Frame& frame, const Localization& loc, const eval::PoseError& e) {
+std::string picture_label(const scene::Frame& frame, const localize::Localization& loc, const eval::PoseError& e) {
   char buf[160];
   if (!std::isfinite(e.rotation_deg))
     std::snprintf(buf, sizeof buf, "%s: no pose", frame.name.c_str());
@@ -35,13 +35,13 @@ std::string picture_label(const io::Frame& frame, const Localization& loc, const
 
 }  // namespace
 
-EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io::Dataset& dataset,
+EvaluationResult evaluate(gpu::Context& ctx, const localize::HeadSource& source, const scene::Dataset& dataset,
                           const EvaluateOptions& options) {
   if (dataset.frames.empty()) fail(ErrorCode::InvalidArgument, "eval: no frames in '" + dataset.root + "'");
-  LocalizerOptions lo;
+  localize::LocalizerOptions lo;
   lo.height = options.height;
   lo.ransac = options.ransac;
-  Localizer localizer(ctx, source, lo);
+  localize::Localizer localizer(ctx, source, lo);
 
   const size_t total = options.limit ? std::min<size_t>(options.limit, dataset.frames.size()) : dataset.frames.size();
   EvaluationResult result;
@@ -50,7 +50,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
   if (debug) debug::make_directory(options.debug_dir + "/queries");
   size_t pictures = 0;
   for (size_t i = 0; i < total; ++i) {
-    const io::Frame& frame = dataset.frames[i];
+    const scene::Frame& frame = dataset.frames[i];
     FrameResult fr;
     fr.record.name = frame.name;
 
@@ -58,7 +58,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const HeadSource& source, const io:
     const image::RgbaImage img = io::load_image(frame.image_path);
     fr.timings.load_ms = ms_since(t0);
     const geometry::Intrinsics K = frame.intrinsics(img.width, img.height);
-    Localization loc = localizer.localize(img, K);
+    localize::Localization loc = localizer.localize(img, K);
     fr.timings.backbone_ms = loc.backbone_ms;
     fr.timings.head_ms = loc.head_ms;
     fr.timings.ransac_ms = loc.ransac_ms;
@@ -150,4 +150,4 @@ std::string metrics_json(const EvaluationResult& r) {
   return j.str();
 }
 
-}  // namespace focustune::localize
+}  // namespace focustune::jobs

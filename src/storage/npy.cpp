@@ -1,4 +1,4 @@
-#include "io/npy.h"
+#include "storage/npy.h"
 
 #include <cctype>
 #include <cerrno>
@@ -8,10 +8,10 @@
 #include <limits>
 
 #include "common/error.h"
-#include "io/atomic_file.h"
-#include "io/tensor_file.h"
+#include "storage/atomic_file.h"
+#include "storage/tensor_file.h"
 
-namespace focustune::io {
+namespace focustune::storage {
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "'<f4' data is written from memory as is");
 
@@ -186,4 +186,4 @@ NpyArray read_npy(const std::string& path) {
   return a;
 }
 
-}  // namespace focustune::io
+}  // namespace focustune::storage

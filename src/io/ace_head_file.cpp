@@ -1,25 +1,25 @@
-#include "head/ace_head_file.h"
+#include "io/ace_head_file.h"
 
 #include "common/error.h"
 #include "io/torch_state_dict.h"
 
-namespace focustune::head {
+namespace focustune::io {
 
 namespace {
 float scalar(const io::StateDict& d, const std::string& name) {
-  const io::TensorFile& t = d.at(name);
+  const storage::TensorFile& t = d.at(name);
   if (t.data.size() != 1) fail(ErrorCode::Format, d.path + ": '" + name + "' should hold one value, holds " + t.shape_str());
   return t.data[0];
 }
 }  // namespace
 
-HeadParams load_ace_head(const std::string& path) {
+head::HeadParams load_ace_head(const std::string& path) {
   const io::StateDict d = io::read_torch_state_dict(path);
-  const io::TensorFile* first = d.find("res3_conv1.weight");
-  const io::TensorFile* last = d.find("fc3.weight");
+  const storage::TensorFile* first = d.find("res3_conv1.weight");
+  const storage::TensorFile* last = d.find("fc3.weight");
   if (!first || !last || first->shape.size() != 4 || last->shape.size() != 4)
     fail(ErrorCode::Format, path + ": not an ACE head (no 4-d res3_conv1.weight and fc3.weight)");
-  HeadSpec spec;
+  head::HeadSpec spec;
   spec.in_channels = uint32_t(first->shape[1]);
   spec.width = uint32_t(first->shape[0]);
   spec.homogeneous = last->shape[0] == 4;
@@ -30,8 +30,8 @@ HeadParams load_ace_head(const std::string& path) {
     fail(ErrorCode::Format, path + ": a homogeneous ACE head needs max_inv_scale, min_inv_scale and h_beta");
 
   std::vector<io::ExpectedTensor> expected;
-  std::vector<Layer> layers = head_layer_shapes(spec);
-  for (const Layer& l : layers) {
+  std::vector<head::Layer> layers = head::head_layer_shapes(spec);
+  for (const head::Layer& l : layers) {
     expected.push_back({l.name + ".weight", {l.out, l.in, 1, 1}});
     expected.push_back({l.name + ".bias", {l.out}});
   }
@@ -48,16 +48,16 @@ HeadParams load_ace_head(const std::string& path) {
     if (!(spec.beta_override > 0) || !(spec.max_scale > 0) || !(spec.min_scale > 0))
       fail(ErrorCode::Format, path + ": non-positive h_beta or scale buffers");
   }
-  HeadParams p;
+  head::HeadParams p;
   p.spec = spec;
-  for (Layer& l : layers) {
+  for (head::Layer& l : layers) {
     l.weight = d.at(l.name + ".weight").data;
     l.bias = d.at(l.name + ".bias").data;
   }
   p.layers = std::move(layers);
-  const io::TensorFile& mean = d.at("mean");
+  const storage::TensorFile& mean = d.at("mean");
   p.mean = Eigen::Vector3d(mean.data[0], mean.data[1], mean.data[2]);
   return p;
 }
 
-}  // namespace focustune::head
+}  // namespace focustune::io

@@ -14,7 +14,7 @@
 
 #include "geometry/camera.h"
 
-namespace focustune::io {
+namespace focustune::scene {
 
 struct SfmCamera {
   uint32_t width = 0, height = 0;  // 0 when the file does not say (NVM)
@@ -93,4 +93,4 @@ inline std::string quaternion_norm_problem(const Eigen::Vector4d& q_wxyz) {
          ", expected 1";
 }
 
-}  // namespace focustune::io
+}  // namespace focustune::scene

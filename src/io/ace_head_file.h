@@ -7,11 +7,11 @@
 
 #include "head/head_spec.h"
 
-namespace focustune::head {
+namespace focustune::io {
 
 // The architecture is inferred from the tensors (input channels from res3_conv1, the number of
 // residual blocks from "<b>c0.weight", homogeneous from fc3's outputs) and then checked: missing,
 // extra or mis-shaped tensors are an Error(Format) naming them and the file.
-HeadParams load_ace_head(const std::string& path);
+head::HeadParams load_ace_head(const std::string& path);
 
-}  // namespace focustune::head
+}  // namespace focustune::io

@@ -6,12 +6,12 @@
 #include <string>
 #include <vector>
 
-namespace focustune::io {
+namespace focustune::storage {
 
 // The magic, version, header length and the padded header dict that precede the data.
 std::string npy_header(const std::vector<int64_t>& shape);
 
-// Writes atomically (io/atomic_file.h). Error(InvalidArgument) if `count` is not the product of
+// Writes atomically (storage/atomic_file.h). Error(InvalidArgument) if `count` is not the product of
 // `shape`; Error(Io) naming `path` if it cannot be written, leaving an existing file untouched.
 void write_npy(const std::string& path, const std::vector<int64_t>& shape, const float* data, size_t count);
 void write_npy(const std::string& path, const std::vector<int64_t>& shape, const std::vector<float>& data);
@@ -25,4 +25,4 @@ struct NpyArray {
 // Error(Io) / Error(Format) naming the file otherwise.
 NpyArray read_npy(const std::string& path);
 
-}  // namespace focustune::io
+}  // namespace focustune::storage

@@ -9,7 +9,7 @@
 
 #include "common/error.h"
 
-namespace focustune::io {
+namespace focustune::storage {
 
 enum class StoredType { F32, F16, BF16, F64, I64, I32, Other };
 
@@ -62,4 +62,4 @@ struct TensorFile {
   std::string shape_str() const { return shape_string(shape); }
 };
 
-}  // namespace focustune::io
+}  // namespace focustune::storage
