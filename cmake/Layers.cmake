@@ -1,7 +1,7 @@
 # The architecture, enforced by the build (README "Layers", docs/architecture.md). Every folder of
 # src/ is one layer, declared in its own CMakeLists.txt:
 #
-#   focustune_layer(io DEPENDS common geometry image [KIND STATIC|SHARED|EXECUTABLE] [TARGET name]
+#   focustune_layer(io DEPENDS common geometry image [KIND STATIC|SHARED|MODULE|EXECUTABLE] [TARGET name]
 #                   [PUSH_CONSTANTS] [PUBLIC_LIBRARIES ...] [PRIVATE_LIBRARIES ...])
 #
 # A layer is one target (the static library focustune_<name> unless KIND and TARGET say otherwise)
@@ -66,6 +66,8 @@ function(focustune_layer name)
   endif()
   if(L_KIND STREQUAL "EXECUTABLE")
     add_executable(${L_TARGET} ${sources})
+  elseif(L_KIND STREQUAL "MODULE")  # a plug-in another program loads (the Python module)
+    add_library(${L_TARGET} MODULE ${sources})
   else()
     add_library(${L_TARGET} ${L_KIND} ${sources})
   endif()
@@ -79,7 +81,8 @@ function(focustune_layer name)
     # (its layers and libraries) goes with it.
     target_link_libraries(${L_TARGET} PUBLIC ${dep_targets} ${L_PUBLIC_LIBRARIES} PRIVATE ${L_PRIVATE_LIBRARIES})
   else()
-    # The shared library and the command carry their layers inside and export none of them.
+    # The shared library, the Python module and the command carry their layers inside and export
+    # none of them.
     target_link_libraries(${L_TARGET} PUBLIC ${L_PUBLIC_LIBRARIES} PRIVATE ${dep_targets} ${L_PRIVATE_LIBRARIES})
   endif()
 endfunction()

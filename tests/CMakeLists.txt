@@ -70,6 +70,19 @@ focustune_include_probe(localize io/image_file.h localize/localizer.h)
 focustune_include_probe(backbone io/onnx_model.h backbone/backbone.h)
 focustune_include_probe(mapping debug/map_pictures.h mapping/map_observer.h)
 
+# The Python module (src/python) through pytest, with Debian's python3 (numpy, pytest and PIL are
+# its packages), the module from the build tree and the command for the files it compares with.
+if(TARGET focustune_python)
+  find_program(FOCUSTUNE_PYTEST_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(NOT FOCUSTUNE_PYTEST_PYTHON)
+    set(FOCUSTUNE_PYTEST_PYTHON ${Python3_EXECUTABLE})
+  endif()
+  add_test(NAME Python.Module COMMAND ${FOCUSTUNE_PYTEST_PYTHON} -m pytest -q -p no:cacheprovider
+                                      ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Module PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:focustune_python>;FOCUSTUNE_CLI=$<TARGET_FILE:focustune_cli>;FOCUSTUNE_SHARED=${CMAKE_SOURCE_DIR}/../shared;FOCUSTUNE_VALIDATION=1")
+endif()
+
 # Every include within its layer's reach, each layer declaring what it uses, and the README's
 # layer graph the one the build has.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

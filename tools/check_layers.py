@@ -40,7 +40,7 @@ GPU_LAYERS = ("gpu",)
 # the layers that read user file formats, draw pictures or run jobs on files (with their codecs,
 # protobuf and libzip) must never be below it.
 RUNTIME = "capi"
-TOOLS_LAYERS = ("io", "debug", "jobs", "cpu_reference", "selfcheck", "cli")
+TOOLS_LAYERS = ("io", "debug", "jobs", "cpu_reference", "selfcheck", "cli", "python")
 
 
 def declared_layers():

@@ -10,7 +10,7 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libglm-dev
   libcli11-dev libonnx-dev libprotobuf-dev libzip-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libopenblas-dev
-  python3-torch python3-onnx python3-numpy python3-pil
+  python3-torch python3-onnx python3-numpy python3-pil python3-dev pybind11-dev python3-pytest
   clang-14 libclang-rt-14-dev
 )
 
