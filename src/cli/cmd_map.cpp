@@ -29,7 +29,8 @@ struct MapCommandOptions {
   std::string json;  // --json: the stats file
 };
 
-std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st, const gpu::MemoryStats& memory) {
+std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st, const gpu::MemoryStats& memory,
+                       const gpu::PipelineCache& pipelines) {
   JsonObject j;
   j.text("focustune", version_string());  // the build that made the map
   mapping::add_settings_json(o, j);
@@ -65,6 +66,9 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.integer("peak_device_bytes", memory.peak_reserved_bytes);
   j.integer("peak_device_used_bytes", memory.peak_used_bytes);
   j.integer("peak_host_bytes", peak_host_bytes());
+  // What creating the run's pipelines cost (the driver's compile; part of fill and train seconds).
+  j.integer("pipelines", pipelines.size());
+  j.number("pipeline_seconds", pipelines.creation_seconds());
   return j.str();
 }
 
@@ -130,7 +134,7 @@ int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
   }();
   progress->finish();
   const mapping::MapStats& st = job.mapping;
-  if (!json_path.empty()) storage::write_file_atomically(json_path, stats_json(o, st, ctx.memory().stats()));
+  if (!json_path.empty()) storage::write_file_atomically(json_path, stats_json(o, st, ctx.memory().stats(), ctx.pipelines()));
   if (st.buffer_capacity < o.fill.buffer)  // a note even with --quiet: the map is not what was asked for
     std::fprintf(stderr, "focustune: note: --fit-buffer: %" PRIu64 " instances per head instead of %" PRIu64
                          " fitted in GPU memory\n", st.buffer_capacity, o.fill.buffer);

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 #include <iostream>
@@ -72,8 +73,26 @@ std::string backbone_weights(const GlobalOptions& g, const std::string& backbone
   return find_shared_file(file, g.shared);
 }
 
+// Every pipeline the run created, the costliest first: what a cold driver cache pays before the
+// first dispatch of each kernel variant.
+void print_pipeline_costs(const gpu::PipelineCache& cache, std::ostream& out) {
+  std::vector<const gpu::Pipeline*> ps = cache.created();
+  std::sort(ps.begin(), ps.end(), [](const gpu::Pipeline* a, const gpu::Pipeline* b) {
+    return a->create_seconds > b->create_seconds;
+  });
+  char line[256];
+  std::snprintf(line, sizeof line, "\npipelines created: %zu in %.2f s (vkCreateComputePipelines)\n", ps.size(),
+                cache.creation_seconds());
+  out << line;
+  for (const gpu::Pipeline* p : ps) {
+    std::snprintf(line, sizeof line, "  %8.3f s  %s\n", p->create_seconds, p->key.c_str());
+    out << line;
+  }
+}
+
 void print_profile(gpu::Context& ctx, const GlobalOptions& g) {
   if (!g.profile) return;
+  print_pipeline_costs(ctx.pipelines(), std::cerr);
   if (!ctx.info().timestamps) {
     std::fprintf(stderr, "focustune: --profile: %s has no timestamp queries on its compute queue\n",
                  ctx.info().name.c_str());

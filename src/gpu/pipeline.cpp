@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/error.h"
+#include "common/stopwatch.h"
 #include "gpu/device_info.h"
 #include "gpu/shader_registry.h"
 #include "gpu/spirv_reflect.h"
@@ -169,7 +170,9 @@ const Pipeline& PipelineCache::get(const PipelineDesc& desc) {
     ci.stage.pName = "main";
     ci.stage.pSpecializationInfo = &spec;
     ci.layout = p->layout;
+    const auto t0 = SteadyClock::now();
     r = vkCreateComputePipelines(device_, vk_cache_, 1, &ci, nullptr, &p->handle);
+    p->create_seconds = seconds_since(t0);
     vkDestroyShaderModule(device_, module, nullptr);
   }
   if (r != VK_SUCCESS) {
@@ -177,9 +180,14 @@ const Pipeline& PipelineCache::get(const PipelineDesc& desc) {
     vkDestroyDescriptorSetLayout(device_, p->set_layout, nullptr);
     throw_vk_error(r, ("creating the pipeline for kernel '" + n + "'").c_str(), __FILE__, __LINE__);
   }
+  p->key = key;
+  creation_seconds_ += p->create_seconds;
   const Pipeline& ref = *p;
+  order_.push_back(p.get());
   cache_[key] = std::move(p);
   return ref;
 }
+
+std::vector<const Pipeline*> PipelineCache::created() const { return order_; }
 
 }  // namespace focustune::gpu

@@ -38,6 +38,8 @@ struct Pipeline {
   uint32_t push_constant_bytes = 0;
   uint32_t local_size[3] = {1, 1, 1};
   ShaderInterface interface;  // as reflected from the SPIR-V
+  std::string key;            // shader, local size and constants: what makes it a pipeline of its own
+  double create_seconds = 0;  // wall time of vkCreateComputePipelines (the driver's compile)
 };
 
 class PipelineCache {
@@ -52,6 +54,9 @@ class PipelineCache {
   // Error(Internal) when the description does not match the shader's interface.
   const Pipeline& get(const PipelineDesc& desc);
   size_t size() const { return cache_.size(); }
+  // Every pipeline made so far, in creation order, and the wall seconds their creation took.
+  std::vector<const Pipeline*> created() const;
+  double creation_seconds() const { return creation_seconds_; }
 
  private:
   void validate(const PipelineDesc& desc, const ShaderInterface& iface) const;
@@ -61,6 +66,8 @@ class PipelineCache {
   const DeviceInfo& info_;
   VkPipelineCache vk_cache_ = VK_NULL_HANDLE;
   std::map<std::string, std::unique_ptr<Pipeline>> cache_;
+  std::vector<const Pipeline*> order_;
+  double creation_seconds_ = 0;
 };
 
 }  // namespace focustune::gpu

@@ -17,8 +17,8 @@ void Profiler::print(std::ostream& os) const {
   std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.second.total_ms > b.second.total_ms; });
   const double total = total_ms();
   char line[320];
-  std::snprintf(line, sizeof(line), "%-28s %8s %12s %10s %7s %11s %10s %9s %8s\n", "kernel", "calls", "total ms",
-                "mean ms", "share", "MFLOP/call", "MB/call", "GFLOP/s", "GB/s");
+  std::snprintf(line, sizeof(line), "%-28s %8s %12s %10s %10s %7s %11s %10s %9s %8s\n", "kernel", "calls", "total ms",
+                "mean ms", "first ms", "share", "MFLOP/call", "MB/call", "GFLOP/s", "GB/s");
   os << line;
   for (const auto& [name, e] : rows) {
     const double calls = double(e.count), seconds = e.total_ms * 1e-3;
@@ -31,8 +31,8 @@ void Profiler::print(std::ostream& os) const {
       std::snprintf(mb, sizeof mb, "%.3g", e.bytes / calls * 1e-6);
       if (seconds > 0) std::snprintf(gbs, sizeof gbs, "%.2f", e.bytes / seconds * 1e-9);
     }
-    std::snprintf(line, sizeof(line), "%-28s %8llu %12.3f %10.4f %6.1f%% %11s %10s %9s %8s\n", name.c_str(),
-                  static_cast<unsigned long long>(e.count), e.total_ms, e.total_ms / calls,
+    std::snprintf(line, sizeof(line), "%-28s %8llu %12.3f %10.4f %10.3f %6.1f%% %11s %10s %9s %8s\n", name.c_str(),
+                  static_cast<unsigned long long>(e.count), e.total_ms, e.total_ms / calls, e.first_ms,
                   total > 0 ? 100.0 * e.total_ms / total : 0.0, mflop, mb, gflops, gbs);
     os << line;
   }

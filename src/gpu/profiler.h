@@ -14,9 +14,13 @@ class Profiler {
     uint64_t count = 0;
     double total_ms = 0.0;
     double flops = 0.0, bytes = 0.0;  // summed over the calls (gpu::Work)
+    // The first call's time: where a driver compiles at first dispatch (lavapipe's JIT), its
+    // excess over the mean is the compile.
+    double first_ms = 0.0;
   };
   void add(const std::string& label, double ms, double flops = 0, double bytes = 0) {
     Entry& e = entries_[label];
+    if (e.count == 0) e.first_ms = ms;
     e.count++;
     e.total_ms += ms;
     e.flops += flops;
@@ -25,7 +29,7 @@ class Profiler {
   const std::map<std::string, Entry>& entries() const { return entries_; }
   void clear() { entries_.clear(); }
   double total_ms() const;
-  // A table sorted by total time: kernel, calls, total ms, mean ms, share, then the roofline
+  // A table sorted by total time: kernel, calls, total ms, mean ms, first call ms, share, then the roofline
   // columns: MFLOP and MB per call and the achieved GFLOP/s and GB/s ("-" where a kernel counts
   // no FLOPs). Measured against the device's peaks they say how far each kernel is from them.
   void print(std::ostream& os) const;

@@ -130,12 +130,18 @@ GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
   const uint32_t sg = ctx.info().subgroup_size;
   if (ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU && uint64_t(a.m) * a.n * a.k >= (uint64_t(1) << 22) &&
       gemm_subgroup_applies(ctx, a)) {
-    // On lavapipe (bench/bench_gemm_variants.cpp, head shapes) 16 rows per lane x 32 columns ran
-    // 2.2x (NN) to 4x (NT) faster than the shared-memory kernel; larger tiles compile for longer.
-    // The size test counts multiply-adds, not outputs: a 128-wide head's weight gradient (128 x
-    // 128 outputs over a batch of 1024) also runs 2x faster here than on shared tiles.
+    // On lavapipe (bench/bench_gemm_variants.cpp, head shapes) 32 columns with 8 or 16 rows per
+    // lane ran 2.2x (NN) to 4x (NT) faster than the shared-memory kernel. The size test counts
+    // multiply-adds, not outputs: a 128-wide head's weight gradient (128 x 128 outputs over a
+    // batch of 1024) also runs 2x faster here than on shared tiles. Lavapipe compiles a pipeline
+    // at its first dispatch, and the compile grows with the register tile: 16 rows took 13-22 s
+    // per variant with a cold Mesa cache, 8 rows 3-5 s (2026-12-18). 16 rows pay only on the
+    // 512-wide products (5120x512x512: NN 45.5 vs 38.8 GFLOP/s, TN 35.4 vs 29.3, NT 35.0 vs 39.4),
+    // whose runs take thousands of 1.3 s steps; at the 128-wide head 8 rows run as fast (NT 30.5
+    // vs 30.6, NN 34.6 vs 33.4, TN 37.7 vs 37.0) for a quarter of the compile. The order of the
+    // sums over k is the same for every tile, so the results are too.
     t.kernel = GemmKernel::Subgroup;
-    t.tile_m = 16;
+    t.tile_m = uint64_t(a.m) * a.n * a.k >= (uint64_t(1) << 28) ? 16 : 8;
     t.tile_n = 32 % (4 * sg) == 0 ? 32 : 4 * sg;
     t.subgroups = 1;
     return t;
