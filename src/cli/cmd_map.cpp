@@ -77,25 +77,35 @@ int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
   const std::string& json_path = command.json;
   o.backbone.weights = backbone_weights(g, o.backbone.name, o.backbone.weights);
   gpu::Context ctx(context_options(g));
-  // Rates and ETA from the wall clock since each phase began.
+  // Rates and ETA from the wall clock since each phase's first step ended: the first visit and
+  // the first iteration carry the compile of their pipelines (lavapipe compiles at the first
+  // dispatch: tens of seconds with a cold cache), which is no part of the rate that follows.
   auto progress = std::make_shared<ProgressLine>(!g.quiet);
   auto started = std::chrono::steady_clock::now();
   auto phase = mapping::MapProgress::Phase::Fill;
-  uint64_t fill_visits = 0;
-  o.progress = [progress, started, phase, fill_visits](const mapping::MapProgress& p) mutable {
+  uint64_t visits = 0, first_done = 0;
+  bool first = true;
+  o.progress = [progress, started, phase, visits, first_done, first](const mapping::MapProgress& p) mutable {
     if (p.phase != phase) {
       phase = p.phase;
+      first = true;
+      visits = 0;
+    }
+    ++visits;
+    if (first) {  // the clock starts once the first step is done
+      first = false;
       started = std::chrono::steady_clock::now();
+      first_done = p.done;
+      visits = 0;
     }
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     char buf[160];
     if (p.phase == mapping::MapProgress::Phase::Fill) {
-      ++fill_visits;
       std::snprintf(buf, sizeof buf, "%" PRIu64 " of %" PRIu64 " instances, %.1f images/s", p.done, p.total,
-                    s > 0 ? fill_visits / s : 0.0);
+                    s > 0 ? visits / s : 0.0);
       progress->update("fill", p.done, p.total, buf);
     } else {
-      const double rate = s > 0.5 ? p.done / s : 0.0;
+      const double rate = s > 0.5 ? (p.done - first_done) / s : 0.0;
       const double eta = rate > 0 ? (p.total - p.done) / rate : 0.0;
       std::snprintf(buf, sizeof buf, "iteration %" PRIu64 " of %" PRIu64 ", loss %.3f, %.1f%% valid, %.2f it/s, ETA %.0f s",
                     p.done, p.total, p.loss, 100 * p.valid, rate, eta);
