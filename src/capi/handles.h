@@ -55,8 +55,8 @@ ft_status guarded(Body&& body) {
   }
 }
 
-// An ft_image's pixels (checked: Error(InvalidArgument) naming `what`) as RGBA.
-// (image_from_pixels copies them.)
+// Error(InvalidArgument) naming `what` unless `image` is usable: pixels, a size, a known format and
+// a stride of at least a row.
 void check_image(const ft_image* image, const std::string& what);
 
 }  // namespace focustune::capi

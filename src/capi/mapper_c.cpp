@@ -93,14 +93,12 @@ ft_status ft_mapper_set(ft_mapper* mapper, const char* setting, const char* valu
     return invalid("ft_mapper_set: '" + std::string(setting) + "' names a file or the backbone of the command; " +
                    "the mapper takes frames, points and the template map's backbone instead");
   return guarded([&] {
-    for (const mapping::MapSetting& s : mapping::map_settings()) {
-      if (s.name != name) continue;
-      s.parse(mapper->options, value);
-      mapper->sampling_set = mapper->sampling_set || name == "sampling";
-      return;
-    }
-    fail(ErrorCode::InvalidArgument, "ft_mapper_set: no setting named '" + std::string(setting) +
-                                         "' (`focustune map --help` lists them)");
+    const mapping::MapSetting* s = mapping::find_map_setting(name);
+    if (!s)
+      fail(ErrorCode::InvalidArgument, "ft_mapper_set: no setting named '" + std::string(setting) +
+                                           "' (`focustune map --help` lists them)");
+    s->parse(mapper->options, value);
+    mapper->sampling_set = mapper->sampling_set || name == "sampling";
   });
 }
 

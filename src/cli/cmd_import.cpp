@@ -5,13 +5,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <map>
 #include <memory>
 #include <string>
 
 #include "backbone/backbone.h"
 #include "weights/architecture.h"
 #include "cli/common.h"
+#include "cli/setting_options.h"
 #include "io/backbone_weights_file.h"
 #include "io/ace_head_file.h"
 #include "jobs/head_sources.h"
@@ -67,10 +67,8 @@ void add_import_command(CLI::App& app, const GlobalOptions& g, int& code) {
   cmd->add_option("--backbone", o->backbone.name, with_default("The backbone the head was trained on", o->backbone.name))
       ->check(CLI::IsMember(weights::backbone_names()));
   cmd->add_option("--weights", o->backbone.weights, backbone::weights_help());
-  std::map<std::string, map::BackboneEmbedding> embed_words;
-  for (const auto& [word, e] : map::backbone_embedding_words()) embed_words[word] = e;
-  cmd->add_option("--embed-backbone", o->embed, std::string(map::backbone_embedding_help()) + " (default auto)")
-      ->transform(CLI::CheckedTransformer(embed_words));
+  add_choice_option(cmd, "--embed-backbone", o->embed, map::backbone_embedding_words(),
+                    map::backbone_embedding_help());
   cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_import_ace(g, *o); }); });
 }
 

@@ -1,15 +1,15 @@
 #include "cli/common.h"
 
+#include "cli/setting_options.h"
+
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cstdio>
-#include <map>
 #include <iostream>
 
-#include "backbone/backbone.h"
 #include "common/byte_size.h"
-#include "common/shared_data.h"
+#include "jobs/head_sources.h"
 
 namespace focustune::cli {
 
@@ -55,22 +55,11 @@ int run_guarded(const std::function<int()>& body) {
 }
 
 CLI::Option* add_precision_option(CLI::App* cmd, nn::Precision& value) {
-  std::map<std::string, nn::Precision> words;
-  std::string current;
-  for (const auto& [word, p] : nn::precision_words()) {
-    words[word] = p;
-    if (p == value) current = word;
-  }
-  return cmd->add_option("--precision", value, std::string(nn::precision_help()) + " (default " + current + ")")
-      ->transform(CLI::CheckedTransformer(words));
+  return add_choice_option(cmd, "--precision", value, nn::precision_words(), nn::precision_help());
 }
 
 std::string backbone_weights(const GlobalOptions& g, const std::string& backbone, const std::string& weights) {
-  if (!weights.empty()) return weights;
-  const std::string file = backbone::shared_weights_file(backbone);
-  if (file.empty())
-    fail(ErrorCode::InvalidArgument, "--backbone " + backbone + " needs --weights (ACE's ace_encoder_pretrained.pt)");
-  return find_shared_file(file, g.shared);
+  return jobs::backbone_weights_file(backbone, weights, g.shared, "--weights");
 }
 
 // Every pipeline the run created, the costliest first: what a cold driver cache pays before the

@@ -14,6 +14,20 @@
 
 namespace focustune::cli {
 
+// An option whose words stand for an enum's values (`words`: the word table of the type's own
+// header), bound to `value`; the help ends with the word of its current value as the default.
+template <class T>
+CLI::Option* add_choice_option(CLI::App* cmd, const std::string& flag, T& value,
+                               const std::vector<std::pair<std::string, T>>& words, const std::string& help) {
+  std::map<std::string, T> table;
+  std::string current;
+  for (const auto& [word, v] : words) {
+    table[word] = v;
+    if (v == value) current = word;
+  }
+  return cmd->add_option(flag, value, help + " (default " + current + ")")->transform(CLI::CheckedTransformer(table));
+}
+
 template <class Options>
 std::string setting_help(const settings::Setting<Options>& s) {
   const std::string d = s.text(Options{});

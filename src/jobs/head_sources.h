@@ -13,6 +13,14 @@ namespace focustune::jobs {
 // The rows ACE's code maps and queries at (its image_height), so the rows its heads expect.
 constexpr uint32_t kAceHeadHeight = 480;
 
+// The weights file a backbone runs with: `given` when not empty, else its default under the
+// shared folder (backbone::shared_weights_file, found through `shared_flag`: find_shared_file);
+// Error(InvalidArgument) for a backbone without a default (ACE's encoder), saying to give it with
+// `option` ("--weights" for the command, "weights=" in Python); Error(Io) when the default is
+// not there.
+std::string backbone_weights_file(const std::string& backbone, const std::string& given, const std::string& shared_flag,
+                                  const std::string& option);
+
 // ACE's head.pt (a single head), trained at kAceHeadHeight rows on luma gray, with no backbone
 // weights yet (choose_backbone_weights reads them).
 localize::HeadSource head_source_from_ace_head(const std::string& head_path, const std::string& backbone_name);

@@ -7,8 +7,8 @@
 #include "io/backbone_weights_file.h"
 #include "jobs/map_debug_files.h"
 #include "jobs/map_point_cloud.h"
-#include "mapping/map_settings.h"
 #include "jobs/scene_inputs.h"
+#include "mapping/map_settings.h"
 
 namespace focustune::jobs {
 
@@ -42,7 +42,7 @@ MapJobStats map_scene(gpu::Context& ctx, const mapping::MapOptions& options) {
   po.map = o.out;
   po.backbone = o.backbone;
   po.stop_requested = o.stop_requested;
-  st.debug_points = write_point_cloud(ctx, read_mapping_frames(o.input), po, o.debug.dir + "/points.ply");
+  st.debug_points = write_point_cloud(ctx, in.frames, po, o.debug.dir + "/points.ply");
   return st;
 }
 

@@ -10,11 +10,15 @@
 
 namespace focustune::jobs {
 
+namespace {
+
 scene::Dataset read_mapping_frames(const mapping::InputOptions& input) {
   scene::Dataset scene = io::read_ace_split(input.scene);
   if (input.max_frames > 0 && scene.frames.size() > input.max_frames) scene.frames.resize(input.max_frames);
   return scene;
 }
+
+}  // namespace
 
 mapping::MapInputs read_map_inputs(const mapping::InputOptions& input, mapping::SamplingMode sampling,
                                    uint32_t clusters, uint64_t seed) {

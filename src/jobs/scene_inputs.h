@@ -10,10 +10,7 @@
 
 namespace focustune::jobs {
 
-// The split's frames, the first max_frames of them when set (also what the debug point cloud
-// localizes). Error(Io/Format) naming the folder or file.
-scene::Dataset read_mapping_frames(const mapping::InputOptions& input);
-
+// The split's frames (the first max_frames of them when set) with their images read on demand.
 // Error(Io/Format) naming the folder, file or model; Error(InvalidArgument) when a frame's image
 // does not decode, there are more clusters than frames, or the model lacks a mapping frame.
 mapping::MapInputs read_map_inputs(const mapping::InputOptions& input, mapping::SamplingMode sampling,

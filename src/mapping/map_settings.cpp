@@ -179,10 +179,16 @@ std::map<std::string, std::string> recorded_settings(const MapOptions& o, settin
   return out;
 }
 
-std::string setting_text(const MapOptions& o, const std::string& name) {
+const MapSetting* find_map_setting(const std::string& name) {
   for (const MapSetting& s : map_settings())
-    if (s.name == name) return s.text(o);
-  fail(ErrorCode::Internal, "map: no setting named '" + name + "'");
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+std::string setting_text(const MapOptions& o, const std::string& name) {
+  const MapSetting* s = find_map_setting(name);
+  if (!s) fail(ErrorCode::Internal, "map: no setting named '" + name + "'");
+  return s->text(o);
 }
 
 void add_settings_json(const MapOptions& o, JsonObject& j) {

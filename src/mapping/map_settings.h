@@ -30,6 +30,10 @@ std::map<std::string, std::string> recorded_settings(const MapOptions& options, 
 // Error(Internal) for a name the table does not have.
 std::string setting_text(const MapOptions& options, const std::string& name);
 
+// The setting of that name (map_settings() spells them with '_': "samples_per_image"), or null:
+// how the C API and the Python module set options by name.
+const MapSetting* find_map_setting(const std::string& name);
+
 // The stats JSON's settings, in table order.
 void add_settings_json(const MapOptions& options, JsonObject& json);
 

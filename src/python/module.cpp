@@ -17,7 +17,6 @@
 #include "backbone/backbone.h"
 #include "backbone/features.h"
 #include "common/error.h"
-#include "common/shared_data.h"
 #include "common/version.h"
 #include "gpu/context.h"
 #include "image/image.h"
@@ -96,13 +95,6 @@ py::array_t<double> matrix_array(const geometry::Pose& p) {
   return out;
 }
 
-std::string weights_or_default(const std::string& weights, const std::string& backbone, const std::string& shared) {
-  if (!weights.empty()) return weights;
-  const std::string file = backbone::shared_weights_file(backbone);
-  if (file.empty()) fail(ErrorCode::InvalidArgument, "backbone " + backbone + " needs weights= (ACE's encoder .pt)");
-  return find_shared_file(file, shared);
-}
-
 struct Map {
   std::string path;
   localize::HeadSource source;
@@ -121,7 +113,7 @@ class Localizer {
       : ctx_(context_or_default(ctx)) {
     localize::HeadSource source = map.source;
     jobs::choose_backbone_weights(source, weights,
-                                  [&] { return weights_or_default("", source.backbone.name, shared); });
+                                  [&] { return jobs::backbone_weights_file(source.backbone.name, "", shared, "weights="); });
     localize::LocalizerOptions o;
     o.height = height;
     localizer_ = std::make_unique<localize::Localizer>(*ctx_, source, o);
@@ -145,7 +137,7 @@ py::array_t<float> features(const py::array& image, uint32_t height, const std::
   const ContextPtr c = context_or_default(ctx);
   backbone::BackboneOptions bo;
   bo.name = backbone_name;
-  bo.weights = weights_or_default(weights, backbone_name, shared);
+  bo.weights = jobs::backbone_weights_file(backbone_name, weights, shared, "weights=");
   bo.in_memory = io::load_backbone_weights(bo.name, bo.weights);
   const std::unique_ptr<backbone::Backbone> net = backbone::create_backbone(*c, bo);
   const backbone::FeatureMap f = backbone::compute_features(*c, *net, img, height);
@@ -169,16 +161,12 @@ py::dict map_scene(const std::string& scene, const std::string& out, const std::
     const std::string name = py::str(key);
     std::string text = py::isinstance<py::bool_>(value) ? (value.cast<bool>() ? "true" : "false")
                                                         : std::string(py::str(value));
-    bool found = false;
-    for (const mapping::MapSetting& s : mapping::map_settings())
-      if (s.name == name) {
-        s.parse(o, text);
-        found = true;
-      }
-    if (!found)
+    const mapping::MapSetting* s = mapping::find_map_setting(name);
+    if (!s)
       fail(ErrorCode::InvalidArgument, "map_scene: no setting named '" + name + "' (`focustune map --help` lists them)");
+    s->parse(o, text);
   }
-  o.backbone.weights = weights_or_default(o.backbone.weights, o.backbone.name, shared);
+  o.backbone.weights = jobs::backbone_weights_file(o.backbone.name, o.backbone.weights, shared, "weights=");
   if (progress)
     o.progress = [&progress](const mapping::MapProgress& p) {
       py::gil_scoped_acquire gil;
