@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
 # Issue 6's levers, measured one at a time from the `ci` budget of tools/bench_redkitchen.sh:
-# each run maps ../shared/data/7scenes_redkitchen/train with FocusTune sampling (unless the run
-# says otherwise), evaluates on all 300 test/ frames, and the table at the end puts accuracy next
-# to the mapping time (fill + training), the figure the 10-minute goal is about.
+# each run maps with FocusTune sampling (unless the run says otherwise) on every validation fold
+# of ../shared/data/7scenes_redkitchen/train (`focustune prepare folds`: per 100-frame segment,
+# the middle 80 frames held out of mapping, their middle 60 queried), and the table at the end
+# puts the mean over the folds, and the worst fold, next to the mapping time (fill + training),
+# the figure the 10-minute goal is about. Levers are chosen here, never on test/ (issue 24);
+# FOCUSTUNE_SPLIT=test maps train/ and evaluates test/ instead, for the record.
 #
 #   tools/bench_levers.sh [RUN...]      default: every run below, in this order
 #
 # Run the machine otherwise idle: the mapping times are the point. Outputs stay in
-# $BUILD_DIR/bench_levers (maps, stats, poses, metrics); a run whose metrics exist is not redone
-# (delete the folder to start over).
+# $BUILD_DIR/bench_levers-SPLIT (maps, stats, poses, metrics); a run whose metrics exist is not
+# redone (delete the folder to start over).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # shellcheck source=tools/redkitchen_common.sh
 source tools/redkitchen_common.sh
-OUT="$BUILD_DIR/bench_levers"
+SPLIT=${FOCUSTUNE_SPLIT:-validation}
+OUT="$BUILD_DIR/bench_levers-$SPLIT"
 
 # shellcheck source=tools/redkitchen_budgets.sh
 source tools/redkitchen_budgets.sh
@@ -60,24 +64,30 @@ mkdir -p "$OUT"
 while IFS='|' read -r name extra; do
   if ((${#want[@]})) && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
   # shellcheck disable=SC2046
-  map_and_eval "$OUT" "$name" $(merge_args "$CI" "$extra")
+  map_and_eval_split "$OUT" "$name" $(merge_args "$CI" "$extra")
   echo "$extra" > "$OUT/$name.args"
 done <<< "$RUNS"
 
-/usr/bin/env python3 - "$OUT" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'
-import json, os, sys
-out, commit = sys.argv[1], sys.argv[2]
-names = sorted(f[:-len(".eval.json")] for f in os.listdir(out) if f.endswith(".eval.json"))
-print(f"\nredkitchen levers from the ci budget, commit {commit}")
-print("| run | changed | 5cm/5deg % | 10cm/5deg % | 2cm/2deg % | median | mapping s (fill + train) | iterations | query ms |")
-print("|---|---|---|---|---|---|---|---|---|")
+PYTHONPATH=tools /usr/bin/env python3 - "$OUT" "$SPLIT" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'
+import os, re, sys
+from redkitchen_results import load_run
+out, split, commit = sys.argv[1:4]
+names = sorted({re.sub(r"\.fold-\d+$", "", f[:-len(".eval.json")]) for f in os.listdir(out) if f.endswith(".eval.json")})
+where = "test/" if split == "test" else "the validation folds (mean over folds; worst = the worst fold)"
+print(f"\nredkitchen levers from the ci budget on {where}, commit {commit}")
+print("| run | changed | 5cm/5deg % | 10cm/5deg % | 2cm/2deg % | worst 10cm/5deg % | median | mapping s (fill + train) | iterations | query ms |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for n in names:
-    m = json.load(open(os.path.join(out, n + ".map.json")))
-    e = json.load(open(os.path.join(out, n + ".eval.json")))
-    args = open(os.path.join(out, n + ".args")).read().strip() or "-"
+    run = load_run(out, n)
+    if not run:
+        continue
+    m, e = run
+    args = open(os.path.join(out, n + ".args")).read().strip() if os.path.exists(os.path.join(out, n + ".args")) else "?"
     q = e["ms_backbone"] + e["ms_head"] + e["ms_ransac"]
-    print(f"| {n} | {args} | {e['pct_5cm_5deg']:.1f} | {e['pct_10cm_5deg']:.1f} | {e['pct_2cm_2deg']:.1f} | "
+    folds = f" ({e['folds']} folds)" if "folds" in e and e["folds"] != 5 else ""
+    print(f"| {n}{folds} | {args or '-'} | {e['pct_5cm_5deg']:.1f} | {e['pct_10cm_5deg']:.1f} | {e['pct_2cm_2deg']:.1f} | "
+          f"{e.get('worst_segment_pct_10cm_5deg', float('nan')):.1f} | "
           f"{e['median_rotation_deg']:.2f} deg / {e['median_translation_cm']:.1f} cm | "
           f"{m['fill_seconds'] + m['train_seconds']:.0f} ({m['fill_seconds']:.0f} + {m['train_seconds']:.0f}) | "
-          f"{m['iterations']} | {q:.0f} |")
+          f"{m['iterations']:.0f} | {q:.0f} |")
 PY

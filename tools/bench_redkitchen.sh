@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # The redkitchen accuracy benchmark (issue 6): maps ../shared/data/7scenes_redkitchen/train with
 # FocusTune sampling and with uniform (ACE) sampling at a named budget, evaluates both on test/,
-# and prints one table (accuracy, mapping and query times, map size, device).
+# and prints one table (accuracy, mapping and query times, map size, device), the accuracy per
+# segment, and beside it that of ACE's reference head (../shared/reference/ace-xfeat-uniform).
+# FOCUSTUNE_SPLIT=validation runs it on the validation folds of train/ instead (issue 24: every
+# budget is chosen there; test/ is evaluated once per chosen configuration, for the record).
 #
 #   tools/bench_redkitchen.sh [BUDGET] [SEEDS] [table]   BUDGET: ci (default), fast, reference or paper
 #   (`table`: print the table of the runs already done, run nothing)
@@ -29,7 +32,9 @@ SEEDS=${2:-1}
 TABLE_ONLY=$([[ "${3:-}" == table ]] && echo 1 || true)
 # shellcheck source=tools/redkitchen_common.sh
 source tools/redkitchen_common.sh
+SPLIT=${FOCUSTUNE_SPLIT:-test}
 OUT="$BUILD_DIR/bench_redkitchen/$BUDGET"
+[[ "$SPLIT" == test ]] || OUT="$OUT-$SPLIT"
 
 # shellcheck source=tools/redkitchen_budgets.sh
 source tools/redkitchen_budgets.sh
@@ -44,16 +49,19 @@ for ((k = 0; k < SEEDS && !TABLE_ONLY; k++)); do
   for sampling in focus uniform; do
     [[ -z "${FOCUSTUNE_BENCH_ONLY:-}" || " $FOCUSTUNE_BENCH_ONLY " == *" $sampling-$seed "* ]] || continue
     # shellcheck disable=SC2086
-    map_and_eval "$OUT" "$sampling-$seed" --sampling "$sampling" --seed "$seed" $MAP
+    map_and_eval_split "$OUT" "$sampling-$seed" --sampling "$sampling" --seed "$seed" $MAP
   done
 done
 DEVICE=$($FT devices 2>/dev/null | sed -n 's/^\* \[[0-9]*\] //p' | head -1)
 
 # The binary's own revision (its build's `git describe`), which may not be this checkout's.
 REVISION=$($FT --version | sed -n 's/.*(\(.*\))$/\1/p')
-/usr/bin/env python3 - "$OUT" "$BUDGET" "$SEEDS" "$DEVICE" "${REVISION:-unknown}" <<'PY'
+ACE_POSES="$SHARED/reference/ace-xfeat-uniform/poses_test.txt"
+PYTHONPATH=tools /usr/bin/env python3 - "$OUT" "$BUDGET" "$SEEDS" "$DEVICE" "${REVISION:-unknown}" "$SPLIT" "$ACE_POSES" <<'PY'
 import json, statistics, sys, os
-out, budget, seeds, device, commit = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], sys.argv[5]
+from redkitchen_results import load_run, pose_errors, segments_of, share
+out, budget, seeds, device, commit, split, ace_poses = sys.argv[1:8]
+seeds = int(seeds)
 cols = [("5cm/5deg %", "pct_5cm_5deg", "e"), ("10cm/5deg %", "pct_10cm_5deg", "e"), ("2cm/2deg %", "pct_2cm_2deg", "e"),
         ("median deg", "median_rotation_deg", "e"), ("median cm", "median_translation_cm", "e"),
         ("fill s", "fill_seconds", "m"), ("train s", "train_seconds", "m"), ("iterations", "iterations", "m"),
@@ -69,23 +77,22 @@ builds = {}
 for sampling in ("focus", "uniform"):
     for k in range(seeds):
         tag = f"{sampling}-{2089 + k}"
-        path = os.path.join(out, tag + ".map.json")
-        if os.path.exists(path) and os.path.exists(os.path.join(out, tag + ".eval.json")):
-            v = json.load(open(path)).get("focustune", "(build not recorded)")
+        run = load_run(out, tag)
+        if run:
+            v = run[0].get("focustune", "(build not recorded)")
             builds.setdefault(v.split("(")[-1].rstrip(")") if "(" in v else v, []).append(tag)
 made = "; ".join(f"{b}: {', '.join(t)}" for b, t in builds.items()) if len(builds) > 1 else None
-print(f"\nredkitchen benchmark, budget '{budget}', {seeds} seed(s), device: {device}, focustune {commit}")
+where = "test/" if split == "test" else "the validation folds of train/ (mean over folds)"
+print(f"\nredkitchen benchmark, budget '{budget}', {seeds} seed(s), on {where}, device: {device}, focustune {commit}")
 if made: print(f"maps made by: {made}")
 print("| sampling | seeds | " + " | ".join(c[0] for c in cols) + " |")
 print("|---" * (len(cols) + 2) + "|")
 for sampling in ("focus", "uniform"):
     rows, done = [], []
     for k in range(seeds):
-        tag = f"{sampling}-{2089 + k}"
-        if not os.path.exists(os.path.join(out, tag + ".eval.json")): continue  # not run yet (table)
-        m = json.load(open(os.path.join(out, tag + ".map.json")))
-        e = json.load(open(os.path.join(out, tag + ".eval.json")))
-        rows.append((m, e))
+        run = load_run(out, f"{sampling}-{2089 + k}")
+        if not run: continue  # not run yet (table)
+        rows.append(run)
         done.append(str(2089 + k))
     if not rows:
         print(f"| {sampling} | none done |" + " |" * len(cols))
@@ -106,4 +113,10 @@ for sampling in ("focus", "uniform"):
             five = fmt([float(x[i]["pct_5cm_5deg"]) for x in per_seed])
             parts.append(f"{seg['first'].split('.')[0]}..{seg['last'].split('.')[0]}: {ten} / {five}")
         print(f"|   {sampling} per segment (10cm/5deg / 5cm/5deg %) | " + "; ".join(parts) + " |")
+# ACE's own run on test/, per segment as above, for the comparison issue 24 asks for.
+if split == "test" and os.path.exists(ace_poses):
+    errors = pose_errors(ace_poses)
+    parts = [f"{seg[0].split('.')[0]}..{seg[-1].split('.')[0]}: {share(errors, seg, 10, 5):.4g} / {share(errors, seg, 5, 5):.4g}"
+             for seg in segments_of(sorted(errors))]
+    print(f"|   ACE's reference head per segment (10cm/5deg / 5cm/5deg %) | " + "; ".join(parts) + " |")
 PY

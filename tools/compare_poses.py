@@ -18,6 +18,8 @@ import sys
 
 import numpy as np
 
+from redkitchen_results import pose_errors, segments_of, share
+
 THRESHOLDS = ((10.0, 5.0), (5.0, 5.0), (2.0, 2.0))  # cm, deg
 NEAR_M = 0.25
 
@@ -33,14 +35,10 @@ def camera_to_world(split_dir):
 
 
 def errors(path):
-    out = {}
-    with open(path) as f:
-        for number, line in enumerate(f, 1):
-            fields = line.split()
-            if len(fields) < 10:
-                sys.exit(f"compare_poses.py: {path}:{number}: expected name, 7 pose values, r_err_deg, t_err_m")
-            out[fields[0]] = (float(fields[8]), float(fields[9]) * 100.0)  # deg, cm
-    return out
+    try:
+        return pose_errors(path)
+    except ValueError as e:
+        sys.exit(f"compare_poses.py: {e}")
 
 
 def coverage(mapping, query):
@@ -88,6 +86,10 @@ def main():
             both = misses["run"] & misses["reference"]
             print(f"  missed by both: {len(both)}; only by run: {len(misses['run'] - both)}; "
                   f"only by reference: {len(misses['reference'] - both)}")
+    print("per segment, % within 10cm/5deg and 5cm/5deg" + (" (run vs reference)" if len(runs) == 2 else "") + ":")
+    for seg in segments_of(names):
+        cells = [f"{tag} {share(e, seg, 10, 5):5.1f} / {share(e, seg, 5, 5):5.1f}" for tag, e in runs.items()]
+        print(f"  {seg[0]} .. {seg[-1]} ({len(seg)} frames): " + "; ".join(cells))
 
 
 if __name__ == "__main__":

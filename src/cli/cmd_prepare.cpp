@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cli/common.h"
+#include "cli/prepare_folds.h"
 #include "cli/prepare_output.h"
 #include "cli/prepare_sfm.h"
 #include "image/image.h"
@@ -315,6 +316,8 @@ void add_prepare_command(CLI::App& app, const GlobalOptions&, int& code) {
   colmap->add_option("--test-list", o->test_list, "File naming the query images (one model image name per line)");
   colmap->add_option("--test-every", o->test_every, "Every Nth image (by name) is a query")->check(CLI::PositiveNumber);
   colmap->callback(run(prepare_colmap));
+
+  add_prepare_folds_command(prepare, code);
 }
 
 }  // namespace focustune::cli

@@ -48,6 +48,37 @@ scene::SfmModel sfm_for_frames(const scene::SfmModel& model, const std::vector<i
   return out;
 }
 
+scene::SfmModel drop_short_tracks(const scene::SfmModel& model, size_t min_views) {
+  constexpr uint32_t kUnused = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> views(model.points.size(), 0), last_image(model.points.size(), kUnused);
+  for (size_t i = 0; i < model.images.size(); ++i)
+    for (uint32_t p : model.images[i].observed_points)
+      if (last_image.at(p) != i) {
+        last_image[p] = static_cast<uint32_t>(i);
+        ++views[p];
+      }
+  scene::SfmModel out = model;
+  out.points.clear();
+  std::vector<uint32_t> new_point(model.points.size(), kUnused);
+  for (size_t p = 0; p < model.points.size(); ++p)
+    if (views[p] >= min_views) {
+      new_point[p] = static_cast<uint32_t>(out.points.size());
+      out.points.push_back(model.points[p]);
+    }
+  for (scene::SfmImage& im : out.images) {
+    std::vector<uint32_t> points;
+    std::vector<Eigen::Vector2d> xy;
+    for (size_t k = 0; k < im.observed_points.size(); ++k)
+      if (const uint32_t p = new_point[im.observed_points[k]]; p != kUnused) {
+        points.push_back(p);
+        xy.push_back(im.observed_xy[k]);
+      }
+    im.observed_points = std::move(points);
+    im.observed_xy = std::move(xy);
+  }
+  return out;
+}
+
 scene::SfmModel known_poses_model(const scene::Dataset& frames) {
   scene::SfmModel m;
   m.path = frames.root;

@@ -1,6 +1,7 @@
 #pragma once
 // SfM models for prepared splits: the part of a model that one split's frames observe, under the
 // frames' names, and COLMAP database ids for a seed model.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -16,6 +17,11 @@ namespace focustune::cli {
 // images observe. Error(InvalidArgument) naming a frame without a match.
 scene::SfmModel sfm_for_frames(const scene::SfmModel& model, const std::vector<int32_t>& model_image_of_frame,
                             const scene::Dataset& frames);
+
+// `model` without the points fewer than `min_views` of its images observe (observations of one
+// point twice by one image count once), and without those points' observations: what a model of
+// just these images would have triangulated (validation folds drop the held-out frames' images).
+scene::SfmModel drop_short_tracks(const scene::SfmModel& model, size_t min_views);
 
 // A model of the frames' cameras (PINHOLE, one per frame, sized from the image files) and poses,
 // with no points: the seed of COLMAP's point_triangulator.

@@ -1,6 +1,7 @@
 #include "eval/segments.h"
 
 #include <cctype>
+#include <cstddef>
 #include <optional>
 
 #include "common/error.h"
@@ -40,23 +41,26 @@ bool starts_segment(const std::vector<std::string>& names, size_t i, size_t segm
 
 }  // namespace
 
+std::vector<SegmentRange> segment_ranges(const std::vector<std::string>& names, size_t segment_frames) {
+  std::vector<SegmentRange> out;
+  for (size_t i = 0; i < names.size(); ++i) {
+    if (starts_segment(names, i, segment_frames)) out.push_back({i, i});
+    out.back().end = i + 1;
+  }
+  return out;
+}
+
 std::vector<SegmentAccuracy> segment_accuracy(const std::vector<std::string>& names,
                                               const std::vector<PoseError>& errors, size_t segment_frames) {
   if (names.size() != errors.size())
     fail(ErrorCode::Internal, "segment_accuracy: " + std::to_string(names.size()) + " names for " +
                                   std::to_string(errors.size()) + " errors");
   std::vector<SegmentAccuracy> out;
-  std::vector<PoseError> current;
-  for (size_t i = 0; i < names.size(); ++i) {
-    if (starts_segment(names, i, segment_frames) && !current.empty()) {
-      out.back().accuracy = summarize(current);
-      current.clear();
-    }
-    if (current.empty()) out.push_back({names[i], names[i], {}});
-    out.back().last = names[i];
-    current.push_back(errors[i]);
+  for (const SegmentRange& r : segment_ranges(names, segment_frames)) {
+    const std::vector<PoseError> part(errors.begin() + static_cast<std::ptrdiff_t>(r.begin),
+                                      errors.begin() + static_cast<std::ptrdiff_t>(r.end));
+    out.push_back({names[r.begin], names[r.end - 1], summarize(part)});
   }
-  if (!current.empty()) out.back().accuracy = summarize(current);
   return out;
 }
 
