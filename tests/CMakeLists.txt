@@ -23,10 +23,11 @@ target_compile_definitions(focustune_tests PRIVATE
 add_dependencies(focustune_tests focustune_cli localize_ppm)
 
 # Tests run on lavapipe (Mesa's Vulkan-on-CPU) with the Khronos validation layer and
-# synchronisation validation on; any message fails the test (tests/gpu_test.h).
+# synchronisation validation on; any message fails the test (tests/gpu_test.h). Every context and
+# command of the suite keeps its pipeline cache in the build folder, never in the user's.
 gtest_discover_tests(focustune_tests
   DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "FOCUSTUNE_VALIDATION=sync;FOCUSTUNE_DEVICE=$ENV{FOCUSTUNE_TEST_DEVICE}"
+  PROPERTIES ENVIRONMENT "FOCUSTUNE_VALIDATION=sync;FOCUSTUNE_DEVICE=$ENV{FOCUSTUNE_TEST_DEVICE};FOCUSTUNE_PIPELINE_CACHE=${CMAKE_BINARY_DIR}/test_pipeline_cache"
              TIMEOUT 600)
 
 # The layering holds at compile time (cmake/Layers.cmake): each case compiles a file holding only

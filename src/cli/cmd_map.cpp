@@ -69,6 +69,7 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   // What creating the run's pipelines cost (the driver's compile; part of fill and train seconds).
   j.integer("pipelines", pipelines.size());
   j.number("pipeline_seconds", pipelines.creation_seconds());
+  j.text("pipeline_cache", pipelines.persist_status());
   return j.str();
 }
 

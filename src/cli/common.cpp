@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "common/byte_size.h"
+#include "gpu/pipeline_cache_file.h"
 #include "jobs/head_sources.h"
 
 namespace focustune::cli {
@@ -36,6 +38,9 @@ gpu::ContextOptions context_options(const GlobalOptions& g) {
   o.profile = g.profile;
   o.device_profile = g.device_profile;
   if (!g.memory_limit.empty()) o.memory_limit = parse_byte_size(g.memory_limit, "--memory-limit");
+  // The next run skips the driver's compile of every kernel this one created (most mobile drivers
+  // keep no cache of their own); $FOCUSTUNE_PIPELINE_CACHE=off or another folder overrides it.
+  if (!std::getenv("FOCUSTUNE_PIPELINE_CACHE")) o.pipeline_cache_dir = gpu::default_pipeline_cache_dir();
   return o;
 }
 
@@ -73,6 +78,7 @@ void print_pipeline_costs(const gpu::PipelineCache& cache, std::ostream& out) {
   std::snprintf(line, sizeof line, "\npipelines created: %zu in %.2f s (vkCreateComputePipelines)\n", ps.size(),
                 cache.creation_seconds());
   out << line;
+  if (!cache.persist_status().empty()) out << "pipeline cache: " << cache.persist_status() << "\n";
   for (const gpu::Pipeline* p : ps) {
     std::snprintf(line, sizeof line, "  %8.3f s  %s\n", p->create_seconds, p->key.c_str());
     out << line;

@@ -8,6 +8,7 @@
 #include "common/byte_size.h"
 #include "common/error.h"
 #include "gpu/device_profile.h"
+#include "gpu/pipeline_cache_file.h"
 #include "gpu/stream.h"
 #include "gpu/vk_check.h"
 
@@ -155,6 +156,8 @@ Context::Context(const ContextOptions& options) : options_(options) {
   if (options_.device_profile.empty()) options_.device_profile = env("FOCUSTUNE_DEVICE_PROFILE");
   if (!options_.inject_device_lost_at_submit && !env("FOCUSTUNE_INJECT_DEVICE_LOST").empty())
     options_.inject_device_lost_at_submit = uint32_t(std::strtoul(env("FOCUSTUNE_INJECT_DEVICE_LOST").c_str(), nullptr, 10));
+  if (options_.pipeline_cache_dir.empty()) options_.pipeline_cache_dir = env("FOCUSTUNE_PIPELINE_CACHE");
+  if (options_.pipeline_cache_dir == "off") options_.pipeline_cache_dir.clear();
   validation_ = options_.validation;
 
   VkDebugUtilsMessengerCreateInfoEXT mi{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
@@ -219,7 +222,8 @@ Context::Context(const ContextOptions& options) : options_(options) {
     FT_VK(vkCreateFence(device_, &fi, nullptr, &fence_));
 
     memory_ = std::make_unique<MemoryAllocator>(physical_, device_, info_, options_.memory_limit);
-    pipelines_ = std::make_unique<PipelineCache>(device_, info_);
+    pipelines_ = std::make_unique<PipelineCache>(
+        device_, info_, options_.pipeline_cache_dir.empty() ? "" : pipeline_cache_path(options_.pipeline_cache_dir, info_));
   } catch (...) {
     destroy();
     throw;

@@ -50,6 +50,11 @@ struct ContextOptions {
   // Fault injection for tests of the device-loss path: the N-th submit (1-based) reports
   // VK_ERROR_DEVICE_LOST as a driver would; 0 = never. Also $FOCUSTUNE_INJECT_DEVICE_LOST=N.
   uint32_t inject_device_lost_at_submit = 0;
+  // A folder where the driver's pipeline cache persists between runs (gpu/pipeline_cache_file.h;
+  // the CLI passes default_pipeline_cache_dir() unless $FOCUSTUNE_PIPELINE_CACHE is set);
+  // "" = $FOCUSTUNE_PIPELINE_CACHE (a folder, or "off"), and when that is unset none: the cache
+  // lives in memory only.
+  std::string pipeline_cache_dir;
 };
 
 // Instance-level helpers, usable without creating a device (focustune devices).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 
 #include "common/error.h"
 #include "gpu/vk_check.h"
@@ -77,6 +78,8 @@ static DeviceInfo read_device(VkPhysicalDevice dev, uint32_t index) {
   info.device_id = props.properties.deviceID;
   info.driver_name = driver.driverName;
   info.driver_info = driver.driverInfo;
+  info.driver_version = props.properties.driverVersion;
+  std::memcpy(info.pipeline_cache_uuid, props.properties.pipelineCacheUUID, VK_UUID_SIZE);
   info.max_shared_memory = lim.maxComputeSharedMemorySize;
   info.max_workgroup_invocations = lim.maxComputeWorkGroupInvocations;
   for (int i = 0; i < 3; ++i) {

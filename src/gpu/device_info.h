@@ -18,6 +18,9 @@ struct DeviceInfo {
   uint32_t device_id = 0;
   std::string driver_name;  // from VkPhysicalDeviceDriverProperties when available
   std::string driver_info;
+  uint32_t driver_version = 0;
+  // The driver's key for pipeline cache data: data from another UUID is not for this driver.
+  uint8_t pipeline_cache_uuid[VK_UUID_SIZE] = {};
 
   uint32_t max_shared_memory = 0;        // maxComputeSharedMemorySize (bytes)
   uint32_t max_workgroup_invocations = 0;

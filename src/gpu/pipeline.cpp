@@ -1,10 +1,12 @@
 #include "gpu/pipeline.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "common/error.h"
 #include "common/stopwatch.h"
 #include "gpu/device_info.h"
+#include "gpu/pipeline_cache_file.h"
 #include "gpu/shader_registry.h"
 #include "gpu/spirv_reflect.h"
 #include "gpu/vk_check.h"
@@ -17,12 +19,44 @@ const EmbeddedShader& find_shader(std::string_view name) {
   fail(ErrorCode::Internal, "no embedded shader variant named '" + std::string(name) + "'");
 }
 
-PipelineCache::PipelineCache(VkDevice device, const DeviceInfo& info) : device_(device), info_(info) {
+PipelineCache::PipelineCache(VkDevice device, const DeviceInfo& info, std::string persist_path)
+    : device_(device), info_(info), persist_path_(std::move(persist_path)) {
+  LoadedPipelineCache loaded;
+  if (!persist_path_.empty()) {
+    loaded = read_pipeline_cache_file(persist_path_, info_);
+    persist_status_ = loaded.status;
+  }
   VkPipelineCacheCreateInfo ci{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
-  FT_VK(vkCreatePipelineCache(device_, &ci, nullptr, &vk_cache_));
+  ci.initialDataSize = loaded.data.size();
+  ci.pInitialData = loaded.data.empty() ? nullptr : loaded.data.data();
+  VkResult r = vkCreatePipelineCache(device_, &ci, nullptr, &vk_cache_);
+  if (r != VK_SUCCESS && !loaded.data.empty()) {
+    // A driver may refuse data its header check passed; start empty rather than fail the job.
+    persist_status_ = "ignored " + persist_path_ + ": the driver refused it";
+    ci.initialDataSize = 0;
+    ci.pInitialData = nullptr;
+    r = vkCreatePipelineCache(device_, &ci, nullptr, &vk_cache_);
+  }
+  FT_VK(r);
+}
+
+void PipelineCache::save() {
+  if (persist_path_.empty() || created_since_save_ == 0) return;
+  size_t bytes = 0;
+  FT_VK(vkGetPipelineCacheData(device_, vk_cache_, &bytes, nullptr));
+  std::vector<uint8_t> data(bytes);
+  FT_VK(vkGetPipelineCacheData(device_, vk_cache_, &bytes, data.data()));
+  data.resize(bytes);
+  write_pipeline_cache_file(persist_path_, data);
+  created_since_save_ = 0;
 }
 
 PipelineCache::~PipelineCache() {
+  try {
+    save();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "focustune: warning: the pipeline cache was not saved: %s\n", e.what());
+  }
   for (auto& [key, p] : cache_) {
     vkDestroyPipeline(device_, p->handle, nullptr);
     vkDestroyPipelineLayout(device_, p->layout, nullptr);
@@ -182,6 +216,7 @@ const Pipeline& PipelineCache::get(const PipelineDesc& desc) {
   }
   p->key = key;
   creation_seconds_ += p->create_seconds;
+  ++created_since_save_;
   const Pipeline& ref = *p;
   order_.push_back(p.get());
   cache_[key] = std::move(p);

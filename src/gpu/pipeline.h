@@ -44,7 +44,10 @@ struct Pipeline {
 
 class PipelineCache {
  public:
-  PipelineCache(VkDevice device, const DeviceInfo& info);
+  // `persist_path` (gpu/pipeline_cache_file.h): the driver's cache data is read from it here and
+  // written back by save() when pipelines were created since; "" keeps the cache in memory.
+  PipelineCache(VkDevice device, const DeviceInfo& info, std::string persist_path = "");
+  // Saves (see save()); a failure to save is printed as a warning, never thrown.
   ~PipelineCache();
   PipelineCache(const PipelineCache&) = delete;
   PipelineCache& operator=(const PipelineCache&) = delete;
@@ -57,6 +60,12 @@ class PipelineCache {
   // Every pipeline made so far, in creation order, and the wall seconds their creation took.
   std::vector<const Pipeline*> created() const;
   double creation_seconds() const { return creation_seconds_; }
+  // What became of the persistent cache at creation ("loaded N bytes from PATH", "none yet at
+  // PATH", "ignored PATH: why"); "" when there is none.
+  const std::string& persist_status() const { return persist_status_; }
+  // Writes the driver's cache data to the persist path when pipelines were created since it was
+  // read or last saved. Error(Io) naming the file.
+  void save();
 
  private:
   void validate(const PipelineDesc& desc, const ShaderInterface& iface) const;
@@ -68,6 +77,8 @@ class PipelineCache {
   std::map<std::string, std::unique_ptr<Pipeline>> cache_;
   std::vector<const Pipeline*> order_;
   double creation_seconds_ = 0;
+  std::string persist_path_, persist_status_;
+  size_t created_since_save_ = 0;
 };
 
 }  // namespace focustune::gpu
