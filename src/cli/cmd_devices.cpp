@@ -104,6 +104,7 @@ int cmd_devices(const GlobalOptions& g, bool list_profiles) {
     std::printf("      fp16               storage %s, arithmetic %s\n", d.storage_16bit ? "yes" : "no",
                 d.float16_arithmetic ? "yes" : "no");
     std::printf("      timestamps         %s\n", d.timestamps ? "yes" : "no");
+    for (const std::string& q : d.driver_quirks) std::printf("      driver quirk       %s\n", q.c_str());
   }
   if (!profile_name.empty() || g.verbose) print_limits(chosen, real[chosen.index]);
   std::printf("\nfocustune uses [%u] %s%s%s\n", chosen.index, chosen.name.c_str(),

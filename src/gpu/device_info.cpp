@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "common/error.h"
+#include "gpu/driver_quirks.h"
 #include "gpu/vk_check.h"
 
 namespace focustune::gpu {
@@ -186,6 +187,7 @@ std::vector<DeviceInfo> query_devices(VkInstance instance) {
     DeviceInfo d = read_device(devs[i], i);
     if (d.compute_queue_family == UINT32_MAX) continue;
     if (d.api_version < VK_API_VERSION_1_1) continue;
+    apply_driver_quirks(d, host_architecture());
     out.push_back(std::move(d));
   }
   if (out.empty())

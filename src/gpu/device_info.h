@@ -69,6 +69,8 @@ struct DeviceInfo {
   std::string profile;
   std::string profile_source;
   std::vector<std::string> limited_by_profile;
+  // What gpu/driver_quirks.h turned off on this driver, and why.
+  std::vector<std::string> driver_quirks;
 
   // The name, and the profile it is presented as: for messages about a limit.
   std::string display_name() const { return profile.empty() ? name : name + " as profile '" + profile + "'"; }

@@ -37,7 +37,10 @@ void check_resize(gpu::Context& ctx, nn::DType t, uint32_t h, uint32_t w, uint32
   s.submit();
   const std::string shape =
       "2x" + std::to_string(h) + "x" + std::to_string(w) + " -> " + std::to_string(oh) + "x" + std::to_string(ow);
-  CheckResult r{std::string("resize_bilinear_") + nn::dtype_suffix(t), shape, 0, tolerance(t), false, {}};
+  // fp32: 1e-5, not the pooling's 1e-6: SPIR-V lets a driver fuse the weights' multiply-adds
+  // (measured 1.9e-6 on aarch64 lavapipe; a misplaced sample is off by 0.1 or more).
+  CheckResult r{std::string("resize_bilinear_") + nn::dtype_suffix(t), shape, 0, t == nn::DType::F16 ? 1e-3 : 1e-5,
+                false, {}};
   r.error = max_relative_error(nn::download_floats(ctx, gy, size_t(planes) * oh * ow, t),
                                cpu_reference::resize_bilinear(x, planes, h, w, oh, ow));
   r.passed = r.error <= r.tolerance;
