@@ -104,7 +104,7 @@ check_binaries() {
     [[ "$n" =~ ^(libvulkan\.so\.1|libstdc\+\+\.so\.6|libm\.so\.6|libgcc_s\.so\.1|libc\.so\.6|ld-linux-aarch64\.so\.1)$ ]] ||
       die "libfocustune.so (arm64) needs $n"
   done
-  LIB_BYTES=$(stat -c %s "$lib")
+  LIB_BYTES=$(stat -L -c %s "$lib")
 }
 
 # The arm64 binaries under qemu-user, on the sysroot's loader, lavapipe and validation layer.
