@@ -16,8 +16,14 @@
 // memory, which costs several times the arithmetic.
 //
 // Activations NCHW (fp32 or fp16 texels, as the host's view says), weights [Cout][Cin][KH][KW]
-// (fp32 texels, one value or, with WQ = 4, a quad of k each) and bias fp32. Kernel size and stride are specialization constants so that the
-// tap loops have constant trip counts.
+// (fp32 texels, one value or, with WQ = 4, a quad of k each) and bias fp32.
+//
+// Only the register tile (CO x PX) and the weight texel (WQ) make a variant: kernel size and
+// stride come as push constants and the taps are walked with counters, not divisions. Lavapipe
+// compiles every variant with LLVM at its first dispatch (about 2 s each for the 32 x 8 tile), and
+// with the kernel shape and stride as specialization constants XFeat's layers made 20 variants; the
+// tap loop runs the same instructions either way, since k's trip count was never constant (Cin is
+// a push constant) and the unrolled part is the register tile.
 //! variant conv2d_direct_f32:
 //! variant conv2d_direct_f16: IN_FP16 OUT_FP16
 #extension GL_GOOGLE_include_directive : require
@@ -26,13 +32,7 @@
 
 layout(constant_id = 3) const uint CO = 8;  // output channels per invocation
 layout(constant_id = 4) const uint PX = 4;  // output pixels per invocation
-layout(constant_id = 5) const uint KH = 3;
-layout(constant_id = 6) const uint KW = 3;
-layout(constant_id = 7) const uint SY = 1;
-layout(constant_id = 8) const uint SX = 1;
-layout(constant_id = 9) const uint WQ = 1;  // weights per texel: 1 (R32F view) or 4 (RGBA32F)
-
-const uint KK = KH * KW;
+layout(constant_id = 5) const uint WQ = 1;  // weights per texel: 1 (R32F view) or 4 (RGBA32F)
 
 layout(binding = 0) uniform samplerBuffer x;
 layout(binding = 1) uniform samplerBuffer wt;
@@ -51,16 +51,17 @@ void main() {
   const uint img = g / p.tiles_m;
 
   const uint hw = p.h * p.w, hwo = p.ho * p.wo;
-  const uint K = p.cin * KK;
+  const uint K = p.cin * p.kh * p.kw;
   const uint co0 = tile_m * CO;
   const uint x_base = img * p.cin * hw;
 
+  // Where each pixel's window starts; a pixel past the end gets a row no tap reaches.
   int iy0[PX], ix0[PX];
   for (uint j = 0; j < PX; ++j) {
     const uint pix = tile_n * WG * PX + j * WG + l;
     const uint oy = pix / p.wo, ox = pix % p.wo;
-    iy0[j] = pix < hwo ? int(oy * SY) - int(p.pad_y) : -(1 << 28);
-    ix0[j] = int(ox * SX) - int(p.pad_x);
+    iy0[j] = pix < hwo ? int(oy * p.sy) - int(p.pad_y) : -(1 << 28);
+    ix0[j] = int(ox * p.sx) - int(p.pad_x);
   }
 
   float acc[CO][PX];
@@ -71,50 +72,39 @@ void main() {
   uint wrow[CO];
   for (uint c = 0; c < CO; ++c) wrow[c] = min(co0 + c, p.cout - 1) * K;
 
-  if (WQ == 4u) {
-    // Weights as quads of k (the host's view is RGBA32F, and K % 4 == 0): four taps per pass,
-    // a quarter of the weight fetches; taps are taken in k order, as below.
-    for (uint k0 = 0; k0 < K; k0 += 4u) {
-      float v[4][PX];
-      for (uint t = 0; t < 4u; ++t) {
-        const uint k = k0 + t, ci = k / KK, tap = k % KK;
-        const int ky = int(tap / KW), kx = int(tap % KW);
-        const uint xc = x_base + ci * hw;
-        for (uint j = 0; j < PX; ++j) {
-          const int iy = iy0[j] + ky, ix = ix0[j] + kx;
-          const bool ok = uint(iy) < p.h && uint(ix) < p.w;
-          v[t][j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
-          if (!ok) v[t][j] = 0.0;
+  // The tap k = (ci * KH + ky) * KW + kx, advanced one at a time. With WQ = 4 (the host's view is
+  // RGBA32F, and K % 4 == 0) a pass takes four taps in k order against one weight quad per
+  // channel: a quarter of the weight fetches, and each accumulator read and written once per
+  // four multiply-adds (on a CPU the tile lives in stack memory).
+  uint xc = x_base, ky = 0, kx = 0;
+  for (uint k0 = 0; k0 < K; k0 += WQ) {
+    float v[WQ][PX];
+    for (uint t = 0; t < WQ; ++t) {
+      for (uint j = 0; j < PX; ++j) {
+        const int iy = iy0[j] + int(ky), ix = ix0[j] + int(kx);
+        const bool ok = uint(iy) < p.h && uint(ix) < p.w;
+        v[t][j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
+        if (!ok) v[t][j] = 0.0;
+      }
+      if (++kx == p.kw) {
+        kx = 0;
+        if (++ky == p.kh) {
+          ky = 0;
+          xc += hw;
         }
       }
+    }
+    if (WQ == 4u) {
       vec4 wq[CO];
       for (uint c = 0; c < CO; ++c) wq[c] = texelFetch(wt, int((wrow[c] + k0) / 4u));
       for (uint c = 0; c < CO; ++c)
         for (uint j = 0; j < PX; ++j)
           for (uint t = 0; t < 4u; ++t) acc[c][j] = fma(wq[c][t], v[t][j], acc[c][j]);
-    }
-  } else {
-    for (uint ci = 0; ci < p.cin; ++ci) {
-      const uint xc = x_base + ci * hw;
-      for (uint ky = 0; ky < KH; ++ky) {
-        // A row of taps per pass over the register tile, the tap innermost: each accumulator is
-        // read and written once per row, not once per tap (on a CPU the tile lives in stack
-        // memory).
-        float v[KW][PX], wv[KW][CO];
-        for (uint kx = 0; kx < KW; ++kx) {
-          for (uint j = 0; j < PX; ++j) {
-            const int iy = iy0[j] + int(ky), ix = ix0[j] + int(kx);
-            const bool ok = uint(iy) < p.h && uint(ix) < p.w;
-            v[kx][j] = texelFetch(x, int(ok ? xc + uint(iy) * p.w + uint(ix) : 0)).x;
-            if (!ok) v[kx][j] = 0.0;
-          }
-          const uint k = ci * KK + ky * KW + kx;
-          for (uint c = 0; c < CO; ++c) wv[kx][c] = texelFetch(wt, int(wrow[c] + k)).x;
-        }
-        for (uint c = 0; c < CO; ++c)
-          for (uint j = 0; j < PX; ++j)
-            for (uint kx = 0; kx < KW; ++kx) acc[c][j] = fma(wv[kx][c], v[kx][j], acc[c][j]);
-      }
+    } else {
+      float wv[CO];
+      for (uint c = 0; c < CO; ++c) wv[c] = texelFetch(wt, int(wrow[c] + k0)).x;
+      for (uint c = 0; c < CO; ++c)
+        for (uint j = 0; j < PX; ++j) acc[c][j] = fma(wv[c], v[0][j], acc[c][j]);
     }
   }
 

@@ -201,6 +201,34 @@ TEST_F(Conv2dFixture, DefaultPicksDirectForFewChannels) {
   }
 }
 
+// Kernel size, stride and padding are push constants of the direct kernel: every layer shape
+// with the same register tile runs one pipeline (lavapipe compiles each pipeline at its first
+// dispatch, about 2 s for a wide tile), and each still matches the reference, non-square kernels,
+// unequal strides and a K (Cin * KH * KW) whose quads straddle rows of taps included.
+TEST_F(Conv2dFixture, KernelShapesShareOneDirectPipeline) {
+  // A tile no default picks, so that this test's pipeline is its own.
+  nn::Conv2dTiling tiling;
+  tiling.kernel = nn::Conv2dKernel::Direct;
+  tiling.direct_channels = 12;
+  tiling.direct_pixels = 3;
+  tiling.direct_invocations = 16;
+  const auto direct_pipelines = [&] {
+    size_t n = 0;
+    for (const gpu::Pipeline* p : ctx().pipelines().created()) n += p->name == "conv2d_direct_f32";
+    return n;
+  };
+  const size_t before = direct_pipelines();
+  const Case cases[] = {
+      {1, 8, 13, 17, 24, 3, 3, 1, 1, 1, 1, true, DType::F32},   // K = 72: quads within the taps
+      {1, 8, 13, 17, 24, 3, 3, 2, 2, 1, 1, false, DType::F32},  // stride 2
+      {1, 8, 13, 17, 24, 1, 1, 1, 1, 0, 0, true, DType::F32},   // 1x1
+      {2, 4, 11, 9, 24, 5, 3, 2, 1, 2, 1, true, DType::F32},    // 5x3, strides 2 and 1, K = 60
+      {1, 12, 7, 10, 24, 1, 3, 1, 2, 0, 1, false, DType::F32},  // 1x3, K = 36
+  };
+  for (const Case& c : cases) EXPECT_LE(run(c, &tiling), kTolF32) << c;
+  EXPECT_EQ(direct_pipelines() - before, 1u) << "one variant for every kernel shape and stride";
+}
+
 TEST_F(Conv2dFixture, SelfCheckPasses) {
   selfcheck::Results results;
   selfcheck::check_conv2d(ctx(), results);

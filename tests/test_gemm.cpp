@@ -105,6 +105,26 @@ TEST_F(GemmFixture, DefaultTilingsFitPortableLimits) {
   }
 }
 
+// Under 2^22 multiply-adds the 4x4 micro-tile, whatever the output's size: the head's output
+// layer (K = 3) gains nothing from 8x16 tiles, which took lavapipe 5 s to compile against 0.5 s.
+// K is odd here, so no device takes the subgroup kernel.
+TEST_F(GemmFixture, SmallProductsTakeTheSmallTile) {
+  nn::GemmArgs a;
+  a.form = nn::GemmForm::NN;
+  a.m = 1024;
+  a.n = 128;
+  a.k = 3;
+  nn::GemmTiling t = nn::gemm_default_tiling(ctx(), a);
+  EXPECT_EQ(t.kernel, nn::GemmKernel::SharedTiles);
+  EXPECT_EQ(t.tile_m, 4u);
+  EXPECT_EQ(t.tile_n, 4u);
+  a.k = 33;  // 4.3 M multiply-adds
+  t = nn::gemm_default_tiling(ctx(), a);
+  EXPECT_EQ(t.kernel, nn::GemmKernel::SharedTiles);
+  EXPECT_EQ(t.tile_m, 8u);
+  EXPECT_EQ(t.tile_n, 16u);
+}
+
 TEST_F(GemmFixture, RejectsBadArguments) {
   const uint32_t m = 8, n = 12, k = 16;
   gpu::Buffer ga = ctx().create_buffer(m * k * 4, "a"), gb = ctx().create_buffer(k * n * 4, "b");

@@ -366,6 +366,15 @@ TEST(Runtime, ProfilerRecordsKernelTimes) {
   // The roofline counts: n additions a call; 3 x n floats bound (two reads and a write).
   EXPECT_EQ(entries.at("add_q4_f32").flops, 2.0 * n);
   EXPECT_EQ(entries.at("add_q4_f32").bytes, 2.0 * 3 * 4 * n);
+  // The pipeline's first dispatch is kept by its key (--profile's list of pipelines): the first
+  // of the two calls above, so at most their total; a pipeline never dispatched has none.
+  const std::vector<const gpu::Pipeline*> created = ctx.pipelines().created();
+  ASSERT_EQ(created.size(), 1u);
+  const double first = ctx.profiler().first_dispatch_ms(created[0]->key);
+  EXPECT_EQ(first, entries.at("add_q4_f32").first_ms);
+  EXPECT_GT(first, 0.0);
+  EXPECT_LE(first, entries.at("add_q4_f32").total_ms);
+  EXPECT_LT(ctx.profiler().first_dispatch_ms("never,1,1,1;"), 0.0);
   EXPECT_EQ(ctx.validation_message_count(), 0u);
 }
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Issue 6's levers, measured one at a time from the `ci` budget of tools/bench_redkitchen.sh:
-# each run maps with FocusTune sampling (unless the run says otherwise) on every validation fold
+# Issue 6's levers, measured one at a time from a budget of tools/redkitchen_budgets.sh (`ci`, or
+# `fast` for the candidates of issue 24's 10-minute budget): each run maps with FocusTune sampling (unless the run says otherwise) on every validation fold
 # of ../shared/data/7scenes_redkitchen/train (`focustune prepare folds`: per 100-frame segment,
 # the middle 80 frames held out of mapping, their middle 60 queried), and the table at the end
 # puts the mean over the folds, and the worst fold, next to the mapping time (fill + training),
@@ -21,33 +21,36 @@ OUT="$BUILD_DIR/bench_levers-$SPLIT"
 
 # shellcheck source=tools/redkitchen_budgets.sh
 source tools/redkitchen_budgets.sh
-CI=$(budget_map_args ci)
-# name | what the run changes in the ci budget
+# name | the budget it starts from | what the run changes in it
 RUNS=$(cat <<'LIST'
-ci|
-uniform|--sampling uniform
-epochs3|--epochs 3
-epochs10|--epochs 10
-epochs20|--epochs 20
-radius1.25|--radius 1.25
-radius5|--radius 5
-width256|--head-width 256
-rows480|--height 480 --radius 5
-spi400|--samples-per-image 400
-lr0.01|--max-lr 0.01
-lr0.0025|--max-lr 0.0025
-multiscale|--backbone xfeat-multiscale
-rows480-epochs20|--height 480 --radius 5 --epochs 20
-rows480-buffer400k-epochs10|--height 480 --radius 5 --buffer 400000 --epochs 10
-rows480-epochs20-lr0.0025|--height 480 --radius 5 --epochs 20 --max-lr 0.0025
-rows480-epochs30-lr0.0025|--height 480 --radius 5 --epochs 30 --max-lr 0.0025
-rows480-epochs30|--height 480 --radius 5 --epochs 30
-rows480-batch5120-epochs20|--height 480 --radius 5 --batch 5120 --epochs 20
+ci|ci|
+uniform|ci|--sampling uniform
+epochs3|ci|--epochs 3
+epochs10|ci|--epochs 10
+epochs20|ci|--epochs 20
+radius1.25|ci|--radius 1.25
+radius5|ci|--radius 5
+width256|ci|--head-width 256
+rows480|ci|--height 480 --radius 5
+spi400|ci|--samples-per-image 400
+lr0.01|ci|--max-lr 0.01
+lr0.0025|ci|--max-lr 0.0025
+multiscale|ci|--backbone xfeat-multiscale
+rows480-epochs20|ci|--height 480 --radius 5 --epochs 20
+rows480-buffer400k-epochs10|ci|--height 480 --radius 5 --buffer 400000 --epochs 10
+rows480-epochs20-lr0.0025|ci|--height 480 --radius 5 --epochs 20 --max-lr 0.0025
+rows480-epochs30-lr0.0025|ci|--height 480 --radius 5 --epochs 30 --max-lr 0.0025
+rows480-epochs30|ci|--height 480 --radius 5 --epochs 30
+rows480-batch5120-epochs20|ci|--height 480 --radius 5 --batch 5120 --epochs 20
+fast|fast|
+fast-epochs60-spi340|fast|--epochs 60 --samples-per-image 340
+fast-buffer600k|fast|--buffer 600000
+fast-epochs60-lr0.005|fast|--epochs 60 --max-lr 0.005
 LIST
 )
 
-# The ci budget's "--flag value" pairs with the run's replacing those of the same flag (the
-# command takes each option once).
+# The budget's "--flag value" pairs with the run's replacing those of the same flag (the command
+# takes each option once).
 merge_args() {
   local -A value
   local -a order words
@@ -61,11 +64,11 @@ merge_args() {
 
 want=("$@")
 mkdir -p "$OUT"
-while IFS='|' read -r name extra; do
+while IFS='|' read -r name base extra; do
   if ((${#want[@]})) && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
   # shellcheck disable=SC2046
-  map_and_eval_split "$OUT" "$name" $(merge_args "$CI" "$extra")
-  echo "$extra" > "$OUT/$name.args"
+  map_and_eval_split "$OUT" "$name" $(merge_args "$(budget_map_args "$base")" "$extra")
+  echo "$base${extra:+ + $extra}" > "$OUT/$name.args"
 done <<< "$RUNS"
 
 PYTHONPATH=tools /usr/bin/env python3 - "$OUT" "$SPLIT" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'

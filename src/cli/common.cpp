@@ -68,26 +68,38 @@ std::string backbone_weights(const GlobalOptions& g, const std::string& backbone
 }
 
 // Every pipeline the run created, the costliest first: what a cold driver cache pays before the
-// first dispatch of each kernel variant.
-void print_pipeline_costs(const gpu::PipelineCache& cache, std::ostream& out) {
+// first dispatch of each kernel variant. Beside the creation, the GPU time of the variant's first
+// dispatch (with timestamps, --profile): lavapipe compiles there, not in vkCreateComputePipelines,
+// so on a cold Mesa cache that column holds the compile (the later calls' time is in the table of
+// kernels below).
+void print_pipeline_costs(const gpu::PipelineCache& cache, const gpu::Profiler& profiler, std::ostream& out) {
   std::vector<const gpu::Pipeline*> ps = cache.created();
-  std::sort(ps.begin(), ps.end(), [](const gpu::Pipeline* a, const gpu::Pipeline* b) {
-    return a->create_seconds > b->create_seconds;
-  });
+  const auto cost = [&](const gpu::Pipeline* p) {
+    return p->create_seconds + std::max(0.0, profiler.first_dispatch_ms(p->key)) * 1e-3;
+  };
+  std::sort(ps.begin(), ps.end(), [&](const gpu::Pipeline* a, const gpu::Pipeline* b) { return cost(a) > cost(b); });
+  double first_total = 0;
+  for (const gpu::Pipeline* p : ps) first_total += std::max(0.0, profiler.first_dispatch_ms(p->key)) * 1e-3;
   char line[256];
-  std::snprintf(line, sizeof line, "\npipelines created: %zu in %.2f s (vkCreateComputePipelines)\n", ps.size(),
-                cache.creation_seconds());
+  std::snprintf(line, sizeof line,
+                "\npipelines created: %zu in %.2f s (vkCreateComputePipelines); their first dispatches: %.2f s\n",
+                ps.size(), cache.creation_seconds(), first_total);
   out << line;
   if (!cache.persist_status().empty()) out << "pipeline cache: " << cache.persist_status() << "\n";
+  std::snprintf(line, sizeof line, "  %8s  %14s  %s\n", "create", "first dispatch", "pipeline (shader, local size; constants)");
+  out << line;
   for (const gpu::Pipeline* p : ps) {
-    std::snprintf(line, sizeof line, "  %8.3f s  %s\n", p->create_seconds, p->key.c_str());
+    const double first = profiler.first_dispatch_ms(p->key);
+    char first_text[32] = "-";
+    if (first >= 0) std::snprintf(first_text, sizeof first_text, "%.3f s", first * 1e-3);
+    std::snprintf(line, sizeof line, "  %6.3f s  %14s  %s\n", p->create_seconds, first_text, p->key.c_str());
     out << line;
   }
 }
 
 void print_profile(gpu::Context& ctx, const GlobalOptions& g) {
   if (!g.profile) return;
-  print_pipeline_costs(ctx.pipelines(), std::cerr);
+  print_pipeline_costs(ctx.pipelines(), ctx.profiler(), std::cerr);
   if (!ctx.info().timestamps) {
     std::fprintf(stderr, "focustune: --profile: %s has no timestamp queries on its compute queue\n",
                  ctx.info().name.c_str());

@@ -225,7 +225,7 @@ void Stream::dispatch(const Pipeline& pipeline, std::initializer_list<Arg> args,
       work.bytes = 0;
       for (const Resolved& r : accesses) work.bytes += double(r.size) * (r.access == Access::ReadWrite ? 2 : 1);
     }
-    timed_.push_back({pipeline.name, work});
+    timed_.push_back({pipeline.name, &pipeline.key, work});
   }
   dispatches_++;
 }
@@ -327,7 +327,8 @@ void Stream::flush_timestamps() {
   for (size_t i = 0; i < timed_.size(); ++i) {
     const uint64_t ticks = (stamps[2 * i + 1] - stamps[2 * i]) & mask;
     const Work& w = timed_[i].work;
-    ctx_.profiler().add(timed_[i].label, double(ticks) * ctx_.info().timestamp_period_ns * 1e-6, w.flops, w.bytes);
+    ctx_.profiler().add(timed_[i].label, double(ticks) * ctx_.info().timestamp_period_ns * 1e-6, w.flops, w.bytes,
+                        *timed_[i].pipeline_key);
   }
   timed_.clear();
 }

@@ -120,6 +120,7 @@ class Stream {
   VkQueryPool queries_ = VK_NULL_HANDLE;
   struct Timed {
     std::string label;
+    const std::string* pipeline_key;  // owned by the context's pipeline cache, which outlives us
     Work work;
   };
   std::vector<Timed> timed_;  // the dispatches whose timestamps the pending submit writes

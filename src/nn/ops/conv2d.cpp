@@ -83,14 +83,14 @@ void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, c
   const uint32_t tiles_m = static_cast<uint32_t>(ceil_div(a.out_channels, t.direct_channels));
   const uint32_t tiles_n =
       static_cast<uint32_t>(ceil_div(uint64_t(ho) * wo, uint64_t(t.direct_pixels) * t.direct_invocations));
-  const Push push{a.batch,   a.in_channels, a.height,         a.width,            a.out_channels, ho,     wo,
-                  a.pad_h,   a.pad_w,       a.relu ? 1u : 0u, has_bias ? 1u : 0u, tiles_m,        tiles_n};
+  const Push push{a.batch,    a.in_channels, a.height,  a.width,          a.out_channels,     ho,      wo,
+                  a.kernel_h, a.kernel_w,    a.stride_h, a.stride_w,      a.pad_h,            a.pad_w,
+                  a.relu ? 1u : 0u, has_bias ? 1u : 0u, tiles_m, tiles_n};
   const bool weight_quads = direct_weight_quads(a);
-  const gpu::PipelineDesc desc{
-      std::string("conv2d_direct_") + dtype_suffix(a.dtype),
-      {t.direct_invocations, 1, 1},
-      {t.direct_channels, t.direct_pixels, a.kernel_h, a.kernel_w, a.stride_h, a.stride_w, weight_quads ? 4u : 1u},
-      0,
+  const gpu::PipelineDesc desc{std::string("conv2d_direct_") + dtype_suffix(a.dtype),
+                               {t.direct_invocations, 1, 1},
+                               {t.direct_channels, t.direct_pixels, weight_quads ? 4u : 1u},
+                               0,
       4,
       sizeof(Push)};
   const gpu::Pipeline& p = ctx.pipeline(desc);
@@ -143,10 +143,16 @@ Conv2dTiling conv2d_default_tiling(const gpu::Context& ctx, const Conv2dArgs& a)
     const uint32_t blocks = (a.out_channels + 31) / 32;
     t.direct_channels = (a.out_channels + blocks - 1) / blocks;
     t.direct_pixels = cpu ? std::clamp<uint32_t>(256 / t.direct_channels, 8, 16) : 16;
-    t.direct_invocations = std::min<uint32_t>(64, max_inv);
-    // Small images: fewer invocations per group rather than groups of mostly idle lanes.
-    while (t.direct_invocations > 8 && ceil_div(pixels, t.direct_pixels) < 2ull * t.direct_invocations)
-      t.direct_invocations /= 2;
+    // On a CPU one SIMD register of lanes per group: no lanes idle on small images, and one
+    // variant per register tile, not four (lavapipe compiles each at its first dispatch, ~2 s).
+    // Elsewhere 64 invocations, fewer on small images rather than groups of mostly idle lanes.
+    if (cpu) {
+      t.direct_invocations = std::clamp<uint32_t>(ctx.info().subgroup_size, 8, std::min<uint32_t>(64, max_inv));
+    } else {
+      t.direct_invocations = std::min<uint32_t>(64, max_inv);
+      while (t.direct_invocations > 8 && ceil_div(pixels, t.direct_pixels) < 2ull * t.direct_invocations)
+        t.direct_invocations /= 2;
+    }
     return t;
   }
   // 128 x 128 blocks of 16 x 16 micro-tiles put 8 invocations on each row of the weight tile, so

@@ -146,7 +146,9 @@ GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
     t.subgroups = 1;
     return t;
   }
-  if (uint64_t(a.m) * a.n <= 256 * 256) {
+  // Under 2^22 multiply-adds (the head's output layer: K = 3) the product costs little on any
+  // tile, while the 8 x 16 micro-tile took lavapipe 5 s to compile against 0.5 s for 4 x 4.
+  if (uint64_t(a.m) * a.n <= 256 * 256 || uint64_t(a.m) * a.n * a.k < (uint64_t(1) << 22)) {
     t = {16, 16, 16, 4, 4};
   } else {
     t = {32, 64, 16, 8, 16};
