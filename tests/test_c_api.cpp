@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -203,6 +204,61 @@ TEST(CApiLibrary, NeedsOnlyVulkanAndTheStandardLibrariesAndExportsOnlyTheCApi) {
   }
   EXPECT_GE(functions, 12u);
   EXPECT_EQ(exported.size(), functions);
+}
+
+// An app's cache folder through ft_context_options: the first context compiles and writes the
+// file, the next one loads it; a struct_size from before the field leaves the cache off, and one
+// too small for the first fields is refused.
+TEST_F(CApi, PipelineCacheFolderFromTheOptions) {
+  const std::string head = shared_path("reference/ace-xfeat-uniform/head.pt");
+  const std::string weights = shared_path("weights/xfeat/xfeat.onnx");
+  if (head.empty() || weights.empty())
+    GTEST_SKIP() << "SHARED DATA MISSING: ACE reference head or XFeat weights under " << shared_root();
+  const std::string map = (dir_ / "ace.map").string();
+  ASSERT_EQ(run_cli("import-ace " + head + " " + map + " --weights " + weights).code, 0);
+  const std::string folder = (dir_ / "cache").string();
+  std::vector<uint8_t> px(64 * 48 * 3, 128);
+  const ft_image image{px.data(), 64, 48, 64 * 3, FT_PIXELS_RGB8};
+  const ft_intrinsics k{50, 50, 32, 24};
+  for (int run = 0; run < 2; ++run) {
+    ft_context_options o{};
+    o.struct_size = sizeof o;
+    o.validation = 1;
+    o.pipeline_cache_dir = folder.c_str();
+    ft_context* ctx = nullptr;
+    ASSERT_EQ(ft_context_create_with_options(&o, &ctx), FT_OK) << ft_last_error();
+    const std::string status = ft_context_pipeline_cache_status(ctx);
+    EXPECT_NE(status.find(run == 0 ? "none yet" : "loaded "), std::string::npos) << status;
+    ft_map* m = nullptr;
+    ft_localizer* loc = nullptr;
+    ASSERT_EQ(ft_map_load(ctx, map.c_str(), &m), FT_OK) << ft_last_error();
+    ASSERT_EQ(ft_localizer_create(ctx, m, nullptr, &loc), FT_OK) << ft_last_error();
+    ft_pose pose;
+    EXPECT_EQ(ft_localize(loc, &image, &k, &pose), FT_OK) << ft_last_error();
+    EXPECT_EQ(ft_context_save_pipeline_cache(ctx), FT_OK) << ft_last_error();
+    ft_localizer_destroy(loc);
+    ft_map_destroy(m);
+    ft_context_destroy(ctx);
+  }
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(folder)) files += e.is_regular_file();
+  EXPECT_EQ(files, 1u);
+
+  ft_context_options old{};
+  old.struct_size = offsetof(ft_context_options, pipeline_cache_dir);  // a header before the field
+  old.pipeline_cache_dir = folder.c_str();                             // not read
+  ft_context* ctx = nullptr;
+  ASSERT_EQ(ft_context_create_with_options(&old, &ctx), FT_OK) << ft_last_error();
+  // Without the field the context does what ft_context_create does ($FOCUSTUNE_PIPELINE_CACHE).
+  EXPECT_EQ(std::string(ft_context_pipeline_cache_status(ctx)).find(folder), std::string::npos);
+  EXPECT_EQ(ft_context_save_pipeline_cache(ctx), FT_OK);
+  ft_context_destroy(ctx);
+  ft_context_options tiny{};
+  tiny.struct_size = 4;
+  EXPECT_EQ(ft_context_create_with_options(&tiny, &ctx), FT_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(ft_last_error()).find("struct_size"), std::string::npos) << ft_last_error();
+  EXPECT_EQ(ctx, nullptr);
+  EXPECT_EQ(ft_context_create_with_options(nullptr, &ctx), FT_ERROR_INVALID_ARGUMENT);
 }
 
 // `cmake --install` into a fresh prefix; the example as an outside project finds it with

@@ -86,6 +86,30 @@ FT_API const char* ft_last_error(void);
 /* device: NULL or "" for the best device, else an index ("1") or a name substring.
  * validation: nonzero enables the Khronos validation layer (a validation message fails calls). */
 FT_API ft_status ft_context_create(const char* device, int validation, ft_context** out);
+
+/* ft_context_create's arguments and the pipeline cache. Zero it, set struct_size to
+ * sizeof(ft_context_options), then the fields wanted: a later version may add fields at the end
+ * and reads only those struct_size covers. */
+typedef struct ft_context_options {
+  uint32_t struct_size;
+  const char* device; /* as ft_context_create's */
+  int validation;
+  /* A folder (created if missing) where the driver's compiled pipelines are kept between runs,
+   * one file per device, driver and focustune build: an app's cache folder, so that only the
+   * first run compiles (most mobile drivers keep no cache of their own). A damaged or foreign
+   * file is ignored and replaced. NULL or "": $FOCUSTUNE_PIPELINE_CACHE when set, else none;
+   * "off": none. */
+  const char* pipeline_cache_dir;
+} ft_context_options;
+FT_API ft_status ft_context_create_with_options(const ft_context_options* options, ft_context** out);
+/* Writes the pipeline cache file now, if pipelines were compiled since it was read or last
+ * written (ft_context_destroy does the same; an app the system may kill can call this after its
+ * first localization). FT_OK without a cache folder; FT_ERROR_IO naming the file. */
+FT_API ft_status ft_context_save_pipeline_cache(ft_context* ctx);
+/* What became of the cache file when the context was made: "loaded N bytes from PATH", "none yet
+ * at PATH", the reason a file was ignored, or "" without a cache folder. Valid while the context
+ * lives. */
+FT_API const char* ft_context_pipeline_cache_status(const ft_context* ctx);
 FT_API void ft_context_destroy(ft_context* ctx);
 /* The device's name, valid while the context lives. */
 FT_API const char* ft_context_device_name(const ft_context* ctx);

@@ -3,6 +3,7 @@
 #include "focustune/focustune.h"
 
 #include <cmath>
+#include <cstddef>
 #include <exception>
 #include <limits>
 #include <memory>
@@ -83,6 +84,35 @@ ft_status ft_context_create(const char* device, int validation, ft_context** out
     c->ctx = std::make_unique<focustune::gpu::Context>(o);
     *out = c.release();
   });
+}
+
+ft_status ft_context_create_with_options(const ft_context_options* options, ft_context** out) {
+  if (!out) return invalid("ft_context_create_with_options: out is NULL");
+  *out = nullptr;
+  if (!options) return invalid("ft_context_create_with_options: options is NULL");
+  // The fields this version knows; a caller built against an older header sets a smaller size.
+  const size_t known = offsetof(ft_context_options, pipeline_cache_dir) + sizeof(options->pipeline_cache_dir);
+  if (options->struct_size < offsetof(ft_context_options, validation) + sizeof(options->validation))
+    return invalid("ft_context_create_with_options: struct_size " + std::to_string(options->struct_size) +
+                   " is too small; set it to sizeof(ft_context_options)");
+  return guarded([&] {
+    focustune::gpu::ContextOptions o;
+    if (options->device) o.device = options->device;
+    o.validation = options->validation != 0;
+    if (options->struct_size >= known && options->pipeline_cache_dir) o.pipeline_cache_dir = options->pipeline_cache_dir;
+    auto c = std::make_unique<ft_context>();
+    c->ctx = std::make_unique<focustune::gpu::Context>(o);
+    *out = c.release();
+  });
+}
+
+ft_status ft_context_save_pipeline_cache(ft_context* ctx) {
+  if (!ctx) return invalid("ft_context_save_pipeline_cache: context is NULL");
+  return guarded([&] { ctx->ctx->pipelines().save(); });
+}
+
+const char* ft_context_pipeline_cache_status(const ft_context* ctx) {
+  return ctx ? ctx->ctx->pipelines().persist_status().c_str() : "";
 }
 
 void ft_context_destroy(ft_context* ctx) { delete ctx; }

@@ -236,14 +236,23 @@ PYBIND11_MODULE(focustune, m) {
       "Every Vulkan device, as `focustune devices` lists them");
 
   py::class_<gpu::Context, ContextPtr>(m, "Context", "A Vulkan device to run on (one per thread at a time)")
-      .def(py::init([](const std::string& device, bool validation) {
+      .def(py::init([](const std::string& device, bool validation, const std::string& pipeline_cache_dir) {
              gpu::ContextOptions o;
              o.device = device;
              o.validation = validation;
+             o.pipeline_cache_dir = pipeline_cache_dir;
              return std::make_shared<gpu::Context>(o);
            }),
-           py::arg("device") = "", py::arg("validation") = false)
+           py::arg("device") = "", py::arg("validation") = false, py::arg("pipeline_cache_dir") = "",
+           "pipeline_cache_dir: a folder where the driver's compiled pipelines are kept between runs "
+           "(\"\": $FOCUSTUNE_PIPELINE_CACHE when set, else none; \"off\": none)")
       .def_property_readonly("device_name", [](const gpu::Context& c) { return c.info().name; })
+      .def_property_readonly(
+          "pipeline_cache_status", [](gpu::Context& c) { return c.pipelines().persist_status(); },
+          "What became of the pipeline cache file when the context was made (\"\" without a folder)")
+      .def(
+          "save_pipeline_cache", [](gpu::Context& c) { c.pipelines().save(); },
+          "Write the pipeline cache file now (also done when the context goes away)")
       .def("validation_messages", &gpu::Context::validation_messages);
 
   py::class_<Map>(m, "Map", "A focustune map file")

@@ -77,6 +77,19 @@ def test_localizes_a_redkitchen_photo_from_an_ndarray(ace_map):
     np.testing.assert_array_equal(again.camera_to_world, pose.camera_to_world)
 
 
+def test_pipeline_cache_folder_is_written_and_read_back(workdir, ace_map):
+    folder = os.path.join(workdir, "pipeline_cache")
+    grey = np.full((48, 64, 3), 128, np.uint8)
+    for run in range(2):
+        ctx = focustune.Context(pipeline_cache_dir=folder)
+        assert ("none yet" if run == 0 else "loaded ") in ctx.pipeline_cache_status, ctx.pipeline_cache_status
+        focustune.Localizer(focustune.Map.load(ace_map), context=ctx).localize(grey, (50.0, 50.0, 32.0, 24.0))
+        ctx.save_pipeline_cache()
+        del ctx
+    assert len(os.listdir(folder)) == 1  # one device, driver and build: one file
+    assert focustune.Context(pipeline_cache_dir="off").pipeline_cache_status == ""
+
+
 def test_features_equal_the_command(workdir):
     need_shared()
     photo = os.path.join(SCENE, "test", "rgb", FRAME + ".color.jpg")
