@@ -68,7 +68,7 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
   const std::string shared = " --shared " + shared_root();
   const std::string map = (dir / "local.map").string(), stats = (dir / "map.json").string();
 
-  CliRun r = run_cli("map " + (dir / "train").string() + " " + map + " --sfm " + scene + "/sfm" + shared +
+  CliRun r = run_cli("--profile map " + (dir / "train").string() + " " + map + " --sfm " + scene + "/sfm" + shared +
                      " --height 240 --radius 2.5 --head-width 128 --buffer 100000 --batch 1024 --epochs 4 --json " + stats);
   ASSERT_EQ(r.code, 0) << r.output;
   const std::string st = read_text(stats);
@@ -88,6 +88,12 @@ TEST(RedkitchenEndToEnd, MapEvalAndCApiAtCiBudget) {
   EXPECT_GE(json_number(st, "peak_device_bytes"), json_number(st, "peak_device_used_bytes"));
   EXPECT_LE(json_number(st, "peak_device_bytes"), 512.0 * (1 << 20));
   EXPECT_GT(json_number(st, "peak_host_bytes"), 0.0);
+  // --profile: the pipelines' first dispatches (lavapipe's compile at its first use) are part of
+  // the fill and the training, and the list of pipelines shows each one's.
+  EXPECT_GT(json_number(st, "pipeline_first_dispatch_seconds"), 0.0);
+  EXPECT_LT(json_number(st, "pipeline_first_dispatch_seconds"),
+            json_number(st, "fill_seconds") + json_number(st, "train_seconds"));
+  EXPECT_NE(r.output.find("their first dispatches:"), std::string::npos) << r.output;
 
   const std::string metrics = (dir / "eval.json").string();
   r = run_cli("eval " + map + " " + (dir / "test").string() + shared + " -v --json " + metrics);

@@ -30,7 +30,7 @@ struct MapCommandOptions {
 };
 
 std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st, const gpu::MemoryStats& memory,
-                       const gpu::PipelineCache& pipelines) {
+                       const gpu::PipelineCache& pipelines, const gpu::Profiler* profiler) {
   JsonObject j;
   j.text("focustune", version_string());  // the build that made the map
   mapping::add_settings_json(o, j);
@@ -69,6 +69,13 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   // What creating the run's pipelines cost (the driver's compile; part of fill and train seconds).
   j.integer("pipelines", pipelines.size());
   j.number("pipeline_seconds", pipelines.creation_seconds());
+  // With --profile (timestamps), the GPU time of each pipeline's first dispatch, summed: where
+  // lavapipe compiles, so on a cold cache the compile pipeline_seconds does not see.
+  if (profiler) {
+    double first = 0;
+    for (const gpu::Pipeline* p : pipelines.created()) first += std::max(0.0, profiler->first_dispatch_ms(p->key));
+    j.number("pipeline_first_dispatch_seconds", first * 1e-3);
+  }
   j.text("pipeline_cache", pipelines.persist_status());
   return j.str();
 }
@@ -145,7 +152,8 @@ int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
   }();
   progress->finish();
   const mapping::MapStats& st = job.mapping;
-  if (!json_path.empty()) storage::write_file_atomically(json_path, stats_json(o, st, ctx.memory().stats(), ctx.pipelines()));
+  if (!json_path.empty()) storage::write_file_atomically(json_path, stats_json(o, st, ctx.memory().stats(), ctx.pipelines(),
+                                                               g.profile && ctx.info().timestamps ? &ctx.profiler() : nullptr));
   if (st.buffer_capacity < o.fill.buffer)  // a note even with --quiet: the map is not what was asked for
     std::fprintf(stderr, "focustune: note: --fit-buffer: %" PRIu64 " instances per head instead of %" PRIu64
                          " fitted in GPU memory\n", st.buffer_capacity, o.fill.buffer);
