@@ -6,19 +6,21 @@
 # FOCUSTUNE_SPLIT=validation runs it on the validation folds of train/ instead (issue 24: every
 # budget is chosen there; test/ is evaluated once per chosen configuration, for the record).
 #
-#   tools/bench_redkitchen.sh [BUDGET] [SEEDS] [table]   BUDGET: ci (default), fast, reference or paper
+#   tools/bench_redkitchen.sh [BUDGET] [SEEDS] [table]   BUDGET: ci (default), quick, fast, reference or paper
 #   (`table`: print the table of the runs already done, run nothing)
 #
 # Budgets (per map; the head step dominates, so their cost is iterations x head width^2):
 #   reference  ACE's settings as the issue's reference run: 480 rows, buffer 800,000, 1024 per
 #              image, batch 5120, 16 epochs (2,496 iterations), head width 512.
 #   paper      FocusTune's paper budget: buffer 8,000,000, 16 epochs (only sensible on a GPU).
-#   fast       the best found within 10 minutes of mapping on the 2-core machine (lavapipe;
-#              tools/bench_levers.sh): 480 rows, a 128-wide head, 3,900 iterations of 1024 at a
-#              peak learning rate of 2.5e-3 (picked when ACE's 5e-3 diverged here, a bug fixed in
-#              aaa3d47; the two now end level). 3.5 minutes since the 2026-12-15 kernels; larger
-#              buffers, more steps or a 256-wide head within 10 minutes gained nothing at
-#              5cm/5deg (README).
+#   fast       the 10-minute budget (issue 24), chosen on the validation folds: 480 rows, a
+#              128-wide head, 340 samples per visit (the 200,000-instance buffer then holds ~590
+#              visits, about one per mapping frame) and 60 epochs (11,700 iterations of 1024) at a
+#              peak learning rate of 2.5e-3. Against `quick` on the folds, one seed: 10cm/5deg
+#              82.0% vs 42.7%, 5cm/5deg 46.7% vs 15.3% (README, "Where settings are chosen").
+#   quick      the first run's budget (tools/run.sh) and the `fast` budget until 2026-12-21: the
+#              same with 1024 samples per visit (~196 visits) and 20 epochs (3,900 iterations);
+#              3.5 minutes of mapping. Chosen on test/, before the validation folds existed.
 #   ci         small enough for CI on lavapipe: 240 rows, a narrow head, few iterations.
 # SEEDS (default 1) maps and evaluates each sampling with seeds 2089, 2090, ... and reports the
 # mean and spread. Outputs (maps, stats, poses, metrics) stay in $BUILD_DIR/bench_redkitchen/BUDGET;

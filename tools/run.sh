@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Sets everything up, builds, and runs the main job on the shared redkitchen scene: map train/
-# with FocusTune sampling at the fast budget (tools/redkitchen_budgets.sh), evaluate the map on
+# with FocusTune sampling at the quick budget (tools/redkitchen_budgets.sh), evaluate the map on
 # all 300 test frames, evaluate ACE's own reference head on the first test frames (a check of
 # inference and RANSAC that does not depend on our training), then print a short table and where
 # the pictures are (--debug-dir: masks, training curve, learnt point cloud, error curves, queries).
 #
-# FOCUSTUNE_RUN_BUDGET picks another budget of redkitchen_budgets.sh (ci, fast, reference, paper);
+# FOCUSTUNE_RUN_BUDGET picks another budget of redkitchen_budgets.sh (ci, quick, fast, reference,
+# paper; fast is the 10-minute budget, quick the first run's, the fast budget before 2026-12-21);
 # FOCUSTUNE_RUN_MAP_ARGS replaces the mapping options altogether, FOCUSTUNE_RUN_EVAL_LIMIT the
 # number of test frames (0: all 300). `focustune selfcheck` (every kernel against its CPU
 # implementation) is part of ./tools/test.sh.
@@ -18,7 +19,7 @@ BUILD_DIR=${FOCUSTUNE_BUILD_DIR:-build}
 SHARED=${FOCUSTUNE_SHARED:-../shared}
 FT="$BUILD_DIR/focustune --shared $SHARED"
 SCENE="$SHARED/data/7scenes_redkitchen"
-BUDGET=${FOCUSTUNE_RUN_BUDGET:-fast}
+BUDGET=${FOCUSTUNE_RUN_BUDGET:-quick}
 MAP_ARGS=${FOCUSTUNE_RUN_MAP_ARGS:-$(budget_map_args "$BUDGET")}
 LIMIT=${FOCUSTUNE_RUN_EVAL_LIMIT:-0}
 OUT="$BUILD_DIR/run"
