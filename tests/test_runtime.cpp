@@ -374,6 +374,7 @@ TEST(Runtime, ProfilerRecordsKernelTimes) {
   EXPECT_EQ(first, entries.at("add_q4_f32").first_ms);
   EXPECT_GT(first, 0.0);
   EXPECT_LE(first, entries.at("add_q4_f32").total_ms);
+  EXPECT_EQ(ctx.profiler().first_dispatch_total_ms(), first);  // the only pipeline
   EXPECT_LT(ctx.profiler().first_dispatch_ms("never,1,1,1;"), 0.0);
   EXPECT_EQ(ctx.validation_message_count(), 0u);
 }

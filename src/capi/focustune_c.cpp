@@ -65,6 +65,19 @@ using focustune::ErrorCode;
 using focustune::capi::guarded;
 using focustune::capi::invalid;
 
+// Both constructors' work once their arguments are checked; `pipeline_cache_dir` may be NULL.
+ft_status create_context(const char* device, int validation, const char* pipeline_cache_dir, ft_context** out) {
+  return guarded([&] {
+    focustune::gpu::ContextOptions o;
+    if (device) o.device = device;
+    o.validation = validation != 0;
+    if (pipeline_cache_dir) o.pipeline_cache_dir = pipeline_cache_dir;
+    auto c = std::make_unique<ft_context>();
+    c->ctx = std::make_unique<focustune::gpu::Context>(o);
+    *out = c.release();
+  });
+}
+
 }  // namespace
 
 extern "C" {
@@ -76,14 +89,7 @@ const char* ft_last_error(void) { return focustune::capi::last_error().c_str(); 
 ft_status ft_context_create(const char* device, int validation, ft_context** out) {
   if (!out) return invalid("ft_context_create: out is NULL");
   *out = nullptr;
-  return guarded([&] {
-    focustune::gpu::ContextOptions o;
-    if (device) o.device = device;
-    o.validation = validation != 0;
-    auto c = std::make_unique<ft_context>();
-    c->ctx = std::make_unique<focustune::gpu::Context>(o);
-    *out = c.release();
-  });
+  return create_context(device, validation, nullptr, out);
 }
 
 ft_status ft_context_create_with_options(const ft_context_options* options, ft_context** out) {
@@ -95,15 +101,8 @@ ft_status ft_context_create_with_options(const ft_context_options* options, ft_c
   if (options->struct_size < offsetof(ft_context_options, validation) + sizeof(options->validation))
     return invalid("ft_context_create_with_options: struct_size " + std::to_string(options->struct_size) +
                    " is too small; set it to sizeof(ft_context_options)");
-  return guarded([&] {
-    focustune::gpu::ContextOptions o;
-    if (options->device) o.device = options->device;
-    o.validation = options->validation != 0;
-    if (options->struct_size >= known && options->pipeline_cache_dir) o.pipeline_cache_dir = options->pipeline_cache_dir;
-    auto c = std::make_unique<ft_context>();
-    c->ctx = std::make_unique<focustune::gpu::Context>(o);
-    *out = c.release();
-  });
+  return create_context(options->device, options->validation,
+                        options->struct_size >= known ? options->pipeline_cache_dir : nullptr, out);
 }
 
 ft_status ft_context_save_pipeline_cache(ft_context* ctx) {

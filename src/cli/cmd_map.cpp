@@ -71,11 +71,7 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
   j.number("pipeline_seconds", pipelines.creation_seconds());
   // With --profile (timestamps), the GPU time of each pipeline's first dispatch, summed: where
   // lavapipe compiles, so on a cold cache the compile pipeline_seconds does not see.
-  if (profiler) {
-    double first = 0;
-    for (const gpu::Pipeline* p : pipelines.created()) first += std::max(0.0, profiler->first_dispatch_ms(p->key));
-    j.number("pipeline_first_dispatch_seconds", first * 1e-3);
-  }
+  if (profiler) j.number("pipeline_first_dispatch_seconds", profiler->first_dispatch_total_ms() * 1e-3);
   j.text("pipeline_cache", pipelines.persist_status());
   return j.str();
 }

@@ -78,12 +78,10 @@ void print_pipeline_costs(const gpu::PipelineCache& cache, const gpu::Profiler& 
     return p->create_seconds + std::max(0.0, profiler.first_dispatch_ms(p->key)) * 1e-3;
   };
   std::sort(ps.begin(), ps.end(), [&](const gpu::Pipeline* a, const gpu::Pipeline* b) { return cost(a) > cost(b); });
-  double first_total = 0;
-  for (const gpu::Pipeline* p : ps) first_total += std::max(0.0, profiler.first_dispatch_ms(p->key)) * 1e-3;
   char line[256];
   std::snprintf(line, sizeof line,
                 "\npipelines created: %zu in %.2f s (vkCreateComputePipelines); their first dispatches: %.2f s\n",
-                ps.size(), cache.creation_seconds(), first_total);
+                ps.size(), cache.creation_seconds(), profiler.first_dispatch_total_ms() * 1e-3);
   out << line;
   if (!cache.persist_status().empty()) out << "pipeline cache: " << cache.persist_status() << "\n";
   std::snprintf(line, sizeof line, "  %8s  %14s  %s\n", "create", "first dispatch", "pipeline (shader, local size; constants)");

@@ -12,6 +12,12 @@ double Profiler::total_ms() const {
   return t;
 }
 
+double Profiler::first_dispatch_total_ms() const {
+  double t = 0;
+  for (const auto& [key, ms] : first_dispatch_ms_) t += ms;
+  return t;
+}
+
 void Profiler::print(std::ostream& os) const {
   std::vector<std::pair<std::string, Entry>> rows(entries_.begin(), entries_.end());
   std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.second.total_ms > b.second.total_ms; });

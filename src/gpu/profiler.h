@@ -36,6 +36,8 @@ class Profiler {
     const auto it = first_dispatch_ms_.find(pipeline);
     return it == first_dispatch_ms_.end() ? -1.0 : it->second;
   }
+  // Those first dispatches summed over every pipeline dispatched with timestamps.
+  double first_dispatch_total_ms() const;
   void clear() {
     entries_.clear();
     first_dispatch_ms_.clear();

@@ -91,8 +91,8 @@ void record_direct(gpu::Stream& s, const Conv2dArgs& a, const Conv2dTiling& t, c
                                {t.direct_invocations, 1, 1},
                                {t.direct_channels, t.direct_pixels, weight_quads ? 4u : 1u},
                                0,
-      4,
-      sizeof(Push)};
+                               4,
+                               sizeof(Push)};
   const gpu::Pipeline& p = ctx.pipeline(desc);
   s.dispatch(p,
              {gpu::in_texels(input, texel_format(a.dtype, false)),

@@ -137,8 +137,8 @@ GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
     // at its first dispatch, and the compile grows with the register tile: 16 rows took 13-22 s
     // per variant with a cold Mesa cache, 8 rows 3-5 s (2026-12-18). 16 rows pay only on the
     // 512-wide products (5120x512x512: NN 45.5 vs 38.8 GFLOP/s, TN 35.4 vs 29.3, NT 35.0 vs 39.4),
-    // whose runs take thousands of 1.3 s steps (NT excepted); at the 128-wide head 8 rows run as fast (NT 30.5
-    // vs 30.6, NN 34.6 vs 33.4, TN 37.7 vs 37.0) for a quarter of the compile. The order of the
+    // whose runs take thousands of 1.3 s steps (NT excepted, below); at the 128-wide head 8 rows
+    // run as fast (NT 30.5 vs 30.6, NN 34.6 vs 33.4, TN 37.7 vs 37.0) for a quarter of the compile. The order of the
     // sums over k is the same for every tile, so the results are too.
     t.kernel = GemmKernel::Subgroup;
     // NT (every forward pass, the query's head inference among them) ran slower with 16 rows
