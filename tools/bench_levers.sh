@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Issue 6's levers, measured one at a time from a budget of tools/redkitchen_budgets.sh (`ci`, or
-# `fast` for the candidates of issue 24's 10-minute budget): each run maps with FocusTune sampling (unless the run says otherwise) on every validation fold
+# `quick` and `fast` for the candidates of issue 24's 10-minute budget): each run maps with
+# FocusTune sampling (unless the run says otherwise) on every validation fold
 # of ../shared/data/7scenes_redkitchen/train (`focustune prepare folds`: per 100-frame segment,
 # the middle 80 frames held out of mapping, their middle 60 queried), and the table at the end
 # puts the mean over the folds, and the worst fold, next to the mapping time (fill + training),
@@ -21,7 +22,8 @@ OUT="$BUILD_DIR/bench_levers-$SPLIT"
 
 # shellcheck source=tools/redkitchen_budgets.sh
 source tools/redkitchen_budgets.sh
-# name | the budget it starts from | what the run changes in it
+# name | the budget it starts from | what the run changes in it (quick-epochs60-spi340 is the
+# fast budget: the run it was chosen by)
 RUNS=$(cat <<'LIST'
 ci|ci|
 uniform|ci|--sampling uniform
@@ -42,10 +44,10 @@ rows480-epochs20-lr0.0025|ci|--height 480 --radius 5 --epochs 20 --max-lr 0.0025
 rows480-epochs30-lr0.0025|ci|--height 480 --radius 5 --epochs 30 --max-lr 0.0025
 rows480-epochs30|ci|--height 480 --radius 5 --epochs 30
 rows480-batch5120-epochs20|ci|--height 480 --radius 5 --batch 5120 --epochs 20
-fast|fast|
-fast-epochs60-spi340|fast|--epochs 60 --samples-per-image 340
-fast-buffer600k|fast|--buffer 600000
-fast-epochs60-lr0.005|fast|--epochs 60 --max-lr 0.005
+quick|quick|
+quick-epochs60-spi340|quick|--epochs 60 --samples-per-image 340
+quick-buffer600k|quick|--buffer 600000
+fast-lr0.005|fast|--max-lr 0.005
 LIST
 )
 
