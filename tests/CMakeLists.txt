@@ -94,3 +94,18 @@ add_test(NAME Layering.GraphAndIncludesMatchTheDeclarations
 # about a screen.
 add_test(NAME Architecture.MappingFunctionsAreShort
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tools/function_lengths.py --max 60 ${CMAKE_SOURCE_DIR}/src/mapping)
+
+# The Slurm recipe (tools/slurm/) on a real one-node Slurm that each case starts and stops itself
+# (tools/slurm/local_cluster.sh): array job + merge = the one-process map, bit for bit, also with
+# a task requeued mid-training. Skipped (exit 77, said loudly) where Slurm cannot start.
+foreach(slurm_case merge requeue)
+  if(slurm_case STREQUAL merge)
+    set(slurm_name Slurm.ArrayJobAndMergeGiveTheOneProcessMap)
+  else()
+    set(slurm_name Slurm.RequeuedTaskGoesOnFromItsCheckpoint)
+  endif()
+  add_test(NAME ${slurm_name} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/test_slurm.sh ${slurm_case}
+                                      $<TARGET_FILE:focustune_cli> ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/../shared)
+  set_tests_properties(${slurm_name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 ENVIRONMENT
+    "FOCUSTUNE_VALIDATION=sync;FOCUSTUNE_PIPELINE_CACHE=${CMAKE_BINARY_DIR}/test_pipeline_cache")
+endforeach()

@@ -12,6 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libopenblas-dev
   python3-torch python3-onnx python3-numpy python3-pil python3-dev pybind11-dev python3-pytest
   clang-14 libclang-rt-14-dev
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

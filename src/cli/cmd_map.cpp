@@ -6,6 +6,8 @@
 #include <cinttypes>
 #include <cstdio>
 #include <memory>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "common/version.h"
 #include "storage/atomic_file.h"
 #include "jobs/map_job.h"
+#include "mapping/map_plan.h"
 #include "mapping/map_settings.h"
 
 namespace focustune::cli {
@@ -27,6 +30,7 @@ namespace {
 struct MapCommandOptions {
   mapping::MapOptions map;
   std::string json;  // --json: the stats file
+  std::set<std::string> given;  // the settings the command line set
 };
 
 std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st, const gpu::MemoryStats& memory,
@@ -79,6 +83,11 @@ std::string stats_json(const mapping::MapOptions& o, const mapping::MapStats& st
 int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
   mapping::MapOptions o = command.map;
   const std::string& json_path = command.json;
+  std::optional<mapping::MapPlan> plan;
+  if (!o.part.plan.empty()) {
+    plan = mapping::read_map_plan(o.part.plan);
+    mapping::apply_plan_settings(*plan, o.part.plan, command.given, o);
+  }
   o.backbone.weights = backbone_weights(g, o.backbone.name, o.backbone.weights);
   gpu::Context ctx(context_options(g));
   // Rates and ETA from the wall clock since each phase's first step ended: the first visit and
@@ -117,12 +126,14 @@ int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
     }
   };
   // SIGINT/SIGTERM: the job stops at the next visit or iteration (seconds at most), the map is
-  // never written (the training's progress is, with --checkpoint), and a second signal kills as usual.
+  // never written (the training's progress is, with --checkpoint), and a second Ctrl-C kills as
+  // usual. A second SIGTERM only asks again: a scheduler (Slurm's requeue, a Kubernetes eviction)
+  // may signal the job's shell and this process alike, and sends SIGKILL after its grace period.
   static volatile std::sig_atomic_t stop = 0;
   stop = 0;
   auto on_signal = [](int sig) {
     stop = 1;
-    std::signal(sig, SIG_DFL);
+    if (sig == SIGINT) std::signal(sig, SIG_DFL);
   };
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -140,7 +151,7 @@ int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
   };
   const jobs::MapJobStats job = [&] {
     try {
-      return jobs::map_scene(ctx, o);
+      return jobs::map_scene(ctx, o, plan ? &*plan : nullptr);
     } catch (...) {
       progress->finish();
       throw;
@@ -188,7 +199,7 @@ void add_map_command(CLI::App& app, const GlobalOptions& g, int& code) {
   // Held by the callback, so the bound options live as long as the App.
   auto o = std::make_shared<MapCommandOptions>();
   CLI::App* cmd = app.add_subcommand("map", "Map a scene: buffer fill, head training, map file");
-  add_setting_options(cmd, mapping::map_settings(), o->map);
+  add_setting_options(cmd, mapping::map_settings(), o->map, &o->given);
   cmd->add_option("--json", o->json, "Also write the mapping stats to this JSON file");
   cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_map(g, *o); }); });
 }

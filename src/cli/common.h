@@ -84,6 +84,8 @@ void add_import_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_embed_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_prepare_command(CLI::App& app, const GlobalOptions& g, int& code);
 void add_map_command(CLI::App& app, const GlobalOptions& g, int& code);
+void add_plan_command(CLI::App& app, const GlobalOptions& g, int& code);
+void add_merge_command(CLI::App& app, const GlobalOptions& g, int& code);
 int cmd_selfcheck(const GlobalOptions& g);
 
 

@@ -75,6 +75,8 @@ int main(int argc, char** argv) {
   add_prepare_command(app, g, code);
 
   add_map_command(app, g, code);
+  add_plan_command(app, g, code);
+  add_merge_command(app, g, code);
 
   try {
     app.parse(argc, argv);

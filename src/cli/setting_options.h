@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -49,13 +50,16 @@ std::string setting_type(const settings::Setting<Options>& s) {
   }
 }
 
-// `options` and `table` must outlive the parse (the options are written as they are parsed).
+// `options` and `table` must outlive the parse (the options are written as they are parsed), and
+// so must `given` (may be null), which receives the name of every setting the command line sets.
 template <class Options>
-void add_setting_options(CLI::App* cmd, const std::vector<settings::Setting<Options>>& table, Options& options) {
+void add_setting_options(CLI::App* cmd, const std::vector<settings::Setting<Options>>& table, Options& options,
+                         std::set<std::string>* given = nullptr) {
   std::map<std::string, CLI::Option*> made;
   for (const settings::Setting<Options>& s : table) {
     if (!s.on_command_line) continue;
-    const auto parse = [&s, &options](const std::string& word) {
+    const auto parse = [&s, &options, given](const std::string& word) {
+      if (given) given->insert(s.name);
       try {
         s.parse(options, word);
       } catch (const std::exception& e) {  // the table's Error, or anything else: a usage error

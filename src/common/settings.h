@@ -32,6 +32,7 @@ enum Record : unsigned {
   kMapMetadata = 1u << 0,  // the map file's metadata (`focustune info` shows it)
   kCheckpoint = 1u << 1,   // a checkpoint's settings, on which a resumed run must agree
   kStatsJson = 1u << 2,    // the stats file of the job (`map --json`)
+  kPlan = 1u << 3,         // a mapping plan's settings, which every part map of it is made with
 };
 constexpr unsigned kEverywhere = kMapMetadata | kCheckpoint | kStatsJson;
 

@@ -3,6 +3,7 @@
 #include <memory>
 #include <optional>
 
+#include "backbone/backbone.h"
 #include "common/error.h"
 #include "io/backbone_weights_file.h"
 #include "jobs/map_debug_files.h"
@@ -25,14 +26,28 @@ void check_named_files(const mapping::MapOptions& o) {
     fail(ErrorCode::InvalidArgument, "map: --sampling focus needs an SfM model (--sfm)");
 }
 
+// A part of a plan: the plan's scene and clustering, and its weights.
+void use_plan(const mapping::MapPlan* plan, const mapping::MapOptions& o, mapping::MapInputs& in) {
+  if (o.part.plan.empty()) return;
+  if (!plan) fail(ErrorCode::Internal, "map: --plan " + o.part.plan + " without the plan read");
+  mapping::use_plan_clustering(*plan, o.part.plan, in);
+  const uint64_t hash = backbone::weights_hash(*o.backbone.in_memory);
+  if (hash != plan->backbone_hash)
+    fail(ErrorCode::InvalidArgument, "map: " + o.backbone.weights + " are not the " + o.backbone.name +
+                                         " weights " + o.part.plan + " was made with (weights hash " +
+                                         std::to_string(hash) + ", the plan's " + std::to_string(plan->backbone_hash) +
+                                         "): every part of a plan needs the same weights");
+}
+
 }  // namespace
 
-MapJobStats map_scene(gpu::Context& ctx, const mapping::MapOptions& options) {
+MapJobStats map_scene(gpu::Context& ctx, const mapping::MapOptions& options, const mapping::MapPlan* plan) {
   mapping::check_map_options(options);
   check_named_files(options);
-  const mapping::MapInputs in = read_map_inputs(options.input, options.sampling.mode, options.clusters, options.seed);
+  mapping::MapInputs in = read_map_inputs(options.input, options.sampling.mode, options.clusters, options.seed);
   mapping::MapOptions o = options;
   if (!o.backbone.in_memory) o.backbone.in_memory = io::load_backbone_weights(o.backbone.name, o.backbone.weights);
+  use_plan(plan, o, in);
   std::optional<MapDebugFiles> debug;
   if (!o.debug.dir.empty()) debug.emplace(o.debug);
   MapJobStats st;

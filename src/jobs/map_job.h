@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "gpu/context.h"
+#include "mapping/map_plan.h"
 #include "mapping/map_scene.h"
 
 namespace focustune::jobs {
@@ -18,7 +19,10 @@ struct MapJobStats {
 
 // Error(InvalidArgument) when no scene folder, map file, weights or (for focus sampling) SfM
 // model is named; the readers' errors naming the file; then mapping::map_scene's.
-// Error(Interrupted) from the point cloud leaves the map written.
-MapJobStats map_scene(gpu::Context& ctx, const mapping::MapOptions& options);
+// Error(Interrupted) from the point cloud leaves the map written. With options.part.plan, `plan`
+// is that plan, read (and its settings applied to `options`) by the caller: the scene must be the
+// plan's (Error(InvalidArgument) otherwise, as for weights other than the plan's) and one cluster
+// is mapped into a part map.
+MapJobStats map_scene(gpu::Context& ctx, const mapping::MapOptions& options, const mapping::MapPlan* plan = nullptr);
 
 }  // namespace focustune::jobs

@@ -108,8 +108,9 @@ FillStats fill_buffers(gpu::Context& ctx, const FillSources& src, const FillOpti
     for (uint32_t fi : permutation(frames, seed, kFrameOrderStream, pass)) {
       if (monitor.stop_requested())
         monitor.interrupted("interrupted during the buffer fill after " + std::to_string(st.visits) + " visits");
-      TrainingBuffer& buffer = *buffers[src.inputs.clustering.cluster_of[fi]];
-      if (buffer.full()) continue;
+      const int32_t slot = src.buffer_of_cluster[src.inputs.clustering.cluster_of[fi]];
+      if (slot < 0 || buffers[size_t(slot)]->full()) continue;
+      TrainingBuffer& buffer = *buffers[size_t(slot)];
       const auto t_visit = SteadyClock::now();
       const Visit v = visit_frame(ctx, s, scratch, src, fi, pass, fill, sampling, seed, buffer);
       visit_seconds.push_back(seconds_since(t_visit));

@@ -1,7 +1,8 @@
 #pragma once
 // Mapping's fill step, as ACE's: the frames in a new seeded order each pass, one augmented visit
 // per frame (warp, backbone, focus mask, cell sampling) into the training buffer of the frame's
-// cluster, until every buffer is full or the passes run out.
+// cluster, until every buffer is full or the passes run out. A cluster's buffer sees the same
+// visits whichever other clusters the run fills, so a part run fills what a whole run does.
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,8 @@ struct FillSources {
   const MapInputs& inputs;
   backbone::Backbone& net;
   const FocusSeeds* seeds = nullptr;  // focus sampling only
+  // Per cluster: the buffer its frames feed, or -1 for a cluster another run maps (a plan's part).
+  std::vector<int32_t> buffer_of_cluster;
 };
 
 struct FillStats {

@@ -25,6 +25,7 @@ struct MapInputs {
   Clustering clustering;  // the head each frame feeds, and each head's mean camera centre
   std::optional<scene::SfmModel> model;  // focus sampling only
   std::vector<int32_t> model_image;      // per frame: its image in `model`, -1 without a model
+  std::string plan_id;  // the plan (map_plan.h) the clustering comes from; empty: clustered here
 };
 
 // Clusters the frames' camera centres (clusters.h) and checks that everything fits together:

@@ -51,6 +51,13 @@ struct CheckpointOptions {
   double every_seconds = 300;
 };
 
+// One cluster of a plan (map_plan.h) mapped alone, into a part map that `focustune merge` joins
+// with the other clusters' into the map one process would have written.
+struct PartOptions {
+  std::string plan;      // the plan file; empty: map every cluster here
+  uint32_t cluster = 0;  // with a plan: the cluster this run maps
+};
+
 // Pictures for a person (--debug-dir): the focus mask and sampled cells of the first `visits`
 // visits (masks/*.png), the training curve (training.svg, training.tsv), with `buffer` each head's
 // training buffer as NumPy arrays (bufferN_*.npy, about 4 x (C + 3) bytes per instance). Empty
@@ -85,6 +92,7 @@ struct MapOptions {
   FillOptions fill;
   TrainingOptions training;
   CheckpointOptions checkpoint;
+  PartOptions part;
   DebugOptions debug;
 
   // Not settings: how the caller follows and stops the run.

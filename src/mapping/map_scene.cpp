@@ -25,6 +25,28 @@ namespace focustune::mapping {
 
 namespace {
 
+// The clusters this run maps, in buffer order: every cluster, or a plan's one (options.part).
+std::vector<uint32_t> mapped_clusters(const MapOptions& o, const MapInputs& in) {
+  const uint32_t n = uint32_t(in.clustering.means.size());
+  if (o.part.plan.empty()) {
+    std::vector<uint32_t> all(n);
+    for (uint32_t c = 0; c < n; ++c) all[c] = c;
+    return all;
+  }
+  if (in.plan_id.empty())
+    fail(ErrorCode::InvalidArgument, "map: --plan " + o.part.plan + ": the inputs do not hold its clustering");
+  if (o.part.cluster >= n)
+    fail(ErrorCode::InvalidArgument, "map: --cluster " + std::to_string(o.part.cluster) + ", but " + o.part.plan +
+                                         " has clusters 0 to " + std::to_string(n - 1));
+  return {o.part.cluster};
+}
+
+std::vector<int32_t> buffer_of_cluster(const std::vector<uint32_t>& mapped, const MapInputs& in) {
+  std::vector<int32_t> slot(in.clustering.means.size(), -1);
+  for (size_t k = 0; k < mapped.size(); ++k) slot[mapped[k]] = int32_t(k);
+  return slot;
+}
+
 // The training buffers' layout and capacity: `fill.buffer` instances each when they fit next to
 // the training's working set, else as many as fit with --fit-buffer (a resume keeps the capacity
 // it trained on, not what happens to be free now).
@@ -47,13 +69,14 @@ TrainingBufferOptions plan_buffers(gpu::Context& ctx, const FillOptions& fill, c
 // wrong settings fail in seconds, before the fill).
 std::map<std::string, std::string> resume_settings(gpu::Context& ctx, const MapOptions& o, const MapInputs& in,
                                                    const backbone::Backbone& net, const TrainingBufferOptions& b,
-                                                   const std::optional<MapCheckpoint>& resumed) {
+                                                   uint32_t buffers, const std::optional<MapCheckpoint>& resumed) {
   if (o.checkpoint.file.empty()) return {};
+  const std::string part = in.plan_id.empty() ? "" : in.plan_id + " cluster " + std::to_string(o.part.cluster);
   const RunFacts facts{net.weights_hash(), net.feature_dtype(), ctx.info().name, ctx.info().driver_info, b.capacity,
-                       b.feature_type, uint32_t(in.frames.frames.size()), in.clustering.means};
+                       b.feature_type, uint32_t(in.frames.frames.size()), in.clustering.means, part};
   std::map<std::string, std::string> settings = checkpoint_settings(o, facts);
   if (resumed) {
-    check_resume(o.checkpoint.file, *resumed, settings, o.clusters);
+    check_resume(o.checkpoint.file, *resumed, settings, buffers);
     uint64_t done = 0;
     for (const TrainingProgress& h : resumed->heads) done += h.history.iterations();
     if (o.on_resume) o.on_resume(done);
@@ -67,11 +90,13 @@ TrainingBuffers make_buffers(gpu::Context& ctx, const TrainingBufferOptions& b, 
   return buffers;
 }
 
-void refuse_empty_buffers(const TrainingBuffers& buffers, const FillStats& fill, const MapOptions& o) {
-  for (uint32_t c = 0; c < buffers.size(); ++c)
-    if (buffers[c]->size() == 0)
+void refuse_empty_buffers(const TrainingBuffers& buffers, const std::vector<uint32_t>& mapped, const FillStats& fill,
+                          const MapOptions& o) {
+  for (uint32_t k = 0; k < buffers.size(); ++k)
+    if (buffers[k]->size() == 0)
       fail(ErrorCode::InvalidArgument,
-           "map: no feature cell of " + o.input.scene + (o.clusters > 1 ? " (cluster " + std::to_string(c) + ")" : "") +
+           "map: no feature cell of " + o.input.scene +
+               (o.clusters > 1 ? " (cluster " + std::to_string(mapped[k]) + ")" : "") +
                " was allowed after " + std::to_string(fill.visits) + " visits (" + setting_text(o, "sampling") +
                " sampling, radius " + setting_text(o, "radius") + " px): nothing to train on");
 }
@@ -79,13 +104,15 @@ void refuse_empty_buffers(const TrainingBuffers& buffers, const FillStats& fill,
 void add_fill_stats(MapStats& st, const FillStats& fill, const TrainingBuffers& buffers) {
   st.visits = fill.visits;
   st.passes = fill.passes;
+  st.cells = fill.cells;
+  st.allowed_cells = fill.allowed_cells;
   st.allowed_cell_fraction = fill.cells ? double(fill.allowed_cells) / double(fill.cells) : 0;
   for (const auto& b : buffers) st.instances += b->size();
   st.median_visit_seconds = fill.median_visit_seconds;
 }
 
-void add_training_stats(MapStats& st, const TrainedHeads& trained, const MapInputs& in,
-                        const TrainingBuffers& buffers) {
+void add_training_stats(MapStats& st, const TrainedHeads& trained, const std::vector<uint32_t>& mapped,
+                        const MapInputs& in, const TrainingBuffers& buffers) {
   const uint32_t clusters = uint32_t(trained.heads.size());
   std::vector<double> step_seconds;
   for (uint32_t c = 0; c < clusters; ++c) {
@@ -95,7 +122,7 @@ void add_training_stats(MapStats& st, const TrainedHeads& trained, const MapInpu
     st.valid_fraction += h.valid_fraction / clusters;
     const bool diverged = training_diverged(h.first_loss, h.final_loss);
     st.diverged = st.diverged || diverged;
-    st.clusters.push_back({in.clustering.sizes[c], buffers[c]->size(), h.iterations, h.final_loss, h.valid_fraction,
+    st.clusters.push_back({in.clustering.sizes[mapped[c]], buffers[c]->size(), h.iterations, h.final_loss, h.valid_fraction,
                            diverged});
   }
   st.first_loss = trained.heads.at(0).first_loss;
@@ -117,22 +144,24 @@ MappedScene map_scene(gpu::Context& ctx, const MapInputs& in, const MapOptions& 
   if (o.sampling.mode == SamplingMode::Focus && !in.model)
     fail(ErrorCode::InvalidArgument, "map: --sampling focus needs an SfM model");
   const MapMonitor monitor(o);
+  const std::vector<uint32_t> mapped = mapped_clusters(o, in);
+  const uint32_t heads = uint32_t(mapped.size());
   MapStats st;
   const auto t_fill = SteadyClock::now();
-  st.images = in.frames.frames.size();
+  for (uint32_t c : mapped) st.images += in.clustering.sizes[c];
   const std::unique_ptr<backbone::Backbone> net = backbone::create_backbone(ctx, o.backbone);
   std::optional<FocusSeeds> seeds;
   if (in.model) seeds.emplace(ctx, *in.model);
   const std::optional<MapCheckpoint> resumed = read_resume_checkpoint(o.checkpoint);
-  const TrainingBufferOptions layout = plan_buffers(ctx, o.fill, o.training, o.clusters, net->channels(), resumed);
+  const TrainingBufferOptions layout = plan_buffers(ctx, o.fill, o.training, heads, net->channels(), resumed);
   st.buffer_capacity = layout.capacity;
-  std::map<std::string, std::string> settings = resume_settings(ctx, o, in, *net, layout, resumed);
+  std::map<std::string, std::string> settings = resume_settings(ctx, o, in, *net, layout, heads, resumed);
 
-  TrainingBuffers buffers = make_buffers(ctx, layout, o.clusters);
-  const FillStats fill = fill_buffers(ctx, {in, *net, seeds ? &*seeds : nullptr}, o.fill, o.sampling, o.seed,
-                                      observer, monitor, buffers);
+  TrainingBuffers buffers = make_buffers(ctx, layout, heads);
+  const FillSources sources{in, *net, seeds ? &*seeds : nullptr, buffer_of_cluster(mapped, in)};
+  const FillStats fill = fill_buffers(ctx, sources, o.fill, o.sampling, o.seed, observer, monitor, buffers);
   add_fill_stats(st, fill, buffers);
-  refuse_empty_buffers(buffers, fill, o);
+  refuse_empty_buffers(buffers, mapped, fill, o);
   st.fill_seconds = seconds_since(t_fill);
   if (observer) observer->on_buffers_filled(buffers);
 
@@ -143,10 +172,11 @@ MappedScene map_scene(gpu::Context& ctx, const MapInputs& in, const MapOptions& 
   std::vector<records::TrainingRow> curve;
   const bool rows = observer && observer->wants_training_rows();
   const TrainedHeads trained =
-      train_heads(ctx, buffers, in.clustering, o.training, o.seed, checkpoints, monitor, rows ? &curve : nullptr);
-  add_training_stats(st, trained, in, buffers);
+      train_heads(ctx, buffers, mapped, in.clustering, o.training, o.seed, checkpoints, monitor, rows ? &curve : nullptr);
+  add_training_stats(st, trained, mapped, in, buffers);
   MappedScene out;
-  out.map = make_scene_map(o, *net, *o.backbone.in_memory, trained, st);
+  const PartRecord part{in.plan_id, o.part.cluster, ctx.info().name + " (" + ctx.info().driver_info + ")"};
+  out.map = make_scene_map(o, *net, *o.backbone.in_memory, trained, st, in.plan_id.empty() ? nullptr : &part);
   const std::string bytes = map::encode_map(out.map);
   if (!o.out.empty()) storage::write_file_atomically(o.out, bytes);
   st.map_bytes = bytes.size();

@@ -9,6 +9,9 @@
 //   write the map        scene_map.h       heads, backbone identity, metadata
 //   debug output         map_observer.h    what --debug-dir pictures (the tools write the files)
 //
+// With options.part (a plan's cluster, map_plan.h) the run fills and trains that cluster's head
+// alone, exactly as a whole run would, into a part map (scene_map.h) for merge_parts.h.
+//
 // With clusters > 1 the mapping cameras are split by hierarchical k-means (clusters.h) and each
 // cluster gets its own buffer and head, with the cluster's mean camera centre as the head's mean.
 // The fill is shared: one pass over the frames, each visit's features going into its cluster's
@@ -54,6 +57,7 @@ struct MapStats {
   uint64_t visits = 0;     // augmented visits processed
   uint64_t passes = 0;     // passes over the frames
   uint64_t instances = 0;  // in the training buffers when training started
+  uint64_t cells = 0, allowed_cells = 0;  // feature cells of all visits, and those the mask allowed
   uint64_t buffer_capacity = 0;  // instances per cluster allocated: `buffer`, or fewer with fit_buffer
   uint64_t resumed_iterations = 0;  // done by earlier runs, from the checkpoint
   // train_seconds includes the training seconds of those runs; fill_seconds is this run's fill.

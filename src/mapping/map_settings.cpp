@@ -16,7 +16,11 @@ using namespace settings;
 
 constexpr uint64_t kNoMax = std::numeric_limits<uint64_t>::max();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr unsigned kRun = kCheckpoint | kStatsJson;  // shapes the map, but the map records it itself
+// Shapes the map: recorded everywhere, and fixed by a plan for all its parts.
+constexpr unsigned kShapes = kEverywhere | kPlan;
+constexpr unsigned kRun = kCheckpoint | kStatsJson | kPlan;  // shapes the map, but the map records it itself
+// Not in the map or checkpoint, yet the parts of a plan must agree on it.
+constexpr unsigned kPartsAgree = kStatsJson | kPlan;
 
 bool focus(const MapOptions& o) { return o.sampling.mode == SamplingMode::Focus; }
 
@@ -33,11 +37,11 @@ void describe_inputs(std::vector<MapSetting>& s) {
                   .as_positional());
   s.push_back(text<MapOptions>("map", FT_SETTING_FIELD(out), "Output map file", kStatsJson).as_positional());
   s.push_back(choice<MapOptions>("embed_backbone", FT_SETTING_FIELD(embed_backbone), map::backbone_embedding_words(),
-                                 map::backbone_embedding_help(), kStatsJson));
+                                 map::backbone_embedding_help(), kPartsAgree));
   s.push_back(text<MapOptions>("sfm", FT_SETTING_FIELD(input.sfm),
                                "COLMAP model folder of the scene (needed for --sampling focus)", kNowhere));
   s.push_back(count<MapOptions>("max_frames", FT_SETTING_FIELD(input.max_frames), 0, kNoMax,
-                                "Map only the first N frames by name; 0: all (quick looks)", kStatsJson));
+                                "Map only the first N frames by name; 0: all (quick looks)", kPartsAgree));
 }
 
 // FocusTune's sampling.
@@ -47,29 +51,29 @@ void describe_sampling(std::vector<MapSetting>& s) {
                                                                                    {"uniform", SamplingMode::Uniform}},
                                  "focus: cells near the SfM points an image observes (FocusTune); uniform: every "
                                  "valid cell (plain ACE)",
-                                 kEverywhere));
+                                 kShapes));
   s.push_back(choice<MapOptions>("seeds", FT_SETTING_FIELD(sampling.seeds),
                                  std::vector<std::pair<std::string, SeedMode>>{{"observed", SeedMode::Observed},
                                                                                {"all-visible", SeedMode::AllVisible}},
                                  "Focus seeds: the points each image observes, or every point in front of it",
-                                 kEverywhere)
+                                 kShapes)
                   .applying_if(focus));
   s.push_back(number<MapOptions>("radius", FT_SETTING_FIELD(sampling.radius), 0, kInf, true,
-                                 "Focus radius in pixels of the mapping images", kEverywhere)
+                                 "Focus radius in pixels of the mapping images", kShapes)
                   .applying_if(focus));
   s.push_back(count<MapOptions>("samples_per_image", FT_SETTING_FIELD(sampling.samples_per_image), 1, 1u << 24,
-                                "Cells sampled per visit", kEverywhere));
+                                "Cells sampled per visit", kShapes));
 }
 
 // The buffer fill.
 void describe_fill(std::vector<MapSetting>& s) {
   s.push_back(count<MapOptions>("buffer", FT_SETTING_FIELD(fill.buffer), 1, kNoMax,
                                 "Training buffer instances per head (the map records the number allocated)",
-                                kEverywhere));
+                                kShapes));
   s.push_back(flag<MapOptions>("fit_buffer", FT_SETTING_FIELD(fill.fit_buffer),
                                "When --buffer does not fit in GPU memory, use as many instances as fit (default: "
                                "stop and say how many fit)",
-                               kStatsJson));
+                               kPartsAgree));
   s.push_back(count<MapOptions>("height", FT_SETTING_FIELD(fill.height), image::kMinHeight, image::kMaxHeight,
                                 "Rows of the mapping images", kRun));
   s.push_back(number<MapOptions>("scale_min", FT_SETTING_FIELD(fill.augmentation.scale_min), 0, 16, true,
@@ -89,17 +93,17 @@ void describe_fill(std::vector<MapSetting>& s) {
 // The heads and their training.
 void describe_training(std::vector<MapSetting>& s) {
   s.push_back(count<MapOptions>("clusters", FT_SETTING_FIELD(clusters), 1, 1024,
-                                "Heads, one per cluster of mapping cameras (hierarchical k-means)", kEverywhere));
+                                "Heads, one per cluster of mapping cameras (hierarchical k-means)", kShapes));
   s.push_back(count<MapOptions>("head_width", FT_SETTING_FIELD(training.head_width), 8, 4096,
                                 "Channels of the head's hidden layers", kRun));
   s.push_back(count<MapOptions>("epochs", FT_SETTING_FIELD(training.epochs), 1, 1u << 20, "Passes over the buffer",
-                                kEverywhere));
+                                kShapes));
   s.push_back(count<MapOptions>("batch", FT_SETTING_FIELD(training.batch), 1, train::kMaxBatch,
                                 "Instances per iteration (the map records the batch used, at most the buffer)",
-                                kEverywhere));
+                                kShapes));
   s.push_back(number<MapOptions>("max_lr", FT_SETTING_FIELD(training.max_lr), 0, kInf, true,
-                                 "Peak learning rate of the one-cycle schedule", kEverywhere));
-  s.push_back(count<MapOptions>("seed", FT_SETTING_FIELD(seed), 0, kNoMax, "Seed of every random choice", kEverywhere));
+                                 "Peak learning rate of the one-cycle schedule", kShapes));
+  s.push_back(count<MapOptions>("seed", FT_SETTING_FIELD(seed), 0, kNoMax, "Seed of every random choice", kShapes));
 }
 
 void describe_backbone(std::vector<MapSetting>& s) {
@@ -110,7 +114,7 @@ void describe_backbone(std::vector<MapSetting>& s) {
   s.push_back(text<MapOptions>("weights", FT_SETTING_FIELD(backbone.weights), backbone::weights_help(), kNowhere));
   // The checkpoint keeps the storage type it resolved to (resume.h), not the word asked for.
   s.push_back(choice<MapOptions>("precision", FT_SETTING_FIELD(backbone.precision), nn::precision_words(),
-                                 nn::precision_help(), kStatsJson));
+                                 nn::precision_help(), kPartsAgree));
 }
 
 // Long runs and pictures.
@@ -124,6 +128,13 @@ void describe_outputs(std::vector<MapSetting>& s) {
                                  "With --checkpoint: seconds of training between checkpoints (0: every iteration)",
                                  kNowhere)
                   .needing("checkpoint"));
+  s.push_back(text<MapOptions>("plan", FT_SETTING_FIELD(part.plan),
+                               "Map one cluster of this plan (`focustune plan`) alone into a part map for "
+                               "`focustune merge`; the plan fixes every other setting",
+                               kNowhere));
+  s.push_back(count<MapOptions>("cluster", FT_SETTING_FIELD(part.cluster), 0, 1023,
+                                "With --plan: the cluster to map (0 to the plan's clusters - 1)", kNowhere)
+                  .needing("plan"));
   s.push_back(text<MapOptions>("debug_dir", FT_SETTING_FIELD(debug.dir),
                                "Write pictures here: focus masks and sampled cells of the first --debug-visits "
                                "visits (masks/*.png), the training curve (training.svg, training.tsv), the learnt "
@@ -174,7 +185,7 @@ std::map<std::string, std::string> recorded_settings(const MapOptions& o, settin
   std::map<std::string, std::string> out;
   for (const MapSetting& s : map_settings()) {
     if (!(s.records & where) || !s.applies(o)) continue;
-    out[s.name] = where == kCheckpoint ? s.exact(o) : where == kStatsJson ? s.json(o) : s.text(o);
+    out[s.name] = where == kCheckpoint || where == kPlan ? s.exact(o) : where == kStatsJson ? s.json(o) : s.text(o);
   }
   return out;
 }

@@ -23,7 +23,7 @@ const std::vector<MapSetting>& map_settings();
 void check_map_options(const MapOptions& options);
 
 // The settings `where` keeps (one Record) that apply to this run, by name: exact values for
-// checkpoints, six significant digits for the map's metadata, JSON values for the stats.
+// checkpoints and plans, six significant digits for the map's metadata, JSON values for the stats.
 std::map<std::string, std::string> recorded_settings(const MapOptions& options, settings::Record where);
 
 // One setting's value as recorded in map metadata (six significant digits), for messages.

@@ -24,6 +24,7 @@ std::map<std::string, std::string> checkpoint_settings(const MapOptions& o, cons
   for (const Eigen::Vector3d& m : f.cluster_means)
     for (int i = 0; i < 3; ++i) means += (means.empty() ? "" : " ") + number_text(m[i], 17);
   k["cluster_means"] = means;
+  if (!f.part.empty()) k["part"] = f.part;
   return k;
 }
 

@@ -25,6 +25,7 @@ struct RunFacts {
   nn::DType buffer_type = nn::DType::F16;
   uint32_t frames = 0;
   std::vector<Eigen::Vector3d> cluster_means;
+  std::string part;  // "PLAN_ID cluster I" for a plan's part; empty for a whole map
 };
 
 // Every setting the table (map_settings.h) records in checkpoints, exact to the last bit, and the

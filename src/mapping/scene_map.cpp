@@ -3,13 +3,14 @@
 #include <memory>
 
 #include "common/number_text.h"
+#include "common/version.h"
 #include "map/map_file.h"
 #include "mapping/map_settings.h"
 
 namespace focustune::mapping {
 
 map::Map make_scene_map(const MapOptions& o, const backbone::Backbone& net, const weights::BackboneWeights& weights,
-                         const TrainedHeads& trained, const MapStats& stats) {
+                        const TrainedHeads& trained, const MapStats& stats, const PartRecord* part) {
   map::Map m;
   for (const TrainedHead& h : trained.heads) m.clusters.push_back(h.params);
   m.backbone = net.name();
@@ -25,12 +26,21 @@ map::Map make_scene_map(const MapOptions& o, const backbone::Backbone& net, cons
   took_effect.fill.buffer = stats.buffer_capacity;
   took_effect.training.batch = trained.heads.back().batch;
   m.metadata = recorded_settings(took_effect, settings::kMapMetadata);
-  m.metadata["images"] = std::to_string(stats.images);
-  m.metadata["visits"] = std::to_string(stats.visits);
-  m.metadata["instances"] = std::to_string(stats.instances);
-  m.metadata["iterations"] = std::to_string(stats.iterations);
-  m.metadata["allowed_cells"] = number_text(stats.allowed_cell_fraction);
-  m.metadata["final_loss"] = number_text(stats.final_loss);
+  m.metadata[stat_key::kImages] = std::to_string(stats.images);
+  m.metadata[stat_key::kVisits] = std::to_string(stats.visits);
+  m.metadata[stat_key::kInstances] = std::to_string(stats.instances);
+  m.metadata[stat_key::kIterations] = std::to_string(stats.iterations);
+  m.metadata[stat_key::kAllowedCells] = number_text(stats.allowed_cell_fraction);
+  m.metadata[stat_key::kFinalLoss] = number_text(stats.final_loss);
+  if (part) {
+    m.metadata[part_key::kPlan] = part->plan_id;
+    m.metadata[part_key::kCluster] = std::to_string(part->cluster);
+    m.metadata[part_key::kCells] = std::to_string(stats.cells);
+    m.metadata[part_key::kAllowedCells] = std::to_string(stats.allowed_cells);
+    m.metadata[part_key::kFinalLoss] = number_text(stats.final_loss, 17);
+    m.metadata[part_key::kMadeBy] = version_string();
+    m.metadata[part_key::kDevice] = part->device;
+  }
   return m;
 }
 

@@ -42,8 +42,9 @@ void refuse_overflowed(const HeadRun& run, const TrainedHead& trained, uint32_t 
            ") or raise --batch (now " + std::to_string(trained.batch) + ")");
 }
 
-TrainedHead train_head(HeadRun& run, const TrainingBuffer& buffer, uint32_t c, const head::HeadParams& init,
-                       uint64_t iterations) {
+// Head `slot` of this run (its place in the checkpoint), of cluster `c`.
+TrainedHead train_head(HeadRun& run, const TrainingBuffer& buffer, uint32_t slot, uint32_t c,
+                       const head::HeadParams& init, uint64_t iterations) {
   TrainOnBufferOptions o;
   o.training = run.training;
   o.seed = run.seed;
@@ -56,7 +57,7 @@ TrainedHead train_head(HeadRun& run, const TrainingBuffer& buffer, uint32_t c, c
   const auto record = [&run, c, iterations](uint64_t it, double loss, double valid) {
     if (run.curve) run.curve->push_back({c, it, train::one_cycle_lr(it, iterations, {run.training.max_lr}), loss, valid});
   };
-  o.resume = run.checkpoints.resumed_head(c);
+  o.resume = run.checkpoints.resumed_head(slot);
   if (o.resume) {
     const TrainingHistory& h = o.resume->history;
     run.done += h.iterations();
@@ -86,24 +87,25 @@ TrainedHead train_head(HeadRun& run, const TrainingBuffer& buffer, uint32_t c, c
 
 }  // namespace
 
-TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, const Clustering& clustering,
+TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, const std::vector<uint32_t>& clusters,
+                         const Clustering& clustering,
                          const TrainingOptions& training, uint64_t seed, TrainingCheckpoints& checkpoints,
                          const MapMonitor& monitor, std::vector<records::TrainingRow>* curve) {
   head::HeadSpec spec;
   spec.in_channels = buffers.at(0)->channels();
   spec.width = training.head_width;
-  const uint32_t clusters = static_cast<uint32_t>(buffers.size());
-  HeadRun run{ctx, training, seed, clusters, checkpoints, monitor, curve};
+  HeadRun run{ctx, training, seed, uint32_t(clustering.means.size()), checkpoints, monitor, curve};
   std::vector<uint64_t> iterations;
   for (const auto& b : buffers) iterations.push_back(training_iterations(b->size(), training));
   for (uint64_t n : iterations) run.all += n;
   if (checkpoints.resumed())
     check_resumed_heads(checkpoints.file(), *checkpoints.resumed(), head::parameter_count(spec), iterations);
   TrainedHeads out;
-  for (uint32_t c = 0; c < clusters; ++c) {
+  for (uint32_t k = 0; k < buffers.size(); ++k) {
+    const uint32_t c = clusters.at(k);
     head::HeadParams init = head::init_head(spec, seed + c);
     init.mean = clustering.means[c];
-    out.heads.push_back(train_head(run, *buffers[c], c, init, iterations[c]));
+    out.heads.push_back(train_head(run, *buffers[k], k, c, init, iterations[k]));
   }
   out.iterations = run.all;
   out.resumed_iterations = run.resumed_iterations;

@@ -27,7 +27,10 @@ struct TrainedHeads {
 // the monitor says stop (the progress is in the checkpoint when there is one); Error(Format)
 // when a checkpoint's heads do not fit this training; Error(InvalidArgument) when a head's
 // weights overflowed (its checkpoint is removed: it holds the same weights).
-TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, const Clustering& clustering,
+// buffers[k] belongs to cluster clusters[k] (all of them, or a plan's part): its init, shuffle
+// and mean are that cluster's, whatever else the run trains.
+TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, const std::vector<uint32_t>& clusters,
+                         const Clustering& clustering,
                          const TrainingOptions& training, uint64_t seed, TrainingCheckpoints& checkpoints,
                          const MapMonitor& monitor, std::vector<records::TrainingRow>* curve);
 
