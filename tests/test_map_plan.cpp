@@ -272,6 +272,7 @@ TEST_F(MapPartsTest, PartsMergeIntoTheOneProcessMapBitForBit) {
   EXPECT_EQ(part.metadata.at(mapping::part_key::kPlan), plan.id);
   EXPECT_EQ(part.metadata.at(mapping::part_key::kCluster), "1");
   EXPECT_EQ(part.clusters.size(), 1u);
+  EXPECT_EQ(part.views.size(), 1u) << "a part keeps its cluster's mapping views";
   jobs::merge_part_files(plan_path, {scene_.root + "/part1.map", scene_.root + "/part0.map"},
                          scene_.root + "/merged.map");
   EXPECT_TRUE(read_bytes(scene_.root + "/merged.map") == read_bytes(o.out))

@@ -82,8 +82,9 @@ int cmd_eval(const GlobalOptions& g, const EvalCliOptions& o) {
   if (!g.quiet && !eo.debug_dir.empty())
     std::printf("debug pictures in %s: error_curves.svg, queries/\n", eo.debug_dir.c_str());
   if (!g.quiet)
-    std::printf("per frame (median): load %.1f ms, backbone %.1f ms, head %.1f ms, ransac %.1f ms\n",
-                res.median.load_ms, res.median.backbone_ms, res.median.head_ms, res.median.ransac_ms);
+    std::printf("per frame (median): load %.1f ms, backbone %.1f ms, head %.1f ms, ransac %.1f ms; %.2f of %u heads run\n",
+                res.median.load_ms, res.median.backbone_ms, res.median.head_ms, res.median.ransac_ms,
+                res.mean_heads_run, res.heads);
   print_profile(ctx, g);
   return kExitOk;
 }
@@ -107,6 +108,7 @@ void add_eval_command(CLI::App& app, const GlobalOptions& g, int& code) {
                    "Report accuracy per block of N consecutive frames; 0: per run of consecutive frame numbers "
                    "(each recorded stretch)");
   add_ransac_options(eval, e.ransac);
+  add_cluster_selection_option(eval, e.top_clusters);
   eval->add_option("-o,--out", o->out, "Write the poses in ACE's format (name qw qx qy qz tx ty tz r_err t_err inliers)");
   eval->add_option("--json", o->json, "Write the metrics as JSON");
   eval->add_option("--debug-dir", e.debug_dir,

@@ -33,9 +33,14 @@ int cmd_info(const GlobalOptions&, const std::string& path) {
   if (s.homogeneous)
     std::printf("               scale clamp [%g, %g], softplus beta %.6g\n", s.min_scale, s.max_scale, s.beta());
   std::printf("clusters       %zu\n", m.clusters.size());
-  for (size_t i = 0; i < m.clusters.size(); ++i)
-    std::printf("  %-3zu mean (%.4f, %.4f, %.4f)\n", i, m.clusters[i].mean.x(), m.clusters[i].mean.y(),
+  for (size_t i = 0; i < m.clusters.size(); ++i) {
+    std::printf("  %-3zu mean (%.4f, %.4f, %.4f)", i, m.clusters[i].mean.x(), m.clusters[i].mean.y(),
                 m.clusters[i].mean.z());
+    if (i < m.views.size()) std::printf(", %zu mapping views (%u-d)", m.views[i].frames(), m.views[i].dims);
+    std::printf("\n");
+  }
+  if (m.clusters.size() > 1 && m.views.empty())
+    std::printf("               no mapping views: every query runs every head\n");
   for (const auto& [k, v] : m.metadata) std::printf("%-14s %s\n", k.c_str(), v.c_str());
   return kExitOk;
 }

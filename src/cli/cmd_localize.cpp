@@ -174,6 +174,7 @@ void add_localize_command(CLI::App& app, const GlobalOptions& g, int& code) {
   cmd->add_option("--height", o->localizer.height, "Resize queries to this many rows (default: the map's)")
       ->check(CLI::Range(image::kMinHeight, image::kMaxHeight));
   add_ransac_options(cmd, o->localizer.ransac);
+  add_cluster_selection_option(cmd, o->localizer.top_clusters);
   cmd->add_option("-o,--out", o->out, "Write the lines (name qw qx qy qz tx ty tz inliers, world-to-camera) here");
   cmd->add_option("--json", o->json, "Write a JSON array with camera-to-world matrices, inliers and timings");
   cmd->callback([&g, &code, o] { code = run_guarded([&] { return cmd_localize(g, *o); }); });

@@ -32,6 +32,13 @@ void add_ransac_options(CLI::App* cmd, pose::RansacOptions& r) {
   cmd->add_option("--seed", r.seed, with_default("RANSAC seed", r.seed));
 }
 
+void add_cluster_selection_option(CLI::App* cmd, uint32_t& top) {
+  cmd->add_option("--top-clusters", top,
+                  with_default("Run the heads of only this many clusters per query, those whose mapping views look "
+                               "most like it (maps with views; 0: every head)",
+                               top));
+}
+
 localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourceArgs& a) {
   localize::HeadSource s;
   if (!a.ace_head.empty()) {

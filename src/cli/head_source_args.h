@@ -27,6 +27,9 @@ void add_head_source_options(CLI::App* cmd, HeadSourceArgs& a);
 // --hypotheses, --threshold and --seed of RANSAC (pose/ransac.h), with its defaults.
 void add_ransac_options(CLI::App* cmd, pose::RansacOptions& ransac);
 
+// --top-clusters: the heads of how many clusters a query runs (localize/cluster_selection.h).
+void add_cluster_selection_option(CLI::App* cmd, uint32_t& top_clusters);
+
 // Reads the map or ACE's head and fills in the backbone weights. Error(InvalidArgument) when
 // --backbone contradicts the map.
 localize::HeadSource resolve_head_source(const GlobalOptions& g, const HeadSourceArgs& a);

@@ -41,6 +41,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const localize::HeadSource& source,
   localize::LocalizerOptions lo;
   lo.height = options.height;
   lo.ransac = options.ransac;
+  lo.top_clusters = options.top_clusters;
   localize::Localizer localizer(ctx, source, lo);
 
   const size_t total = options.limit ? std::min<size_t>(options.limit, dataset.frames.size()) : dataset.frames.size();
@@ -64,6 +65,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const localize::HeadSource& source,
     fr.timings.ransac_ms = loc.ransac_ms;
     fr.ransac = loc.ransac;
     fr.head = loc.head;
+    fr.heads_run = uint32_t(loc.heads_run.size());
 
     // A pose with few inliers still counts with its real error, as in ACE's evaluation; only a
     // frame with no pose at all is a failure.
@@ -90,8 +92,11 @@ EvaluationResult evaluate(gpu::Context& ctx, const localize::HeadSource& source,
 
   std::vector<eval::PoseError> errors;
   std::vector<std::string> names;
-  std::vector<double> load, bb, hd, rs;
+  std::vector<double> load, bb, hd, rs, query;
+  double heads_run = 0;
   for (const FrameResult& f : result.frames) {
+    query.push_back(f.timings.backbone_ms + f.timings.head_ms + f.timings.ransac_ms);
+    heads_run += f.heads_run;
     errors.push_back(f.error);
     names.push_back(f.record.name);
     load.push_back(f.timings.load_ms);
@@ -110,6 +115,9 @@ EvaluationResult evaluate(gpu::Context& ctx, const localize::HeadSource& source,
   };
   result.mean = {mean(load), mean(bb), mean(hd), mean(rs)};
   result.peak_device_bytes = ctx.memory().stats().peak_reserved_bytes;
+  result.heads = uint32_t(localizer.heads());
+  result.mean_heads_run = result.frames.empty() ? 0 : heads_run / double(result.frames.size());
+  result.median_query_ms = median(query);
   return result;
 }
 
@@ -128,6 +136,9 @@ std::string metrics_json(const EvaluationResult& r) {
   j.number("ms_backbone", r.median.backbone_ms, 6);
   j.number("ms_head", r.median.head_ms, 6);
   j.number("ms_ransac", r.median.ransac_ms, 6);
+  j.number("ms_query", r.median_query_ms, 6);
+  j.integer("heads", r.heads);
+  j.number("heads_run_mean", r.mean_heads_run, 6);
   j.integer("peak_device_bytes", r.peak_device_bytes);
   j.integer("peak_host_bytes", peak_host_bytes());
   std::vector<std::string> segments;

@@ -25,6 +25,7 @@ struct EvaluateOptions {
   // run of consecutive frame numbers (and each sequence folder).
   uint32_t segment_frames = 0;
   pose::RansacOptions ransac;
+  uint32_t top_clusters = localize::kDefaultTopClusters;  // LocalizerOptions::top_clusters
   // Called after each frame with its 0-based index and the total, for progress output.
   std::function<void(size_t index, size_t total, const io::PoseRecord& record)> on_frame;
   // Non-empty: pictures for a person go into this folder (--debug-dir, debug/eval_pictures.h):
@@ -46,6 +47,7 @@ struct FrameResult {
   eval::PoseError error;  // infinite when localization failed
   pose::RansacStats ransac;  // of the chosen head
   uint32_t head = 0;         // the chosen head (of an ensemble)
+  uint32_t heads_run = 0;    // of the map's heads (the cluster selection's)
   FrameTimings timings;
 };
 
@@ -56,6 +58,9 @@ struct EvaluationResult {
   FrameTimings median;  // per-stage medians over the frames
   FrameTimings mean;
   uint64_t peak_device_bytes = 0;  // device memory reserved at the peak of the context's life
+  uint32_t heads = 0;              // the source's
+  double mean_heads_run = 0;       // per frame
+  double median_query_ms = 0;      // per frame: backbone + heads + RANSAC (no image decode)
 };
 
 // Error(InvalidArgument) as the Localizer reports it, or when the dataset has no frames; image and
@@ -64,7 +69,8 @@ EvaluationResult evaluate(gpu::Context& ctx, const localize::HeadSource& source,
                           const EvaluateOptions& options);
 
 // The metrics as a JSON object (frames, median_rotation_deg, median_translation_cm, pct_*,
-// ms_* medians per frame, peak_device_bytes and the process's peak_host_bytes, then `segments`,
+// ms_* medians per frame (ms_query: backbone, heads and RANSAC together), heads and
+// heads_run_mean (the cluster selection), peak_device_bytes and the process's peak_host_bytes, then `segments`,
 // each with its first and last frame and metrics, and the worst segment's pct_10cm_5deg and
 // pct_5cm_5deg as worst_segment_*).
 std::string metrics_json(const EvaluationResult& result);

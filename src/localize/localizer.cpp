@@ -5,6 +5,8 @@
 #include "common/error.h"
 #include "common/stopwatch.h"
 #include "gpu/scratch_buffer.h"
+#include "backbone/global_descriptor.h"
+#include "localize/cluster_selection.h"
 #include "localize/head_inference.h"
 #include "map/map_file.h"
 #include "nn/ops/image_warp.h"
@@ -31,6 +33,7 @@ HeadSource head_source_from_map(map::Map m, const std::string& map_path) {
   s.gray = image::gray_mode_from_name(m.gray_mode).value_or(image::GrayMode::MeanRgb);
   s.height = m.image_height;
   s.origin = map_path;
+  s.views = std::move(m.views);
   return s;
 }
 
@@ -52,6 +55,7 @@ Localizer::Localizer(gpu::Context& ctx, const HeadSource& source, const Localize
   }
   gray_ = net_->gray_conversion();
   if (source.gray) gray_.mode = *source.gray;
+  if (source.views.size() == source.heads.size()) views_ = source.views;
 }
 
 Localizer::~Localizer() = default;
@@ -76,7 +80,9 @@ Localization Localizer::localize(const image::RgbaImage& img, const geometry::In
   gpu::ensure_buffer_size(ctx_, mask_buf_, pixels * 4, "localize: mask");
   gpu::ensure_buffer_size(ctx_, features_, fbytes, "localize: features");
 
-  // Backbone and every head in one submit; the marks split its device time.
+  // Without a selection the backbone and every head go in one submit; with one, the heads wait
+  // for the query's global descriptor. The marks split the device time.
+  const bool selecting = options_.top_clusters > 0 && options_.top_clusters < heads_.size() && !views_.empty();
   auto t0 = Clock::now();
   const gpu::Buffer rgba = nn::upload_image(ctx_, img);
   gpu::Stream s(ctx_);
@@ -84,11 +90,19 @@ Localization Localizer::localize(const image::RgbaImage& img, const geometry::In
   nn::warp_to_gray(s, rgba, plan, gray_, img.mean_gray, {&gray_buf_, 0, pixels * 4}, {&mask_buf_, 0, pixels * 4});
   net_->forward(s, {&gray_buf_, 0, pixels * 4}, plan.height, plan.width, {&features_, 0, fbytes});
   s.mark();
-  for (auto& h : heads_) h->forward(s, {&features_, 0, fbytes}, net_->feature_dtype(), cells);
+  std::vector<uint32_t> run(heads_.size());
+  for (uint32_t h = 0; h < run.size(); ++h) run[h] = h;
+  if (selecting) {
+    s.submit();
+    const std::vector<float> q =
+        backbone::download_global_descriptor(ctx_, features_, net_->feature_dtype(), net_->channels(), cells);
+    run = select_clusters(q, views_, uint32_t(heads_.size()), options_.top_clusters);
+  }
+  for (uint32_t h : run) heads_[h]->forward(s, {&features_, 0, fbytes}, net_->feature_dtype(), cells);
   s.mark();
   s.submit();
-  std::vector<std::vector<double>> scene;
-  for (auto& h : heads_) scene.push_back(h->download_scene_coordinates());
+  std::vector<std::vector<double>> scene(heads_.size());
+  for (uint32_t h : run) scene[h] = heads_[h]->download_scene_coordinates();
   const double wall_ms = ms_since(t0);
   const std::vector<double> phases = s.take_mark_intervals_ms();
   if (phases.size() == 2) {
@@ -97,6 +111,7 @@ Localization Localizer::localize(const image::RgbaImage& img, const geometry::In
   } else {
     out.backbone_ms = wall_ms;  // no timestamps: the split is unknown
   }
+  out.heads_run = run;
 
   // Cell (x, y) covers pixels [8x, 8x + 8) x [8y, 8y + 8) of the resized image, so its centre
   // is at (8x + 4, 8y + 4) in continuous coordinates, as ACE's RANSAC uses it.
@@ -107,13 +122,14 @@ Localization Localizer::localize(const image::RgbaImage& img, const geometry::In
     for (uint32_t x = 0; x < fs.width; ++x) corr.pixels[size_t(y) * fs.width + x] = {8.0 * x + 4.0, 8.0 * y + 4.0};
 
   t0 = Clock::now();
-  for (size_t h = 0; h < heads_.size(); ++h) {
+  out.head_inliers.assign(heads_.size(), 0);
+  for (const uint32_t h : run) {
     const std::vector<double>& sc = scene[h];
     for (uint32_t c = 0; c < cells; ++c) corr.points[c] = {sc[size_t(c) * 3], sc[size_t(c) * 3 + 1], sc[size_t(c) * 3 + 2]};
     geometry::Pose pose = geometry::Pose::Constant(std::numeric_limits<double>::quiet_NaN());
     pose::RansacStats st;
     pose::estimate_pose(corr, plan.intrinsics, options_.ransac, &pose, &st);
-    out.head_inliers.push_back(st.inliers);
+    out.head_inliers[h] = st.inliers;
     // The most inliers wins; a head without any hypothesis never does. Ties keep the first head.
     const bool found = pose.allFinite();
     if (found && (!out.camera_to_world.allFinite() || st.inliers > out.inliers)) {
@@ -122,7 +138,7 @@ Localization Localizer::localize(const image::RgbaImage& img, const geometry::In
       out.head = static_cast<uint32_t>(h);
       out.ransac = st;
       out.success = st.success;
-    } else if (!out.camera_to_world.allFinite() && h == 0) {
+    } else if (!out.camera_to_world.allFinite() && h == run.front()) {
       out.ransac = st;  // keeps the failure reason when no head finds anything
     }
   }

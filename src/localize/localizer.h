@@ -1,7 +1,8 @@
 #pragma once
 // One query image to one camera pose (docs/method.md#localization): image -> backbone features ->
-// every head's scene coordinates (one submit) -> RANSAC per head -> the pose of the head with the
-// most inliers (the ensemble rule). `focustune localize`, `focustune eval` and the C API all go
+// the heads' scene coordinates -> RANSAC per head -> the pose of the head with the most inliers
+// (the ensemble rule). With many clusters only the heads of the clusters whose mapping views
+// look most like the query run (cluster_selection.h, LocalizerOptions::top_clusters). `focustune localize`, `focustune eval` and the C API all go
 // through here.
 #include <cstdint>
 #include <functional>
@@ -38,6 +39,7 @@ struct HeadSource {
   std::optional<uint64_t> backbone_hash;
   uint32_t height = 480;  // rows of the images the heads were trained on
   std::string origin;     // the file(s) it came from, for messages
+  std::vector<map::ClusterViews> views;  // per head, its mapping views; empty: no selection
 };
 
 // A focustune map: its heads, backbone name and hash (and weights, when embedded), gray conversion
@@ -47,9 +49,17 @@ HeadSource head_source_from_map(const std::string& map_path);
 // The same from a map in memory (just made, say); `origin` names it in messages.
 HeadSource head_source_from_map(map::Map map, const std::string& origin);
 
+// The clusters a query runs by default, of a map with views: chosen on redkitchen's validation
+// folds (docs/clusters.md#selection), where the second cluster still helped the queries between
+// two clusters and a third cost more than it found.
+constexpr uint32_t kDefaultTopClusters = 2;
+
 struct LocalizerOptions {
   uint32_t height = 0;  // rows the query is resized to; 0: the source's height
   pose::RansacOptions ransac;
+  // Run only the heads of this many clusters, those whose mapping views are nearest the query;
+  // 0: every head (as do maps without views).
+  uint32_t top_clusters = kDefaultTopClusters;
 };
 
 struct Localization {
@@ -59,7 +69,8 @@ struct Localization {
   geometry::Pose camera_to_world = geometry::Pose::Constant(std::numeric_limits<double>::quiet_NaN());
   uint32_t inliers = 0;
   uint32_t head = 0;                  // index of the chosen head
-  std::vector<uint32_t> head_inliers;  // per head
+  std::vector<uint32_t> head_inliers;  // per head (0 for the heads that did not run)
+  std::vector<uint32_t> heads_run;     // the heads that ran, the selection's best first
   pose::RansacStats ransac;           // of the chosen head
   geometry::Intrinsics intrinsics;    // of the resized query image RANSAC worked in
   uint32_t width = 0, height = 0;     // of the resized query image
@@ -68,7 +79,7 @@ struct Localization {
   std::vector<double> scene_coordinates;
   uint32_t cells_x = 0, cells_y = 0;
   double backbone_ms = 0;  // device time of warp + backbone (wall time without timestamps)
-  double head_ms = 0;      // device time of all heads plus the download
+  double head_ms = 0;      // the selection, the device time of the heads run, and the downloads
   double ransac_ms = 0;    // host time of RANSAC over all heads
 };
 
@@ -95,6 +106,7 @@ class Localizer {
   std::unique_ptr<backbone::Backbone> net_;
   image::GrayConversion gray_;
   std::vector<std::unique_ptr<HeadInference>> heads_;
+  std::vector<map::ClusterViews> views_;
   gpu::Buffer gray_buf_, mask_buf_, features_;
 };
 

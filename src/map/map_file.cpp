@@ -19,12 +19,47 @@ namespace {
 
 constexpr char kMagic[8] = {'F', 'T', 'M', 'A', 'P', 0, 0, 0};
 constexpr uint32_t kMeta = 0x4154454d, kHead = 0x44414548, kCluster = 0x54534c43;  // "META" "HEAD" "CLST"
-constexpr uint32_t kBackbone = 0x4e424b42;                                        // "BKBN"
+constexpr uint32_t kBackbone = 0x4e424b42, kViews = 0x57454956;                   // "BKBN" "VIEW"
 
 void section(storage::ByteWriter& w, uint32_t tag, const std::string& payload) {
   w.u32(tag);
   w.u64(payload.size());
   w.raw(payload.data(), payload.size());
+}
+
+std::string encode_views(const std::vector<ClusterViews>& views) {
+  storage::ByteWriter w;
+  w.u32(uint32_t(views.size()));
+  for (const ClusterViews& v : views) {
+    if (v.dims == 0 || v.descriptors.size() % v.dims != 0)
+      fail(ErrorCode::InvalidArgument, "map: a cluster's view descriptors do not fill whole rows");
+    w.u32(uint32_t(v.frames()));
+    w.u32(v.dims);
+    for (float x : v.descriptors) {
+      if (!std::isfinite(x)) fail(ErrorCode::InvalidArgument, "map: a view descriptor is not finite");
+      const uint16_t h = float_to_half(x);
+      w.raw(&h, 2);
+    }
+  }
+  return std::move(w.bytes());
+}
+
+std::vector<ClusterViews> decode_views(ByteReader& r) {
+  std::vector<ClusterViews> views(r.u32());
+  for (ClusterViews& v : views) {
+    const uint32_t frames = r.u32();
+    v.dims = r.u32();
+    if (v.dims == 0 || v.dims > 65536) r.bad("implausible view descriptor size " + std::to_string(v.dims));
+    const char* p = r.take(size_t(frames) * v.dims * 2, "view descriptors");
+    v.descriptors.resize(size_t(frames) * v.dims);
+    for (size_t i = 0; i < v.descriptors.size(); ++i) {
+      uint16_t h;
+      std::memcpy(&h, p + 2 * i, 2);
+      v.descriptors[i] = half_to_float(h);
+    }
+  }
+  if (!r.done()) r.bad("trailing bytes in the views section");
+  return views;
 }
 
 bool same_spec(const head::HeadSpec& a, const head::HeadSpec& b) {
@@ -37,6 +72,9 @@ bool same_spec(const head::HeadSpec& a, const head::HeadSpec& b) {
 
 std::string encode_map(const Map& m) {
   if (m.clusters.empty()) fail(ErrorCode::InvalidArgument, "map: no heads to write");
+  if (!m.views.empty() && m.views.size() != m.clusters.size())
+    fail(ErrorCode::InvalidArgument, "map: views of " + std::to_string(m.views.size()) + " clusters for " +
+                                         std::to_string(m.clusters.size()) + " heads");
   const head::HeadSpec& spec = m.clusters[0].spec;
   for (const auto& c : m.clusters)
     if (!same_spec(c.spec, spec)) fail(ErrorCode::InvalidArgument, "map: the clusters' heads differ in configuration");
@@ -64,7 +102,7 @@ std::string encode_map(const Map& m) {
   storage::ByteWriter w;
   w.raw(kMagic, 8);
   w.u32(kMapVersion);
-  w.u32(uint32_t(2 + m.clusters.size() + (m.embedded_backbone ? 1 : 0)));
+  w.u32(uint32_t(2 + m.clusters.size() + (m.embedded_backbone ? 1 : 0) + (m.views.empty() ? 0 : 1)));
   section(w, kMeta, meta.bytes());
   section(w, kHead, hs.bytes());
   const std::vector<head::Layer> shapes = head::head_layer_shapes(spec);
@@ -89,6 +127,7 @@ std::string encode_map(const Map& m) {
     section(w, kCluster, cw.bytes());
   }
   if (m.embedded_backbone) section(w, kBackbone, encode_backbone_section(*m.embedded_backbone));
+  if (!m.views.empty()) section(w, kViews, encode_views(m.views));
   w.checksum();
   return std::move(w.bytes());
 }
@@ -165,10 +204,16 @@ Map decode_map(const std::string& b, const std::string& name) {
     } else if (tag == kBackbone) {
       if (m.embedded_backbone) sr.bad("a second embedded backbone");
       m.embedded_backbone = decode_backbone_section(sr);
+    } else if (tag == kViews) {
+      if (!m.views.empty()) sr.bad("a second views section");
+      m.views = decode_views(sr);
     }  // unknown sections are skipped
   }
   if (!r.done()) r.bad("trailing bytes after the last section");
   if (!have_meta || !have_head || m.clusters.empty()) fail(ErrorCode::Format, name + ": incomplete map (missing sections)");
+  if (!m.views.empty() && m.views.size() != m.clusters.size())
+    fail(ErrorCode::Format, name + ": views of " + std::to_string(m.views.size()) + " clusters for " +
+                                std::to_string(m.clusters.size()) + " heads");
   auto take = [&](const char* key) {
     auto it = m.metadata.find(key);
     if (it == m.metadata.end()) fail(ErrorCode::Format, name + ": map metadata lacks '" + key + "'");

@@ -8,7 +8,8 @@
 // Sections: META (key/value strings: backbone, its weights hash, image height, gray conversion,
 // mapping settings and stats), HEAD (the head configuration), CLST (one per cluster: its mean and
 // every layer's weights and biases in fp16), BKBN (optional: the backbone's weights,
-// map/embedded_backbone.h). Readers skip unknown sections, so later versions can
+// map/embedded_backbone.h), VIEW (optional: per cluster, its mapping frames' global descriptors,
+// u32 clusters, per cluster u32 frames, u32 dims, frames x dims fp16). Readers skip unknown sections, so later versions can
 // add some without breaking old readers; a changed meaning of an existing section bumps the version.
 #include <cstdint>
 #include <map>
@@ -23,6 +24,14 @@ namespace focustune::map {
 
 constexpr uint32_t kMapVersion = 1;
 
+// One cluster's mapping views: the global descriptors (backbone/global_descriptor.h) of its
+// frames, which a query is compared with to choose the heads to run (localize/cluster_selection.h).
+struct ClusterViews {
+  uint32_t dims = 0;
+  std::vector<float> descriptors;  // frames x dims, row-major (fp16 in the file)
+  size_t frames() const { return dims ? descriptors.size() / dims : 0; }
+};
+
 struct Map {
   std::string backbone;           // "xfeat", "xfeat-multiscale" or "ace"
   uint64_t backbone_hash = 0;     // Backbone::weights_hash() of the weights it was mapped with
@@ -33,6 +42,8 @@ struct Map {
   // The backbone's weights, when the map carries them; backbone_hash stays the hash of the
   // weights as mapped with (the embedded copy may be rounded to fp16).
   std::optional<EmbeddedBackbone> embedded_backbone;
+  // Empty (maps made before 2026-12-21: every query runs every head), or one per cluster.
+  std::vector<ClusterViews> views;
 };
 
 // Writes atomically (storage/atomic_file.h); weights are rounded to fp16. Error(InvalidArgument) for an

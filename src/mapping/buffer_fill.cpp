@@ -1,7 +1,9 @@
 #include "mapping/buffer_fill.h"
 
+#include <algorithm>
 #include <string>
 
+#include "backbone/global_descriptor.h"
 #include "common/statistics.h"
 #include "common/stopwatch.h"
 #include "gpu/scratch_buffer.h"
@@ -79,6 +81,21 @@ records::VisitPicture picture_visit(gpu::Context& ctx, const Visit& v, const ima
   return p;
 }
 
+// The visit's global descriptor over the cells whose centre pixel came from inside the image.
+std::vector<float> visit_descriptor(gpu::Context& ctx, const Visit& v, const VisitScratch& b,
+                                    const backbone::Backbone& net) {
+  const CameraView& view = v.view;
+  std::vector<float> validity(size_t(view.width) * view.height);
+  ctx.download(b.validity, validity.data(), validity.size() * 4);
+  std::vector<uint8_t> valid(view.cells());
+  for (uint32_t y = 0; y < view.cells_y(); ++y)
+    for (uint32_t x = 0; x < view.cells_x(); ++x) {
+      const uint32_t px = std::min(8 * x + 4, view.width - 1), py = std::min(8 * y + 4, view.height - 1);
+      valid[size_t(y) * view.cells_x() + x] = validity[size_t(py) * view.width + px] > 0.5f;
+    }
+  return backbone::download_global_descriptor(ctx, b.features, net.feature_dtype(), net.channels(), view.cells(), valid);
+}
+
 uint64_t instances(const TrainingBuffers& buffers) {
   uint64_t n = 0;
   for (const auto& b : buffers) n += b->size();
@@ -98,6 +115,7 @@ FillStats fill_buffers(gpu::Context& ctx, const FillSources& src, const FillOpti
                        const MapMonitor& monitor, TrainingBuffers& buffers) {
   FillStats st;
   const uint32_t frames = static_cast<uint32_t>(src.inputs.frames.frames.size());
+  st.views.resize(frames);
   uint64_t capacity = 0;
   for (const auto& b : buffers) capacity += b->capacity();
   VisitScratch scratch;
@@ -113,6 +131,7 @@ FillStats fill_buffers(gpu::Context& ctx, const FillSources& src, const FillOpti
       TrainingBuffer& buffer = *buffers[size_t(slot)];
       const auto t_visit = SteadyClock::now();
       const Visit v = visit_frame(ctx, s, scratch, src, fi, pass, fill, sampling, seed, buffer);
+      if (pass == 0) st.views[fi] = visit_descriptor(ctx, v, scratch, src.net);
       visit_seconds.push_back(seconds_since(t_visit));
       if (observer && observer->wants_visit(st.visits))
         observer->on_visit(st.visits, src.inputs.frames.frames[fi],

@@ -32,6 +32,10 @@ struct FillStats {
   // The median wall seconds of one visit, image decode to committed samples (with pictures left
   // out): what a visit costs once the pipelines exist, unlike the fill's seconds / visits.
   double median_visit_seconds = 0;
+  // Per frame: the global descriptor (backbone/global_descriptor.h) of its first-pass visit, the
+  // map's views of its cluster; empty for a frame of a cluster not mapped here, or whose buffer
+  // was full before the frame's turn.
+  std::vector<std::vector<float>> views;
 };
 
 // The visits the observer (may be null) wants are pictured for it. Error(Interrupted) when the

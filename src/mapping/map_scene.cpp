@@ -131,6 +131,23 @@ void add_training_stats(MapStats& st, const TrainedHeads& trained, const std::ve
   st.median_step_seconds = median(std::move(step_seconds));
 }
 
+// Per mapped cluster, its frames' first-visit descriptors in frame order: what a query is compared
+// with to choose the heads to run. None at all when a cluster has none (a tiny buffer filled
+// before its frames' turn): then every query runs every head.
+std::vector<map::ClusterViews> cluster_views(const FillStats& fill, const std::vector<uint32_t>& mapped,
+                                             const MapInputs& in) {
+  std::vector<map::ClusterViews> views(mapped.size());
+  for (size_t k = 0; k < mapped.size(); ++k) {
+    for (size_t f = 0; f < fill.views.size(); ++f) {
+      if (in.clustering.cluster_of[f] != mapped[k] || fill.views[f].empty()) continue;
+      views[k].dims = uint32_t(fill.views[f].size());
+      views[k].descriptors.insert(views[k].descriptors.end(), fill.views[f].begin(), fill.views[f].end());
+    }
+    if (views[k].dims == 0) return {};
+  }
+  return views;
+}
+
 }  // namespace
 
 bool training_diverged(double first_loss, double final_loss) {
@@ -177,6 +194,7 @@ MappedScene map_scene(gpu::Context& ctx, const MapInputs& in, const MapOptions& 
   MappedScene out;
   const PartRecord part{in.plan_id, o.part.cluster, ctx.info().name + " (" + ctx.info().driver_info + ")"};
   out.map = make_scene_map(o, *net, *o.backbone.in_memory, trained, st, in.plan_id.empty() ? nullptr : &part);
+  out.map.views = cluster_views(fill, mapped, in);
   const std::string bytes = map::encode_map(out.map);
   if (!o.out.empty()) storage::write_file_atomically(o.out, bytes);
   st.map_bytes = bytes.size();

@@ -153,7 +153,12 @@ map::Map merge_parts(const MapPlan& plan, const std::string& plan_path, std::vec
   // The last head's part gives the settings: the one-process map records its batch.
   map::Map m = parts.back().map;
   m.clusters.clear();
-  for (const NamedPart& p : parts) m.clusters.push_back(p.map.clusters[0]);
+  m.views.clear();
+  for (const NamedPart& p : parts) {
+    m.clusters.push_back(p.map.clusters[0]);
+    if (p.map.views.size() == 1) m.views.push_back(p.map.views[0]);
+  }
+  if (m.views.size() != m.clusters.size()) m.views.clear();  // as a run where one cluster had none
   for (auto it = m.metadata.begin(); it != m.metadata.end();) it = is_part_key(it->first) ? m.metadata.erase(it) : ++it;
   write_merged_stats(parts, m);
   if (stats) {
