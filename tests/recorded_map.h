@@ -44,11 +44,12 @@ inline std::string recorded_ci_map_hash(const std::string& fingerprint) {
   return "";
 }
 
-// The SHA-256 of the map at `path` less its embedded backbone (the record predates that section),
-// written beside it as `scratch`.
+// The SHA-256 of the map at `path` less its embedded backbone and its mapping views (the record
+// predates those sections, which hold no trained weight), written beside it as `scratch`.
 inline std::string heads_only_sha256(const std::string& path, const std::string& scratch) {
   map::Map m = map::read_map(path);
   m.embedded_backbone.reset();
+  m.views.clear();
   map::write_map(scratch, m);
   const CliRun sha = run_shell("sha256sum " + scratch);
   return sha.code == 0 ? sha.output.substr(0, 64) : "sha256sum failed: " + sha.output;

@@ -153,8 +153,9 @@ TEST(RedkitchenEndToEnd, WholeSceneAtCiBudget) {
   // Byte for byte the map of the build before the refactor into layers (issue 21), where this
   // machine's arithmetic is the one recorded (the refactor changed no computation; a change
   // that does must record the new hash, with the reason, in tests/recorded/ci_map.sha256). The
-  // record predates embedded backbones: it is of the map less that section.
+  // record predates embedded backbones and mapping views: it is of the map less those sections.
   ASSERT_TRUE(map::read_map(map).embedded_backbone);
+  ASSERT_EQ(map::read_map(map).views.size(), 1u);
   expect_recorded_ci_map(map, (dir / "ci.heads.map").string());
   const std::string metrics = (dir / "eval.json").string();
   r = run_cli("eval " + map + " " + scene + "/test" + shared + " -q --json " + metrics);
