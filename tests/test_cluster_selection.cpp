@@ -13,6 +13,7 @@
 #include "backbone/global_descriptor.h"
 #include "common/error.h"
 #include "expect_error.h"
+#include "focustune/focustune.h"
 #include "io/ace_dataset.h"
 #include "io/image_file.h"
 #include "jobs/head_sources.h"
@@ -126,6 +127,29 @@ TEST_F(TinyMapTest, MappingRecordsAViewPerFirstPassVisitAndTheLocalizerRunsTheSe
   const std::vector<float> q = backbone::global_descriptor(fm.values, fm.channels, fm.height * fm.width);
   EXPECT_EQ(localize::select_clusters(q, m.views, 2, 1), sel.heads_run);
   EXPECT_EQ(ctx().validation_message_count(), 0u);
+
+  // Through the C API: the same head with one cluster, the same inliers with every head.
+  ft_context* c = nullptr;
+  ASSERT_EQ(ft_context_create(nullptr, 1, &c), FT_OK) << ft_last_error();
+  ft_map* fm_map = nullptr;
+  ASSERT_EQ(ft_map_load(c, o.out.c_str(), &fm_map), FT_OK) << ft_last_error();
+  ft_localizer* loc = nullptr;
+  ASSERT_EQ(ft_localizer_create(c, fm_map, nullptr, &loc), FT_OK) << ft_last_error();
+  EXPECT_EQ(ft_localizer_set_top_clusters(nullptr, 1), FT_ERROR_INVALID_ARGUMENT);
+  const ft_image image{reinterpret_cast<const uint8_t*>(img.pixels.data()), img.width, img.height,
+                       size_t(img.width) * 4, FT_PIXELS_RGBA8};
+  const ft_intrinsics k{K.fx, K.fy, K.cx, K.cy};
+  ft_pose pose;
+  ASSERT_EQ(ft_localizer_set_top_clusters(loc, 1), FT_OK);
+  ASSERT_EQ(ft_localize(loc, &image, &k, &pose), FT_OK) << ft_last_error();
+  EXPECT_EQ(pose.head, h);
+  ASSERT_EQ(ft_localizer_set_top_clusters(loc, 0), FT_OK);
+  ASSERT_EQ(ft_localize(loc, &image, &k, &pose), FT_OK) << ft_last_error();
+  EXPECT_EQ(pose.head, all.head);
+  EXPECT_EQ(pose.inliers, all.inliers);
+  ft_localizer_destroy(loc);
+  ft_map_destroy(fm_map);
+  ft_context_destroy(c);
 }
 
 }  // namespace

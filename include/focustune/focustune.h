@@ -127,6 +127,10 @@ FT_API uint32_t ft_map_image_height(const ft_map* map);
 FT_API ft_status ft_localizer_create(ft_context* ctx, const ft_map* map, const char* backbone_weights,
                                      ft_localizer** out);
 FT_API void ft_localizer_destroy(ft_localizer* localizer);
+/* With more clusters than `top`, each query runs only the heads of the `top` clusters whose
+ * mapping frames look most like it (default 2; 0: every head), so that its cost stays flat as a
+ * scene's clusters grow. Maps made before mapping views existed run every head. */
+FT_API ft_status ft_localizer_set_top_clusters(ft_localizer* localizer, uint32_t top);
 
 /* A pose for one image. A frame that cannot be localized is not an error: it returns FT_OK with
  * pose->success = 0. */

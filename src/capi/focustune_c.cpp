@@ -165,6 +165,12 @@ ft_status ft_localizer_create(ft_context* ctx, const ft_map* map, const char* ba
 
 void ft_localizer_destroy(ft_localizer* localizer) { delete localizer; }
 
+ft_status ft_localizer_set_top_clusters(ft_localizer* localizer, uint32_t top) {
+  if (!localizer) return invalid("ft_localizer_set_top_clusters: localizer is NULL");
+  localizer->localizer->set_top_clusters(top);
+  return FT_OK;
+}
+
 ft_status ft_localize(ft_localizer* localizer, const ft_image* image, const ft_intrinsics* K, ft_pose* pose) {
   if (!pose) return invalid("ft_localize: pose is NULL");
   pose->success = 0;

@@ -96,6 +96,7 @@ class Localizer {
   Localization localize(const image::RgbaImage& image, const geometry::Intrinsics& K);
 
   size_t heads() const { return heads_.size(); }
+  void set_top_clusters(uint32_t top) { options_.top_clusters = top; }  // LocalizerOptions::top_clusters
   uint32_t height() const { return height_; }
   const backbone::Backbone& backbone() const { return *net_; }
 

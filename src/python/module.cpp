@@ -109,13 +109,15 @@ struct Pose {
 
 class Localizer {
  public:
-  Localizer(const Map& map, const std::string& weights, const std::string& shared, uint32_t height, ContextPtr ctx)
+  Localizer(const Map& map, const std::string& weights, const std::string& shared, uint32_t height, ContextPtr ctx,
+            uint32_t top_clusters)
       : ctx_(context_or_default(ctx)) {
     localize::HeadSource source = map.source;
     jobs::choose_backbone_weights(source, weights,
                                   [&] { return jobs::backbone_weights_file(source.backbone.name, "", shared, "weights="); });
     localize::LocalizerOptions o;
     o.height = height;
+    o.top_clusters = top_clusters;
     localizer_ = std::make_unique<localize::Localizer>(*ctx_, source, o);
   }
 
@@ -279,8 +281,11 @@ PYBIND11_MODULE(focustune, m) {
       });
 
   py::class_<Localizer>(m, "Localizer", "Localizes images against a map")
-      .def(py::init<const Map&, const std::string&, const std::string&, uint32_t, ContextPtr>(), py::arg("map"),
-           py::arg("weights") = "", py::arg("shared") = "", py::arg("height") = 0, py::arg("context") = nullptr)
+      .def(py::init<const Map&, const std::string&, const std::string&, uint32_t, ContextPtr, uint32_t>(),
+           py::arg("map"), py::arg("weights") = "", py::arg("shared") = "", py::arg("height") = 0,
+           py::arg("context") = nullptr, py::arg("top_clusters") = localize::kDefaultTopClusters,
+           "top_clusters: run the heads of only this many clusters per query (those whose mapping views look "
+           "most like it; 0: every head)")
       .def("localize", &Localizer::localize, py::arg("image"), py::arg("intrinsics"),
            "image: H x W x 3 uint8 (RGB), intrinsics: (fx, fy, cx, cy) of that image");
 

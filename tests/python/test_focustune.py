@@ -75,6 +75,9 @@ def test_localizes_a_redkitchen_photo_from_an_ndarray(ace_map):
     wide = np.repeat(rgb(os.path.join(SCENE, "test", "rgb", FRAME + ".color.jpg")), 2, axis=1)
     again = loc.localize(wide[:, ::2], (525.0, 525.0, 320.0, 240.0))
     np.testing.assert_array_equal(again.camera_to_world, pose.camera_to_world)
+    # One head: the cluster selection has nothing to choose, every head runs either way.
+    every = focustune.Localizer(m, top_clusters=0).localize(wide[:, ::2], (525.0, 525.0, 320.0, 240.0))
+    np.testing.assert_array_equal(every.camera_to_world, pose.camera_to_world)
 
 
 def test_pipeline_cache_folder_is_written_and_read_back(workdir, ace_map):
