@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "cli_runner.h"
 #include "common/error.h"
 #include "common/number_text.h"
 #include "expect_error.h"
@@ -308,6 +309,51 @@ TEST_F(MapPartsTest, APartGoesOnFromItsCheckpointAndRefusesAnotherClustersCheckp
       << "the resumed part differs from the uninterrupted one";
   EXPECT_FALSE(fs::exists(o.checkpoint.file));
   EXPECT_EQ(ctx().validation_message_count(), 0u);
+}
+
+// The commands as a user meets them: exit 3 with the file and the problem named, nothing written.
+TEST_F(MapPartsTest, CommandsNameTheProblemAndWriteNothing) {
+  const std::string plan = scene_.root + "/plan.txt", shared = " --weights " + weights_;
+  const std::string flags = " --sfm " + scene_.sfm() + " --height 48 --buffer 2000 --samples-per-image 64 --epochs 2 "
+                            "--batch 256 --head-width 16 --clusters 2 -q";
+  CliRun r = run_cli("plan " + scene_.root + "/no_such_train " + plan + flags + shared);
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("no_such_train"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(plan));
+  r = run_cli("plan " + scene_.train() + " " + plan + flags + shared);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string part = scene_.root + "/part0.map";
+  r = run_cli("map " + scene_.train() + " " + part + " --plan " + plan + shared + " --sfm " + scene_.sfm() + " -q");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("needs --cluster I"), std::string::npos) << r.output;
+  r = run_cli("map " + scene_.train() + " " + part + " --plan " + plan + " --cluster 0 --epochs 3" + shared +
+              " --sfm " + scene_.sfm() + " -q");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("--epochs 3 differs from " + plan + "'s 2"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(part));
+  // A hand-edited plan.
+  std::string text = read_bytes(plan);
+  text.replace(text.find("setting epochs 2"), 16, "setting epochs 5");
+  const std::string edited = write_text(scene_.root + "/edited.txt", text);
+  r = run_cli("map " + scene_.train() + " " + part + " --plan " + edited + " --cluster 0" + shared + " --sfm " +
+              scene_.sfm() + " -q");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find(edited + ": its content does not hash to its id"), std::string::npos) << r.output;
+  r = run_cli("map " + scene_.train() + " " + part + " --plan " + plan + " --cluster 0" + shared + " --sfm " +
+              scene_.sfm() + " -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const std::string out = scene_.root + "/merged.map";
+  r = run_cli("merge " + plan + " " + part + " " + out);
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("no part of cluster 1 was given; nothing was written"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  r = run_cli("merge " + plan + " " + out);
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("give the part maps and then the map to write"), std::string::npos) << r.output;
+  r = run_cli("merge " + plan + " " + scene_.root + "/no_such_part.map " + out);
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("no_such_part.map"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace

@@ -85,6 +85,8 @@ int cmd_map(const GlobalOptions& g, const MapCommandOptions& command) {
   const std::string& json_path = command.json;
   std::optional<mapping::MapPlan> plan;
   if (!o.part.plan.empty()) {
+    if (!command.given.count("cluster"))
+      fail(ErrorCode::InvalidArgument, "map: --plan " + o.part.plan + " needs --cluster I: the cluster this job maps");
     plan = mapping::read_map_plan(o.part.plan);
     mapping::apply_plan_settings(*plan, o.part.plan, command.given, o);
   }
