@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Issue 25 item 4: what a query costs and finds as a scene is cut into more clusters, with every
 # head run and with the cluster selection (`--top-clusters K`, localize/cluster_selection.h). Each
-# N maps redkitchen with the same total buffer split over its N heads (so every N trains about as
-# long), FocusTune sampling, at the budget below; then evaluates with every head and with each K.
+# N maps redkitchen with FocusTune sampling at the budget below, the same for every head (25,000
+# instances, 20 epochs: 490 iterations of batch 1024), so mapping time grows with N; then
+# evaluates with every head and with each K. (With one budget split N ways instead, the 16 heads
+# of 245 iterations each localized nothing on two of three folds: nothing to choose between.)
 #
 #   tools/bench_clusters.sh [N...]       default: 1 4 8 16
 #
@@ -21,8 +23,8 @@ OUT="$BUILD_DIR/bench_clusters-$SPLIT"
 mkdir -p "$OUT"
 CLUSTERS=("$@")
 [[ ${#CLUSTERS[@]} -gt 0 ]] || CLUSTERS=(1 4 8 16)
-BUDGET=(--height 240 --radius 2.5 --samples-per-image 340 --batch 1024 --epochs 20 --head-width 128 --max-lr 0.0025)
-TOTAL_BUFFER=200000
+BUDGET=(--height 240 --radius 2.5 --buffer 25000 --samples-per-image 340 --batch 1024 --epochs 20 --head-width 128
+  --max-lr 0.0025)
 DEFAULT_K=$($FT eval --help | sed -n 's/.*--top-clusters.*(default \([0-9]*\)).*/\1/p')
 
 case "$SPLIT" in
@@ -41,9 +43,9 @@ for scene in "${SCENES[@]}"; do
   for n in "${CLUSTERS[@]}"; do
     tag="$where.n$n"
     if [[ ! -f "$OUT/$tag.map.json" ]]; then
-      echo "== $tag: ${BUDGET[*]} --buffer $((TOTAL_BUFFER / n)) --clusters $n" >&2
-      $FT map "$scene/train" "$OUT/$tag.map" --sfm "$scene/sfm" "${BUDGET[@]}" --buffer $((TOTAL_BUFFER / n)) \
-        --clusters "$n" -q --json "$OUT/$tag.map.json" --checkpoint "$OUT/$tag.checkpoint"
+      echo "== $tag: ${BUDGET[*]} --clusters $n" >&2
+      $FT map "$scene/train" "$OUT/$tag.map" --sfm "$scene/sfm" "${BUDGET[@]}" --clusters "$n" -q \
+        --json "$OUT/$tag.map.json" --checkpoint "$OUT/$tag.checkpoint"
     fi
     for k in 0 $TOPS; do
       ((k == 0 || k < n)) || continue

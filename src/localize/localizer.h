@@ -50,8 +50,9 @@ HeadSource head_source_from_map(const std::string& map_path);
 HeadSource head_source_from_map(map::Map map, const std::string& origin);
 
 // The clusters a query runs by default, of a map with views: chosen on redkitchen's validation
-// folds (docs/clusters.md#selection), where the second cluster still helped the queries between
-// two clusters and a third cost more than it found.
+// folds (docs/clusters.md#selection): one cluster lost 1.6 points within 10 cm / 5 deg against
+// every head (queries between two clusters need both), two were level with every head at 1.3x a
+// one-head map's query, three gained 0.6 points at 1.7x.
 constexpr uint32_t kDefaultTopClusters = 2;
 
 struct LocalizerOptions {
