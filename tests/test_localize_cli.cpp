@@ -79,7 +79,8 @@ TEST_F(LocalizeCli, GivesEvalsPosesForPhotosWithoutPoses) {
   }
   std::ifstream j(loc_json);
   const std::string json((std::istreambuf_iterator<char>(j)), std::istreambuf_iterator<char>());
-  for (const char* key : {"\"camera_to_world\": [[", "\"inliers\": ", "\"ms_backbone\"", "frame-000101.color.jpg"})
+  for (const char* key :
+       {"\"camera_to_world\": [[", "\"inliers\": ", "\"ms_backbone\"", "\"heads_run\": [0]", "frame-000101.color.jpg"})
     EXPECT_NE(json.find(key), std::string::npos) << key << " in " << json;
 }
 

@@ -60,6 +60,7 @@ small=${CLUSTERS[0]} large=${CLUSTERS[${#CLUSTERS[@]} - 1]}
 scene=${SCENES[0]}
 where=$(basename "$scene")
 for r in 1 2 3; do
+  [[ $small != "$large" ]] || break
   $FT eval "$OUT/$where.n$small.map" "$scene/test" -q --limit 60 --json "$OUT/timing.n$small.r$r.json"
   $FT eval "$OUT/$where.n$large.map" "$scene/test" -q --limit 60 --json "$OUT/timing.n$large.r$r.json"
 done

@@ -141,6 +141,7 @@ int cmd_localize(const GlobalOptions& g, const LocalizeCliOptions& o) {
       item.integer("success", loc.success ? 1 : 0);
       item.integer("inliers", loc.inliers);
       item.integer("head", loc.head);
+      item.integers("heads_run", std::vector<uint64_t>(loc.heads_run.begin(), loc.heads_run.end()));
       item.number("ms_backbone", loc.backbone_ms, 6);
       item.number("ms_head", loc.head_ms, 6);
       item.number("ms_ransac", loc.ransac_ms, 6);
