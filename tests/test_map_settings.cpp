@@ -75,9 +75,9 @@ TEST(MapSettings, EveryMemberOfMapOptionsIsDescribedOnce) {
           << s.name << ": a default written into the help goes stale; the command prints it from the value";
     }
   }
-  // MapOptions: its top-level settings, eight groups of them and three callbacks (progress,
+  // MapOptions: its top-level settings, nine groups of them and three callbacks (progress,
   // stop_requested, on_resume), which are not settings.
-  EXPECT_EQ(member_count<MapOptions>(), settings_under("") + 8 + 3);
+  EXPECT_EQ(member_count<MapOptions>(), settings_under("") + 9 + 3);
   EXPECT_EQ(member_count<mapping::InputOptions>(), settings_under("input"));
   // + in_memory: weights handed over in memory (a map's embedded copy), not a setting.
   EXPECT_EQ(member_count<backbone::BackboneOptions>(), settings_under("backbone") + 1);
@@ -85,6 +85,7 @@ TEST(MapSettings, EveryMemberOfMapOptionsIsDescribedOnce) {
   EXPECT_EQ(member_count<mapping::FillOptions>(), settings_under("fill") + 1);  // + augmentation
   EXPECT_EQ(member_count<image::AugmentationRanges>(), settings_under("fill.augmentation"));
   EXPECT_EQ(member_count<mapping::TrainingOptions>(), settings_under("training"));
+  EXPECT_EQ(member_count<mapping::QueryOptions>(), settings_under("query"));
   EXPECT_EQ(member_count<mapping::CheckpointOptions>(), settings_under("checkpoint"));
   EXPECT_EQ(member_count<mapping::PartOptions>(), settings_under("part"));
   EXPECT_EQ(member_count<mapping::DebugOptions>(), settings_under("debug"));

@@ -202,6 +202,52 @@ INSTANTIATE_TEST_SUITE_P(Outliers, RansacSynthetic,
                          ::testing::Values(Case{0.5, 0.5, 1}, Case{0.5, 1.0, 2}, Case{0.7, 0.5, 3}, Case{0.7, 1.0, 4},
                                            Case{0.8, 0.5, 5}, Case{0.8, 1.0, 6}));
 
+// A wide threshold with a second, tight refinement (refine_threshold_px): the wide first pass
+// admits chance outliers within 30 px into the least squares (the pose is then off by about a
+// millimetre); refined again on those within 10 px it is as tight as DSAC*'s one pass at 10 px.
+TEST(Ransac, ASecondTightRefinementDropsTheWideThresholdsOutliers) {
+  const Frame f = make_frame(0.7, 0.5, 3);
+  pose::RansacOptions wide;
+  wide.hypotheses = 256;
+  wide.threshold_px = 30;
+  pose::RansacOptions tight = wide;
+  tight.refine_threshold_px = 10;
+  pose::RansacOptions dsac;  // 64 hypotheses, 10 px
+  geometry::Pose pw, pt, pd;
+  pose::RansacStats sw, st, sd;
+  ASSERT_TRUE(pose::estimate_pose(f.corr, kK, wide, &pw, &sw)) << sw.failure;
+  ASSERT_TRUE(pose::estimate_pose(f.corr, kK, tight, &pt, &st)) << st.failure;
+  ASSERT_TRUE(pose::estimate_pose(f.corr, kK, dsac, &pd, &sd)) << sd.failure;
+  const PoseError ew = pose_error(pw, f.c2w), et = pose_error(pt, f.c2w), ed = pose_error(pd, f.c2w);
+  std::printf("30 px: %.3f mm %.4f deg; 30 then 10 px: %.3f mm %.4f deg; 10 px: %.3f mm %.4f deg\n", 1e3 * ew.metres,
+              ew.degrees, 1e3 * et.metres, et.degrees, 1e3 * ed.metres, ed.degrees);
+  EXPECT_LT(et.metres, 0.003 * 0.5);  // RecoversThePose's bound at this noise
+  EXPECT_LT(et.degrees, 0.06 * 0.5);
+  EXPECT_LT(et.metres, 0.5 * ew.metres) << "the second refinement must tighten the wide pose";
+  EXPECT_EQ(st.winner, sw.winner) << "the same hypothesis wins; only the refinement differs";
+  EXPECT_GT(st.refine_rounds, sw.refine_rounds);
+  // Inliers are counted at threshold_px either way: all true ones plus chance ones within 30 px.
+  EXPECT_GE(st.inliers, uint32_t(0.998 * f.inliers));
+  EXPECT_LE(st.inliers, f.inliers + uint32_t(0.02 * (4800 - f.inliers)) + 2);
+
+  // Too few correspondences within the tight threshold (noise 15 px, 1 px): the wide pose stays.
+  const Frame noisy = make_frame(0.3, 15.0, 4);
+  pose::RansacOptions loose = wide, hair = wide;
+  hair.refine_threshold_px = 1;
+  geometry::Pose pl, ph;
+  pose::RansacStats sl, sh;
+  ASSERT_TRUE(pose::estimate_pose(noisy.corr, kK, loose, &pl, &sl)) << sl.failure;
+  ASSERT_TRUE(pose::estimate_pose(noisy.corr, kK, hair, &ph, &sh)) << sh.failure;
+  EXPECT_EQ(ph, pl);
+  EXPECT_EQ(sh.inliers, sl.inliers);
+
+  pose::RansacOptions bad = wide;
+  bad.refine_threshold_px = -1;
+  geometry::Pose p;
+  pose::RansacStats s;
+  EXPECT_THROW(pose::estimate_pose(f.corr, kK, bad, &p, &s), Error);
+}
+
 bool same_result(const geometry::Pose& a, const pose::RansacStats& sa, const geometry::Pose& b,
                  const pose::RansacStats& sb) {
   return a == b && sa.inliers == sb.inliers && sa.score == sb.score && sa.refined_score == sb.refined_score &&

@@ -48,6 +48,7 @@ quick|quick|
 quick-epochs60-spi340|quick|--epochs 60 --samples-per-image 340
 quick-buffer600k|quick|--buffer 600000
 fast-lr0.005|fast|--max-lr 0.005
+fast-batch512|fast|--batch 512
 LIST
 )
 

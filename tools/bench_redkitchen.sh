@@ -18,6 +18,8 @@
 #              visits, about one per mapping frame) and 60 epochs (11,700 iterations of 1024) at a
 #              peak learning rate of 2.5e-3. Against `quick` on the folds, one seed: 10cm/5deg
 #              82.0% vs 42.7%, 5cm/5deg 46.7% vs 15.3% (README, "Where settings are chosen").
+#              Its maps record the query RANSAC chosen on the same folds (1024 hypotheses, 30 px;
+#              tools/bench_query_levers.sh), which on test/ lost 3.7 points within 10 cm.
 #   quick      the first run's budget (tools/run.sh) and the `fast` budget until 2026-12-21: the
 #              same with 1024 samples per visit (~196 visits) and 20 epochs (3,900 iterations);
 #              3.5 minutes of mapping. Chosen on test/, before the validation folds existed.

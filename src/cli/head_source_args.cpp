@@ -4,6 +4,7 @@
 
 #include "backbone/backbone.h"
 #include "weights/architecture.h"
+#include "common/number_text.h"
 #include "common/word_list.h"
 #include "image/gray_conversion.h"
 #include "jobs/head_sources.h"
@@ -25,10 +26,18 @@ void add_head_source_options(CLI::App* cmd, HeadSourceArgs& a) {
 }
 
 void add_ransac_options(CLI::App* cmd, pose::RansacOptions& r) {
-  cmd->add_option("--hypotheses", r.hypotheses, with_default("RANSAC hypotheses", r.hypotheses))
+  const pose::RansacOptions dsac;
+  cmd->add_option("--hypotheses", r.hypotheses,
+                  "RANSAC hypotheses (default: the map's, else DSAC*'s " + std::to_string(dsac.hypotheses) + ")")
       ->check(CLI::Range(1u, 1u << 20));
-  cmd->add_option("--threshold", r.threshold_px, with_default("RANSAC inlier threshold in pixels", r.threshold_px))
+  cmd->add_option("--threshold", r.threshold_px,
+                  "RANSAC inlier threshold in pixels (default: the map's, else DSAC*'s " +
+                      number_text(dsac.threshold_px, 6) + ")")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--refine-threshold", r.refine_threshold_px,
+                  "Refine RANSAC's pose again on the correspondences within this many pixels (below --threshold; "
+                  "0: DSAC*'s one refinement) (default: the map's, else 0)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--seed", r.seed, with_default("RANSAC seed", r.seed));
 }
 

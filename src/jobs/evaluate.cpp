@@ -82,7 +82,7 @@ EvaluationResult evaluate(gpu::Context& ctx, const localize::HeadSource& source,
       const debug::PredictedCells cells{std::move(loc.scene_coordinates), loc.cells_x, loc.cells_y, loc.height,
                                         loc.intrinsics};
       debug::write_query_picture(debug::query_picture_path(options.debug_dir, frame.name), cells, img, K,
-                                 frame.camera_to_world, options.ransac.threshold_px,
+                                 frame.camera_to_world, localizer.ransac().threshold_px,
                                  picture_label(frame, loc, fr.error));
       ++pictures;
     }

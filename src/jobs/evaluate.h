@@ -24,7 +24,7 @@ struct EvaluateOptions {
   // Segments reported beside the averages (eval/segments.h): blocks of this many frames; 0: each
   // run of consecutive frame numbers (and each sequence folder).
   uint32_t segment_frames = 0;
-  pose::RansacOptions ransac;
+  pose::RansacOptions ransac = localize::ransac_from_the_map();  // LocalizerOptions::ransac
   uint32_t top_clusters = localize::kDefaultTopClusters;  // LocalizerOptions::top_clusters
   // Called after each frame with its 0-based index and the total, for progress output.
   std::function<void(size_t index, size_t total, const io::PoseRecord& record)> on_frame;

@@ -1,8 +1,11 @@
 #include "localize/localizer.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 #include "common/error.h"
+#include "common/number_text.h"
 #include "common/stopwatch.h"
 #include "gpu/scratch_buffer.h"
 #include "backbone/global_descriptor.h"
@@ -34,11 +37,48 @@ HeadSource head_source_from_map(map::Map m, const std::string& map_path) {
   s.height = m.image_height;
   s.origin = map_path;
   s.views = std::move(m.views);
+  // Strict, like the map's own header fields: a setting the reader would misread is an error.
+  const auto recorded = [&](const char* key, double max) -> double {
+    const auto it = m.metadata.find(key);
+    if (it == m.metadata.end()) return 0;
+    char* end = nullptr;
+    const double v = std::strtod(it->second.c_str(), &end);
+    if (it->second.empty() || *end != '\0' || !std::isfinite(v) || v < 0 || v > max)
+      fail(ErrorCode::Format, map_path + ": map metadata '" + key + "' is '" + it->second +
+                                  "', expected a number in 0.." + number_text(max, 6));
+    return v;
+  };
+  const double hypotheses = recorded("query_hypotheses", 1u << 20);
+  if (hypotheses != std::floor(hypotheses))
+    fail(ErrorCode::Format, map_path + ": map metadata 'query_hypotheses' is not a whole number");
+  s.query_hypotheses = uint32_t(hypotheses);
+  s.query_threshold_px = recorded("query_threshold", 1e4);
+  s.query_refine_threshold_px = recorded("query_refine_threshold", 1e4);
   return s;
+}
+
+pose::RansacOptions ransac_from_the_map() {
+  pose::RansacOptions o;
+  o.hypotheses = 0;
+  o.threshold_px = 0;
+  o.refine_threshold_px = -1;
+  return o;
+}
+
+pose::RansacOptions query_ransac(const pose::RansacOptions& asked, const HeadSource& source) {
+  const pose::RansacOptions dsac;
+  pose::RansacOptions o = asked;
+  if (o.hypotheses == 0) o.hypotheses = source.query_hypotheses ? source.query_hypotheses : dsac.hypotheses;
+  if (o.threshold_px == 0) o.threshold_px = source.query_threshold_px > 0 ? source.query_threshold_px : dsac.threshold_px;
+  if (o.refine_threshold_px < 0) o.refine_threshold_px = source.query_refine_threshold_px;
+  // Errors are clamped at max_error_px (100 px), which must not fall below the threshold.
+  o.max_error_px = std::max(o.max_error_px, o.threshold_px);
+  return o;
 }
 
 Localizer::Localizer(gpu::Context& ctx, const HeadSource& source, const LocalizerOptions& options)
     : ctx_(ctx), options_(options), height_(options.height ? options.height : source.height) {
+  options_.ransac = query_ransac(options.ransac, source);
   if (source.heads.empty()) fail(ErrorCode::InvalidArgument, "localize: " + source.origin + " holds no head");
   if (height_ < 8) fail(ErrorCode::InvalidArgument, "localize: the query height must be at least 8 rows");
   net_ = backbone::create_backbone(ctx, source.backbone);

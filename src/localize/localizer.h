@@ -40,6 +40,11 @@ struct HeadSource {
   uint32_t height = 480;  // rows of the images the heads were trained on
   std::string origin;     // the file(s) it came from, for messages
   std::vector<map::ClusterViews> views;  // per head, its mapping views; empty: no selection
+  // The RANSAC the heads' budget was chosen with (map metadata query_hypotheses / query_threshold,
+  // `map --query-hypotheses/--query-threshold`); 0: none recorded (ACE's head files never have one).
+  uint32_t query_hypotheses = 0;
+  double query_threshold_px = 0;
+  double query_refine_threshold_px = 0;  // query_refine_threshold
 };
 
 // A focustune map: its heads, backbone name and hash (and weights, when embedded), gray conversion
@@ -55,9 +60,15 @@ HeadSource head_source_from_map(map::Map map, const std::string& origin);
 // one-head map's query, three gained 0.6 points at 1.7x.
 constexpr uint32_t kDefaultTopClusters = 2;
 
+// RANSAC options whose hypotheses and threshold_px are 0 and refine_threshold_px -1, which a
+// Localizer resolves with query_ransac: the map's where it records them, else DSAC*'s
+// (pose::RansacOptions' defaults).
+pose::RansacOptions ransac_from_the_map();
+pose::RansacOptions query_ransac(const pose::RansacOptions& asked, const HeadSource& source);
+
 struct LocalizerOptions {
   uint32_t height = 0;  // rows the query is resized to; 0: the source's height
-  pose::RansacOptions ransac;
+  pose::RansacOptions ransac = ransac_from_the_map();
   // Run only the heads of this many clusters, those whose mapping views are nearest the query;
   // 0: every head (as do maps without views).
   uint32_t top_clusters = kDefaultTopClusters;
@@ -99,6 +110,7 @@ class Localizer {
   size_t heads() const { return heads_.size(); }
   void set_top_clusters(uint32_t top) { options_.top_clusters = top; }  // LocalizerOptions::top_clusters
   uint32_t height() const { return height_; }
+  const pose::RansacOptions& ransac() const { return options_.ransac; }  // resolved (query_ransac)
   const backbone::Backbone& backbone() const { return *net_; }
 
  private:

@@ -40,6 +40,15 @@ struct TrainingOptions {
   double max_lr = train::OneCycle{}.max_lr;  // the one-cycle schedule's peak
 };
 
+// The RANSAC the map's queries use unless told otherwise, recorded in the map (its metadata's
+// query_hypotheses / query_threshold): the settings its budget was chosen with on validation
+// (tools/redkitchen_budgets.sh). 0: DSAC*'s (pose/ransac.h: 64 hypotheses, 10 px, one refinement).
+struct QueryOptions {
+  uint32_t hypotheses = 0;
+  double threshold_px = 0;         // in pixels of the map's image rows
+  double refine_threshold_px = 0;  // pose::RansacOptions::refine_threshold_px; 0: none
+};
+
 // The training's progress kept in a file (checkpoint.h), so an interrupted run goes on.
 struct CheckpointOptions {
   // Non-empty: the file, written every `every_seconds` of training (0: every iteration) and when
@@ -91,6 +100,7 @@ struct MapOptions {
   SamplingOptions sampling;  // sampling_options.h: FocusTune's or ACE's cells
   FillOptions fill;
   TrainingOptions training;
+  QueryOptions query;
   CheckpointOptions checkpoint;
   PartOptions part;
   DebugOptions debug;

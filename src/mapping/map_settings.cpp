@@ -106,6 +106,25 @@ void describe_training(std::vector<MapSetting>& s) {
   s.push_back(count<MapOptions>("seed", FT_SETTING_FIELD(seed), 0, kNoMax, "Seed of every random choice", kShapes));
 }
 
+// What the map tells its queries; recorded only when set, so maps without them read as before.
+void describe_query(std::vector<MapSetting>& s) {
+  s.push_back(count<MapOptions>("query_hypotheses", FT_SETTING_FIELD(query.hypotheses), 0, 1u << 20,
+                                "RANSAC hypotheses of this map's queries unless they say otherwise (recorded in "
+                                "the map); 0: DSAC*'s 64",
+                                kShapes)
+                  .applying_if([](const MapOptions& o) { return o.query.hypotheses > 0; }));
+  s.push_back(number<MapOptions>("query_threshold", FT_SETTING_FIELD(query.threshold_px), 0, 1e4, false,
+                                 "RANSAC inlier threshold in pixels of this map's queries unless they say "
+                                 "otherwise (recorded in the map); 0: DSAC*'s 10",
+                                 kShapes)
+                  .applying_if([](const MapOptions& o) { return o.query.threshold_px > 0; }));
+  s.push_back(number<MapOptions>("query_refine_threshold", FT_SETTING_FIELD(query.refine_threshold_px), 0, 1e4, false,
+                                 "Second RANSAC refinement of this map's queries on the correspondences within this "
+                                 "many pixels unless they say otherwise (recorded in the map); 0: DSAC*'s one",
+                                 kShapes)
+                  .applying_if([](const MapOptions& o) { return o.query.refine_threshold_px > 0; }));
+}
+
 void describe_backbone(std::vector<MapSetting>& s) {
   s.push_back(choice<MapOptions>("backbone", FT_SETTING_FIELD(backbone.name), backbone_words(),
                                  "The frozen feature extractor (docs/backbones.md: xfeat-multiscale is XFeat's three "
@@ -157,6 +176,7 @@ std::vector<MapSetting> describe() {
   describe_sampling(s);
   describe_fill(s);
   describe_training(s);
+  describe_query(s);
   describe_backbone(s);
   describe_outputs(s);
   return s;

@@ -131,10 +131,13 @@ void check_options(const geometry::Intrinsics& K, const RansacOptions& o, const 
     bad("intrinsics need finite fx, fy > 0 and a finite principal point");
   if (o.hypotheses == 0) bad("hypotheses must be at least 1");
   if (!(o.threshold_px > 0) || !std::isfinite(o.threshold_px)) bad("threshold_px must be finite and > 0");
+  if (!(o.refine_threshold_px >= 0) || !std::isfinite(o.refine_threshold_px)) bad("refine_threshold_px must be finite and >= 0");
   if (!(o.max_error_px >= o.threshold_px) || !std::isfinite(o.max_error_px)) bad("max_error_px must be finite and >= threshold_px");
   if (!std::isfinite(o.alpha)) bad("alpha must be finite");
   if (o.max_tries < o.hypotheses) bad("max_tries must be at least the number of hypotheses");
 }
+
+constexpr size_t kMinTightInliers = 12;  // well above the 3 a pose needs, so LM is not underdetermined
 
 }  // namespace
 
@@ -212,19 +215,32 @@ bool estimate_pose(const Correspondences& corr, const geometry::Intrinsics& K, c
   RefineOptions ro;
   ro.max_iterations = o.refine_iterations;
   std::vector<uint32_t> inliers;
-  size_t best = 0;
-  const auto select = [&] {
+  const auto select = [&](double tau) {
     inliers.clear();
     for (size_t i = 0; i < f.points.size(); ++i)
-      if (reprojection_error(f, pose, i, o.max_error_px) < o.threshold_px) inliers.push_back(uint32_t(i));
+      if (reprojection_error(f, pose, i, o.max_error_px) < tau) inliers.push_back(uint32_t(i));
   };
-  select();
-  for (uint32_t round = 0; round < o.refine_rounds; ++round) {
-    if (inliers.size() <= best) break;
-    best = inliers.size();
-    stats.refine_iterations += refine_pnp(f.pixels, f.points, inliers, K, &pose, ro).iterations;
-    ++stats.refine_rounds;
-    select();
+  const auto refine = [&](double tau) {
+    size_t best = 0;
+    select(tau);
+    for (uint32_t round = 0; round < o.refine_rounds; ++round) {
+      if (inliers.size() <= best) break;
+      best = inliers.size();
+      stats.refine_iterations += refine_pnp(f.pixels, f.points, inliers, K, &pose, ro).iterations;
+      ++stats.refine_rounds;
+      select(tau);
+    }
+  };
+  refine(o.threshold_px);
+  if (o.refine_threshold_px > 0 && o.refine_threshold_px < o.threshold_px) {
+    // A wide threshold finds the pose; its least squares then carry residuals up to that wide,
+    // which a second refinement on the tighter set no longer does. Too few tight inliers: keep
+    // the first pose.
+    const CameraFromWorld wide = pose;
+    select(o.refine_threshold_px);
+    if (inliers.size() >= kMinTightInliers) refine(o.refine_threshold_px);
+    else pose = wide;
+    select(o.threshold_px);  // inliers are always counted at threshold_px
   }
   stats.inliers = uint32_t(inliers.size());
   stats.refined_score = soft_score(f, pose, o);

@@ -26,6 +26,10 @@ struct RansacOptions {
   double threshold_px = 10;   // tau: inlier threshold and the sample-acceptance test
   double alpha = 100;         // score scale: alpha / (valid correspondences) * soft inlier count
   double max_error_px = 100;  // errors (and points behind the camera) are clamped to this
+  // > 0 and below threshold_px (ours): after refining at threshold_px, refine again on the
+  // correspondences within this many pixels, so a wide threshold's outliers leave the final least
+  // squares (inliers are still counted at threshold_px). 0: DSAC*'s one refinement.
+  double refine_threshold_px = 0;
   uint32_t refine_rounds = 100;
   uint32_t refine_iterations = 20;  // LM iterations per refinement round
   uint64_t seed = 2089;
