@@ -53,7 +53,7 @@ while IFS='|' read -r name flags; do
     [[ -f "$OUT/$name.$fold.eval.json" ]] && continue
     echo "== $name.$fold: $flags" >&2
     # shellcheck disable=SC2086
-    $FT eval "$map" "$BUILD_DIR/validation_folds/$fold/test" -q $flags --out "$OUT/$name.$fold.poses.txt" \
+    $FT eval "$map" "$FOLDS/$fold/test" -q $flags --out "$OUT/$name.$fold.poses.txt" \
       --json "$OUT/$name.$fold.eval.json"
   done
   echo "$flags" > "$OUT/$name.args"

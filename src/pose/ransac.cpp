@@ -234,12 +234,10 @@ bool estimate_pose(const Correspondences& corr, const geometry::Intrinsics& K, c
   refine(o.threshold_px);
   if (o.refine_threshold_px > 0 && o.refine_threshold_px < o.threshold_px) {
     // A wide threshold finds the pose; its least squares then carry residuals up to that wide,
-    // which a second refinement on the tighter set no longer does. Too few tight inliers: keep
-    // the first pose.
-    const CameraFromWorld wide = pose;
+    // which a second refinement on the tighter set no longer does. Too few tight inliers: the
+    // first pose stays (select only rebuilds the set).
     select(o.refine_threshold_px);
     if (inliers.size() >= kMinTightInliers) refine(o.refine_threshold_px);
-    else pose = wide;
     select(o.threshold_px);  // inliers are always counted at threshold_px
   }
   stats.inliers = uint32_t(inliers.size());
