@@ -12,6 +12,7 @@
 #include "cli/common.h"
 #include "cli/head_source_args.h"
 #include "common/json_writer.h"
+#include "common/parse_number.h"
 #include "image/augment.h"
 #include "io/ace_dataset.h"
 #include "storage/atomic_file.h"
@@ -49,17 +50,11 @@ IntrinsicsArg parse_intrinsics(const std::string& text) {
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(x))
+    const Parsed<double> x = parse_real(item);
+    if (!x || !std::isfinite(x.value))
       fail(ErrorCode::InvalidArgument, "--intrinsics '" + text + "': '" + item +
                                            "' is not a number (and no such calibration file exists)");
-    v.push_back(x);
+    v.push_back(x.value);
   }
   if (v.size() == 1) {
     a.frame.K = {v[0], v[0], 0, 0};

@@ -7,11 +7,8 @@
 //
 //   count<MapOptions>("batch", FT_SETTING_FIELD(training.batch), 1, 65536, "Instances per iteration",
 //                     kMapMetadata | kCheckpoint | kStatsJson)
-#include <cctype>
-#include <cerrno>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <string>
@@ -22,6 +19,7 @@
 #include "common/error.h"
 #include "common/json_writer.h"
 #include "common/number_text.h"
+#include "common/parse_number.h"
 #include "common/word_list.h"
 
 namespace focustune::settings {
@@ -120,15 +118,11 @@ Setting<Options> count(std::string name, std::string field, Member member, uint6
     if (v < min || v > max) fail(ErrorCode::InvalidArgument, flag + " must be " + range + ", not " + std::to_string(v));
   };
   s.parse = [member, flag, range, check = s.check](Options& o, const std::string& word) {
-    char* end = nullptr;
-    errno = 0;
-    const unsigned long long v = std::strtoull(word.c_str(), &end, 10);
-    // Decimal digits only: strtoull alone would skip blanks and take a sign ("-5" wraps around).
-    if (word.empty() || word[0] < '0' || word[0] > '9' || *end != '\0')
-      fail(ErrorCode::InvalidArgument, flag + " takes a whole number, not '" + word + "'");
-    if (errno == ERANGE || v > std::numeric_limits<T>::max())
+    const Parsed<uint64_t> v = parse_unsigned(word);
+    if (v.error == ParseError::Syntax) fail(ErrorCode::InvalidArgument, flag + " takes a whole number, not '" + word + "'");
+    if (!v || v.value > std::numeric_limits<T>::max())
       fail(ErrorCode::InvalidArgument, flag + " must be " + range + ", not " + word);
-    member(o) = T(v);
+    member(o) = T(v.value);
     check(o);
   };
   return s;
@@ -151,12 +145,11 @@ Setting<Options> number(std::string name, std::string field, Member member, doub
     if (!std::isfinite(v) || v < min || v > max || (above_min && v == min))
       fail(ErrorCode::InvalidArgument, flag + " must be " + range + ", not " + number_text(v, 6));
   };
-  s.parse = [member, flag, check = s.check](Options& o, const std::string& word) {
-    char* end = nullptr;
-    const double v = std::strtod(word.c_str(), &end);
-    if (word.empty() || std::isspace(static_cast<unsigned char>(word[0])) || *end != '\0')
-      fail(ErrorCode::InvalidArgument, flag + " takes a number, not '" + word + "'");
-    member(o) = v;
+  s.parse = [member, flag, range, check = s.check](Options& o, const std::string& word) {
+    const Parsed<double> v = parse_real(word);
+    if (v.error == ParseError::Syntax) fail(ErrorCode::InvalidArgument, flag + " takes a number, not '" + word + "'");
+    if (!v) fail(ErrorCode::InvalidArgument, flag + " must be " + range + ", not " + word);
+    member(o) = v.value;
     check(o);
   };
   return s;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <filesystem>
 
 #include "common/error.h"
+#include "common/parse_number.h"
 #include "io/ace_dataset.h"
 #include "storage/text_lines.h"
 
@@ -22,10 +22,6 @@ bool ends_with(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
 }
 
-bool parse_u64(std::string_view s, uint64_t& v) {
-  const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return !s.empty() && ec == std::errc() && ptr == s.data() + s.size();
-}
 
 // "key = value..." -> the key, and `f` left at the first value.
 std::string_view key_of(storage::Fields& f) {
@@ -97,8 +93,9 @@ FrameRange read_12scenes_split_file(const std::string& path) {
     const size_t eq = t.find('=');
     if (eq == std::string_view::npos) lines.fail("expected key=value fields, found '" + std::string(t.substr(0, 40)) + "'");
     const std::string_view key = t.substr(0, eq), value = t.substr(eq + 1);
-    uint64_t v = 0;
-    if (!parse_u64(value, v)) lines.fail("'" + std::string(key) + "' has value '" + std::string(value.substr(0, 40)) + "', expected a frame count or number");
+    const Parsed<uint64_t> parsed = parse_unsigned(value);
+    const uint64_t v = parsed.value;
+    if (!parsed) lines.fail("'" + std::string(key) + "' has value '" + std::string(value.substr(0, 40)) + "', expected a frame count or number");
     if (key == "frames") have_frames = true, frames = v;
     else if (key == "start") have_start = true, start = v;
     else if (key == "end") have_end = true, end = v;
@@ -132,8 +129,9 @@ TwelveScenes read_12scenes(const std::string& scene_dir) {
   out.train.root = out.test.root = scene_dir;
   for (const std::string& name : names) {
     const std::string stem = name.substr(0, name.size() - kColorSuffix.size());
-    uint64_t number = 0;
-    if (stem.rfind(kFramePrefix, 0) != 0 || !parse_u64(std::string_view(stem).substr(kFramePrefix.size()), number))
+    const Parsed<uint64_t> parsed = parse_unsigned(std::string_view(stem).substr(kFramePrefix.size()));
+    const uint64_t number = parsed.value;
+    if (stem.rfind(kFramePrefix, 0) != 0 || !parsed)
       fail(ErrorCode::Format, "12-Scenes: '" + (data / name).string() + "' is not named frame-NUMBER" + std::string(kColorSuffix));
     const bool is_test = number >= test.first && number <= test.last;
     const fs::path pose = data / (stem + ".pose.txt");

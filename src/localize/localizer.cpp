@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 
 #include "common/error.h"
 #include "common/number_text.h"
+#include "common/parse_number.h"
 #include "common/stopwatch.h"
 #include "gpu/scratch_buffer.h"
 #include "backbone/global_descriptor.h"
@@ -41,9 +41,9 @@ HeadSource head_source_from_map(map::Map m, const std::string& map_path) {
   const auto recorded = [&](const char* key, double max) -> double {
     const auto it = m.metadata.find(key);
     if (it == m.metadata.end()) return 0;
-    char* end = nullptr;
-    const double v = std::strtod(it->second.c_str(), &end);
-    if (it->second.empty() || *end != '\0' || !std::isfinite(v) || v < 0 || v > max)
+    const Parsed<double> p = parse_real(it->second);
+    const double v = p.value;
+    if (!p || !std::isfinite(v) || v < 0 || v > max)
       fail(ErrorCode::Format, map_path + ": map metadata '" + key + "' is '" + it->second +
                                   "', expected a number in 0.." + number_text(max, 6));
     return v;

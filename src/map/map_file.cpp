@@ -1,12 +1,12 @@
 #include "map/map_file.h"
 
 #include <cmath>
-#include <charconv>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 
 #include "common/error.h"
+#include "common/parse_number.h"
 #include "storage/atomic_file.h"
 #include "storage/binary_writer.h"
 #include "map/byte_reader.h"
@@ -223,15 +223,13 @@ Map decode_map(const std::string& b, const std::string& name) {
   };
   m.backbone = take("backbone");
   m.gray_mode = take("gray_mode");
-  // Strict: std::stoul would take "-1" (wrapping to 4294967295) and "12abc".
   auto unsigned_value = [&](const char* key, uint64_t max) {
     const std::string v = take(key);
-    uint64_t x = 0;
-    const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
-    if (v.empty() || ec != std::errc() || ptr != v.data() + v.size() || x > max)
+    const Parsed<uint64_t> x = parse_unsigned(v);
+    if (!x || x.value > max)
       fail(ErrorCode::Format, name + ": map metadata '" + key + "' is '" + v + "', expected an integer in 0.." +
                                   std::to_string(max));
-    return x;
+    return x.value;
   };
   m.backbone_hash = unsigned_value("backbone_hash", UINT64_MAX);
   m.image_height = uint32_t(unsigned_value("image_height", 8192));

@@ -1,13 +1,12 @@
 #include "mapping/merge_parts.h"
 
 #include <algorithm>
-#include <charconv>
-#include <cstdlib>
 #include <set>
 #include <string>
 
 #include "common/error.h"
 #include "common/number_text.h"
+#include "common/parse_number.h"
 #include "mapping/scene_map.h"
 
 namespace focustune::mapping {
@@ -36,18 +35,16 @@ const std::string& meta(const NamedPart& p, const char* key) {
 
 uint64_t meta_count(const NamedPart& p, const char* key) {
   const std::string& s = meta(p, key);
-  uint64_t v = 0;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (ec != std::errc() || end != s.data() + s.size()) refuse(p, std::string("holds '") + s + "' as its " + key);
-  return v;
+  const Parsed<uint64_t> v = parse_unsigned(s);
+  if (!v) refuse(p, std::string("holds '") + s + "' as its " + key);
+  return v.value;
 }
 
 double meta_number(const NamedPart& p, const char* key) {
   const std::string& s = meta(p, key);
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0') refuse(p, std::string("holds '") + s + "' as its " + key);
-  return v;
+  const Parsed<double> v = parse_real(s);
+  if (!v) refuse(p, std::string("holds '") + s + "' as its " + key);
+  return v.value;
 }
 
 // The part's settings as the map records them: everything but its stats and part keys.

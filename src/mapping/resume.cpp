@@ -1,10 +1,10 @@
 #include "mapping/resume.h"
 
-#include <charconv>
 #include <filesystem>
 
 #include "common/error.h"
 #include "common/number_text.h"
+#include "common/parse_number.h"
 #include "common/version.h"
 #include "mapping/map_settings.h"
 
@@ -36,10 +36,8 @@ std::optional<MapCheckpoint> read_resume_checkpoint(const CheckpointOptions& o) 
 uint64_t checkpoint_buffer_capacity(const MapCheckpoint& c) {
   const auto it = c.settings.find("buffer_capacity");
   if (it == c.settings.end()) return 0;
-  uint64_t v = 0;
-  const std::string& s = it->second;
-  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && end == s.data() + s.size() ? v : 0;
+  const Parsed<uint64_t> v = parse_unsigned(it->second);
+  return v ? v.value : 0;
 }
 
 void check_resume(const std::string& path, const MapCheckpoint& c, const std::map<std::string, std::string>& settings,

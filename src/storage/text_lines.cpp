@@ -1,12 +1,12 @@
 #include "storage/text_lines.h"
 
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 
 #include "common/error.h"
+#include "common/parse_number.h"
 
 namespace focustune::storage {
 
@@ -104,30 +104,22 @@ std::string_view Fields::token(const char* what) {
 
 double Fields::number(const char* what) {
   const std::string_view t = token(what);
-  double v = 0;
-  const char* first = t.data();
-  if (!t.empty() && *first == '+') ++first;  // from_chars rejects a leading '+', C printf may write one
-  const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), v);
-  if (ec == std::errc::result_out_of_range)
+  const Parsed<double> p = parse_real(t);
+  if (p.error == ParseError::Range)
     lines_.fail(std::string(what) + " " + quoted(t) + " is out of range (field " + std::to_string(read_) + ")");
-  if (ec != std::errc() || ptr != t.data() + t.size())
-    lines_.fail(std::string(what) + " " + quoted(t) + " is not a number (field " + std::to_string(read_) + ")");
-  if (!std::isfinite(v))
+  if (!p) lines_.fail(std::string(what) + " " + quoted(t) + " is not a number (field " + std::to_string(read_) + ")");
+  if (!std::isfinite(p.value))
     lines_.fail(std::string(what) + " " + quoted(t) + " is not finite (field " + std::to_string(read_) + ")");
-  if (std::abs(v) > kMaxFileValue)
+  if (std::abs(p.value) > kMaxFileValue)
     lines_.fail(std::string(what) + " " + quoted(t) + " is beyond ±1e12 (field " + std::to_string(read_) + ")");
-  return v;
+  return p.value;
 }
 
 int64_t Fields::integer(const char* what) {
   const std::string_view t = token(what);
-  int64_t v = 0;
-  const char* first = t.data();
-  if (!t.empty() && *first == '+') ++first;
-  const auto [ptr, ec] = std::from_chars(first, t.data() + t.size(), v);
-  if (ec != std::errc() || ptr != t.data() + t.size())
-    lines_.fail(std::string(what) + " " + quoted(t) + " is not an integer (field " + std::to_string(read_) + ")");
-  return v;
+  const Parsed<int64_t> p = parse_integer(t);
+  if (!p) lines_.fail(std::string(what) + " " + quoted(t) + " is not an integer (field " + std::to_string(read_) + ")");
+  return p.value;
 }
 
 uint64_t Fields::count(const char* what) {
