@@ -49,6 +49,8 @@ quick-epochs60-spi340|quick|--epochs 60 --samples-per-image 340
 quick-buffer600k|quick|--buffer 600000
 fast-lr0.005|fast|--max-lr 0.005
 fast-batch512|fast|--batch 512
+fast-buffer400k|fast|--buffer 400000 --epochs 30
+fast-buffer600k-epochs18|fast|--buffer 600000 --epochs 18
 LIST
 )
 

@@ -22,7 +22,6 @@ bool ends_with(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
 }
 
-
 // "key = value..." -> the key, and `f` left at the first value.
 std::string_view key_of(storage::Fields& f) {
   const std::string_view key = f.token("a key");
