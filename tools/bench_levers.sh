@@ -9,6 +9,11 @@
 # FOCUSTUNE_SPLIT=test maps train/ and evaluates test/ instead, for the record.
 #
 #   tools/bench_levers.sh [RUN...]      default: every run below, in this order
+#   FOCUSTUNE_SEEDS=N tools/bench_levers.sh RUN...   each run with seeds 2089 .. 2089+N-1
+#
+# A seed moves a fold's 5cm/5deg share by up to 30 points, so choose on several: with N seeds each
+# run also maps as RUN-seedS (S > 2089; seed 2089 keeps the plain name), and the table adds a row
+# "RUN, N seeds" with the mean over seeds and folds and the spread of the seeds' means.
 #
 # Run the machine otherwise idle: the mapping times are the point. Outputs stay in
 # $BUILD_DIR/bench_levers-SPLIT (maps, stats, poses, metrics); a run whose metrics exist is not
@@ -49,6 +54,7 @@ quick-epochs60-spi340|quick|--epochs 60 --samples-per-image 340
 quick-buffer600k|quick|--buffer 600000
 fast-lr0.005|fast|--max-lr 0.005
 fast-batch512|fast|--batch 512
+fast|fast|
 fast-buffer400k|fast|--buffer 400000 --epochs 30
 fast-buffer600k-epochs18|fast|--buffer 600000 --epochs 18
 LIST
@@ -71,31 +77,56 @@ want=("$@")
 mkdir -p "$OUT"
 while IFS='|' read -r name base extra; do
   if ((${#want[@]})) && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
-  # shellcheck disable=SC2046
-  map_and_eval_split "$OUT" "$name" $(merge_args "$(budget_map_args "$base")" "$extra")
-  echo "$base${extra:+ + $extra}" > "$OUT/$name.args"
+  for ((s = 0; s < ${FOCUSTUNE_SEEDS:-1}; ++s)); do
+    seed=$((2089 + s))
+    tag=$name seeded=$extra
+    ((s == 0)) || tag=$name-seed$seed seeded="$extra --seed $seed"
+    # shellcheck disable=SC2046
+    map_and_eval_split "$OUT" "$tag" $(merge_args "$(budget_map_args "$base")" "$seeded")
+    echo "$base${seeded:+ + $seeded}" > "$OUT/$tag.args"
+  done
 done <<< "$RUNS"
 
 PYTHONPATH=tools /usr/bin/env python3 - "$OUT" "$SPLIT" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'
-import os, re, sys
+import os, re, statistics, sys
 from redkitchen_results import load_run
 out, split, commit = sys.argv[1:4]
 names = sorted({re.sub(r"\.fold-\d+$", "", f[:-len(".eval.json")]) for f in os.listdir(out) if f.endswith(".eval.json")})
 where = "test/" if split == "test" else "the validation folds (mean over folds; worst = the worst fold)"
-print(f"\nredkitchen levers from the ci budget on {where}, commit {commit}")
+print(f"\nredkitchen levers on {where}, commit {commit}")
 print("| run | changed | 5cm/5deg % | 10cm/5deg % | 2cm/2deg % | worst 10cm/5deg % | median | mapping s (fill + train) | iterations | query ms |")
 print("|---|---|---|---|---|---|---|---|---|---|")
-for n in names:
-    run = load_run(out, n)
-    if not run:
-        continue
-    m, e = run
-    args = open(os.path.join(out, n + ".args")).read().strip() if os.path.exists(os.path.join(out, n + ".args")) else "?"
-    q = e["ms_backbone"] + e["ms_head"] + e["ms_ransac"]
-    folds = f" ({e['folds']} folds)" if "folds" in e and e["folds"] != 5 else ""
-    print(f"| {n}{folds} | {args or '-'} | {e['pct_5cm_5deg']:.1f} | {e['pct_10cm_5deg']:.1f} | {e['pct_2cm_2deg']:.1f} | "
-          f"{e.get('worst_segment_pct_10cm_5deg', float('nan')):.1f} | "
-          f"{e['median_rotation_deg']:.2f} deg / {e['median_translation_cm']:.1f} cm | "
-          f"{m['fill_seconds'] + m['train_seconds']:.0f} ({m['fill_seconds']:.0f} + {m['train_seconds']:.0f}) | "
-          f"{m['iterations']:.0f} | {q:.0f} |")
+
+def cell(values, digits=1):
+    """One run's figure, or several seeds' as mean ± population sd."""
+    mean = sum(values) / len(values)
+    return f"{mean:.{digits}f}" if len(values) == 1 else f"{mean:.{digits}f} ± {statistics.pstdev(values):.{digits}f}"
+
+def row(label, runs, args):
+    ms = [m for m, _ in runs]
+    es = [e for _, e in runs]
+    f = lambda key, src=es, d=1: cell([x[key] for x in src], d)
+    folds = {e.get("folds", 5) for e in es}
+    note = f" ({'/'.join(str(n) for n in sorted(folds))} of 5 folds)" if folds != {5} else ""
+    worst = min(e.get("worst_segment_pct_10cm_5deg", float("nan")) for e in es)
+    fill = sum(m["fill_seconds"] for m in ms) / len(ms)
+    train = sum(m["train_seconds"] for m in ms) / len(ms)
+    q = sum(e["ms_backbone"] + e["ms_head"] + e["ms_ransac"] for e in es) / len(es)
+    print(f"| {label}{note} | {args or '-'} | {f('pct_5cm_5deg')} | {f('pct_10cm_5deg')} | {f('pct_2cm_2deg')} | "
+          f"{worst:.1f} | {f('median_rotation_deg', d=2)} deg / {f('median_translation_cm')} cm | "
+          f"{fill + train:.0f} ({fill:.0f} + {train:.0f}) | {sum(m['iterations'] for m in ms) / len(ms):.0f} | {q:.0f} |")
+
+def args_of(n):
+    path = os.path.join(out, n + ".args")
+    return open(path).read().strip() if os.path.exists(path) else "?"
+
+runs = {n: r for n in names if (r := load_run(out, n))}
+for n, r in runs.items():
+    row(n, [r], args_of(n))
+# Each run with other seeds' maps (RUN-seedS) once more: the means over its seeds, each seed's
+# figure the mean over its folds, and the spread of the seeds' figures; worst = over every seed.
+for n in runs:
+    seeded = [n] + [x for x in runs if re.fullmatch(re.escape(n) + r"-seed\d+", x)]
+    if len(seeded) > 1:
+        row(f"{n}, {len(seeded)} seeds", [runs[x] for x in seeded], args_of(n))
 PY
