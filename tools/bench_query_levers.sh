@@ -5,9 +5,11 @@
 # setting's mean over the folds beside the worst fold and the RANSAC time; choose here, never on
 # test/.
 #
-#   tools/bench_query_levers.sh [MAP_RUN] [NAME...]   MAP_RUN: a bench_levers.sh run whose fold
-#                                                     maps exist (default quick-epochs60-spi340,
-#                                                     the fast budget's training)
+#   tools/bench_query_levers.sh [MAP_RUN[,MAP_RUN...]] [NAME...]
+#       MAP_RUN: a bench_levers.sh run whose fold maps exist (default quick-epochs60-spi340, the
+#       fast budget's training). Several, comma-separated (the same run's seeds, e.g.
+#       fast,fast-seed2090): each setting gets a row per run and one with the mean over the runs
+#       and the runs' spread (population sd), the mean over folds and seeds to choose on.
 #
 # Settings are evaluated in the list's order (or only those NAMEd); outputs stay in
 # $BUILD_DIR/bench_query-validation/MAP_RUN (a setting whose metrics exist is not redone).
@@ -15,10 +17,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 # shellcheck source=tools/redkitchen_common.sh
 source tools/redkitchen_common.sh
-MAP_RUN=${1:-quick-epochs60-spi340}
+IFS=, read -r -a MAP_RUNS <<< "${1:-quick-epochs60-spi340}"
 shift $(($# ? 1 : 0))
 MAPS="$BUILD_DIR/bench_levers-validation"
-OUT="$BUILD_DIR/bench_query-validation/$MAP_RUN"
 # name | eval flags (explicit, so maps that record query settings are measured alike)
 SETTINGS=$(cat <<'LIST'
 dsac|--hypotheses 64 --threshold 10 --refine-threshold 0
@@ -40,46 +41,72 @@ rows600|--hypotheses 64 --threshold 10 --refine-threshold 0 --height 600
 LIST
 )
 want=("$@")
-mkdir -p "$OUT"
-ls "$MAPS/$MAP_RUN".fold-*.map > /dev/null 2>&1 || {
-  echo "$(basename "$0"): no fold maps of '$MAP_RUN' in $MAPS (run tools/bench_levers.sh $MAP_RUN first)" >&2
-  exit 3
-}
-while IFS='|' read -r name flags; do
-  if ((${#want[@]})) && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
-  for map in "$MAPS/$MAP_RUN".fold-*.map; do
-    fold=${map%.map}
-    fold=${fold##*.}
-    [[ -f "$OUT/$name.$fold.eval.json" ]] && continue
-    echo "== $name.$fold: $flags" >&2
-    # shellcheck disable=SC2086
-    $FT eval "$map" "$FOLDS/$fold/test" -q $flags --out "$OUT/$name.$fold.poses.txt" \
-      --json "$OUT/$name.$fold.eval.json"
-  done
-  echo "$flags" > "$OUT/$name.args"
-done <<< "$SETTINGS"
+for run in "${MAP_RUNS[@]}"; do
+  ls "$MAPS/$run".fold-*.map > /dev/null 2>&1 || {
+    echo "$(basename "$0"): no fold maps of '$run' in $MAPS (run tools/bench_levers.sh $run first)" >&2
+    exit 3
+  }
+done
+for run in "${MAP_RUNS[@]}"; do
+  OUT="$BUILD_DIR/bench_query-validation/$run"
+  mkdir -p "$OUT"
+  while IFS='|' read -r name flags; do
+    if ((${#want[@]})) && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
+    for map in "$MAPS/$run".fold-*.map; do
+      fold=${map%.map}
+      fold=${fold##*.}
+      [[ -f "$OUT/$name.$fold.eval.json" ]] && continue
+      echo "== $run $name.$fold: $flags" >&2
+      # shellcheck disable=SC2086
+      $FT eval "$map" "$FOLDS/$fold/test" -q $flags --out "$OUT/$name.$fold.poses.txt" \
+        --json "$OUT/$name.$fold.eval.json"
+    done
+    echo "$flags" > "$OUT/$name.args"
+  done <<< "$SETTINGS"
+done
 
 # shellcheck disable=SC2046
-/usr/bin/env python3 - "$OUT" "$MAP_RUN" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" \
-  $(cut -d'|' -f1 <<< "$SETTINGS") <<'PY'
-import glob, json, os, sys
-out, run, commit = sys.argv[1:4]
+/usr/bin/env python3 - "$BUILD_DIR/bench_query-validation" "$(IFS=,; echo "${MAP_RUNS[*]}")" \
+  "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" $(cut -d'|' -f1 <<< "$SETTINGS") <<'PY'
+import glob, json, os, statistics, sys
+base, runs, commit = sys.argv[1:4]
+runs = runs.split(",")
 order = sys.argv[4:]
-print(f"\nquery-time levers on the validation folds, maps of bench_levers run '{run}', commit {commit}")
+print(f"\nquery-time levers on the validation folds, maps of bench_levers run{'s' if len(runs) > 1 else ''} "
+      f"{', '.join(repr(r) for r in runs)}, commit {commit}")
 print("| setting | eval flags | 5cm/5deg % | 10cm/5deg % | 2cm/2deg % | worst fold 10cm / 5cm % | median | per fold 10cm / 5cm % | ms ransac |")
 print("|---|---|---|---|---|---|---|---|---|")
+
+def cell(values, digits=1):
+    mean = sum(values) / len(values)
+    return f"{mean:.{digits}f}" if len(values) == 1 else f"{mean:.{digits}f} ± {statistics.pstdev(values):.{digits}f}"
+
+def row(label, flags, runs_evals):
+    """runs_evals: per run, its folds' eval metrics. A share is the mean over the folds, then over
+    the runs (± their spread); per fold: the mean over the runs."""
+    per_run = lambda k: [sum(e[k] for e in ev) / len(ev) for ev in runs_evals]
+    folds = {len(ev) for ev in runs_evals}
+    note = "" if folds == {5} else f" ({'/'.join(str(n) for n in sorted(folds))} folds)"
+    every = [e for ev in runs_evals for e in ev]
+    worst = min(every, key=lambda e: (e["pct_10cm_5deg"], e["pct_5cm_5deg"]))
+    width = min(folds)
+    per = ", ".join(f"{sum(ev[i]['pct_10cm_5deg'] for ev in runs_evals) / len(runs_evals):.0f} / "
+                    f"{sum(ev[i]['pct_5cm_5deg'] for ev in runs_evals) / len(runs_evals):.0f}" for i in range(width))
+    print(f"| {label}{note} | `{flags}` | {cell(per_run('pct_5cm_5deg'))} | {cell(per_run('pct_10cm_5deg'))} | "
+          f"{cell(per_run('pct_2cm_2deg'))} | {worst['pct_10cm_5deg']:.1f} / {worst['pct_5cm_5deg']:.1f} | "
+          f"{cell(per_run('median_rotation_deg'), 2)} deg / {cell(per_run('median_translation_cm'))} cm | {per} | "
+          f"{sum(per_run('ms_ransac')) / len(runs_evals):.0f} |")
+
 for name in order:
-    args = os.path.join(out, name + ".args")
-    if not os.path.exists(args):
-        continue
-    evals = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(out, name + ".fold-*.eval.json")))]
-    if not evals:
-        continue
-    mean = lambda k: sum(e[k] for e in evals) / len(evals)
-    worst = min(evals, key=lambda e: (e["pct_10cm_5deg"], e["pct_5cm_5deg"]))
-    folds = "" if len(evals) == 5 else f" ({len(evals)} folds)"
-    per = ", ".join(f"{e['pct_10cm_5deg']:.0f} / {e['pct_5cm_5deg']:.0f}" for e in evals)
-    print(f"| {name}{folds} | `{open(args).read().strip()}` | {mean('pct_5cm_5deg'):.1f} | {mean('pct_10cm_5deg'):.1f} | "
-          f"{mean('pct_2cm_2deg'):.1f} | {worst['pct_10cm_5deg']:.1f} / {worst['pct_5cm_5deg']:.1f} | "
-          f"{mean('median_rotation_deg'):.2f} deg / {mean('median_translation_cm'):.1f} cm | {per} | {mean('ms_ransac'):.0f} |")
+    found = []
+    for run in runs:
+        out = os.path.join(base, run)
+        args = os.path.join(out, name + ".args")
+        evals = [json.load(open(f)) for f in sorted(glob.glob(os.path.join(out, name + ".fold-*.eval.json")))]
+        if os.path.exists(args) and evals:
+            found.append((run, open(args).read().strip(), evals))
+    for run, flags, evals in found:
+        row(name if len(runs) == 1 else f"{name} ({run})", flags, [evals])
+    if len(found) > 1:
+        row(f"{name}, {len(found)} runs", found[0][1], [ev for _, _, ev in found])
 PY
