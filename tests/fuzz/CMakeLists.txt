@@ -10,7 +10,7 @@ endif()
 # target (tools/test.sh).
 set(FUZZ_READER_SOURCES
   src/common/error.cpp src/head/head_spec.cpp src/map/map_file.cpp src/map/embedded_backbone.cpp
-  src/mapping/checkpoint.cpp src/common/half.cpp
+  src/mapping/checkpoint.cpp src/common/half.cpp src/common/parse_number.cpp
   src/storage/atomic_file.cpp src/storage/binary_writer.cpp src/storage/text_lines.cpp
   src/weights/architecture.cpp src/weights/conv_weights.cpp
   src/io/colmap_model.cpp src/io/nvm_model.cpp src/io/onnx_model.cpp
