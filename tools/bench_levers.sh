@@ -88,8 +88,8 @@ while IFS='|' read -r name base extra; do
 done <<< "$RUNS"
 
 PYTHONPATH=tools /usr/bin/env python3 - "$OUT" "$SPLIT" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'
-import os, re, statistics, sys
-from redkitchen_results import load_run
+import os, re, sys
+from redkitchen_results import load_run, mean_spread
 out, split, commit = sys.argv[1:4]
 names = sorted({re.sub(r"\.fold-\d+$", "", f[:-len(".eval.json")]) for f in os.listdir(out) if f.endswith(".eval.json")})
 where = "test/" if split == "test" else "the validation folds (mean over folds; worst = the worst fold)"
@@ -97,15 +97,10 @@ print(f"\nredkitchen levers on {where}, commit {commit}")
 print("| run | changed | 5cm/5deg % | 10cm/5deg % | 2cm/2deg % | worst 10cm/5deg % | median | mapping s (fill + train) | iterations | query ms |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 
-def cell(values, digits=1):
-    """One run's figure, or several seeds' as mean ± population sd."""
-    mean = sum(values) / len(values)
-    return f"{mean:.{digits}f}" if len(values) == 1 else f"{mean:.{digits}f} ± {statistics.pstdev(values):.{digits}f}"
-
 def row(label, runs, args):
     ms = [m for m, _ in runs]
     es = [e for _, e in runs]
-    f = lambda key, src=es, d=1: cell([x[key] for x in src], d)
+    f = lambda key, src=es, d=1: mean_spread([x[key] for x in src], d)
     folds = {e.get("folds", 5) for e in es}
     note = f" ({'/'.join(str(n) for n in sorted(folds))} of 5 folds)" if folds != {5} else ""
     worst = min(e.get("worst_segment_pct_10cm_5deg", float("nan")) for e in es)

@@ -66,9 +66,10 @@ for run in "${MAP_RUNS[@]}"; do
 done
 
 # shellcheck disable=SC2046
-/usr/bin/env python3 - "$BUILD_DIR/bench_query-validation" "$(IFS=,; echo "${MAP_RUNS[*]}")" \
+PYTHONPATH=tools /usr/bin/env python3 - "$BUILD_DIR/bench_query-validation" "$(IFS=,; echo "${MAP_RUNS[*]}")" \
   "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" $(cut -d'|' -f1 <<< "$SETTINGS") <<'PY'
-import glob, json, os, statistics, sys
+import glob, json, os, sys
+from redkitchen_results import mean_spread
 base, runs, commit = sys.argv[1:4]
 runs = runs.split(",")
 order = sys.argv[4:]
@@ -76,10 +77,6 @@ print(f"\nquery-time levers on the validation folds, maps of bench_levers run{'s
       f"{', '.join(repr(r) for r in runs)}, commit {commit}")
 print("| setting | eval flags | 5cm/5deg % | 10cm/5deg % | 2cm/2deg % | worst fold 10cm / 5cm % | median | per fold 10cm / 5cm % | ms ransac |")
 print("|---|---|---|---|---|---|---|---|---|")
-
-def cell(values, digits=1):
-    mean = sum(values) / len(values)
-    return f"{mean:.{digits}f}" if len(values) == 1 else f"{mean:.{digits}f} ± {statistics.pstdev(values):.{digits}f}"
 
 def row(label, flags, runs_evals):
     """runs_evals: per run, its folds' eval metrics. A share is the mean over the folds, then over
@@ -92,9 +89,9 @@ def row(label, flags, runs_evals):
     width = min(folds)
     per = ", ".join(f"{sum(ev[i]['pct_10cm_5deg'] for ev in runs_evals) / len(runs_evals):.0f} / "
                     f"{sum(ev[i]['pct_5cm_5deg'] for ev in runs_evals) / len(runs_evals):.0f}" for i in range(width))
-    print(f"| {label}{note} | `{flags}` | {cell(per_run('pct_5cm_5deg'))} | {cell(per_run('pct_10cm_5deg'))} | "
-          f"{cell(per_run('pct_2cm_2deg'))} | {worst['pct_10cm_5deg']:.1f} / {worst['pct_5cm_5deg']:.1f} | "
-          f"{cell(per_run('median_rotation_deg'), 2)} deg / {cell(per_run('median_translation_cm'))} cm | {per} | "
+    print(f"| {label}{note} | `{flags}` | {mean_spread(per_run('pct_5cm_5deg'))} | {mean_spread(per_run('pct_10cm_5deg'))} | "
+          f"{mean_spread(per_run('pct_2cm_2deg'))} | {worst['pct_10cm_5deg']:.1f} / {worst['pct_5cm_5deg']:.1f} | "
+          f"{mean_spread(per_run('median_rotation_deg'), 2)} deg / {mean_spread(per_run('median_translation_cm'))} cm | {per} | "
           f"{sum(per_run('ms_ransac')) / len(runs_evals):.0f} |")
 
 for name in order:

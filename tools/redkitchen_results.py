@@ -6,6 +6,7 @@ import json
 import math
 import os
 import re
+import statistics
 
 # eval --json keys that are shares or medians of one query split: a validation run gives their
 # mean over folds (every fold queries the same number of frames, so a share's mean is the share
@@ -86,3 +87,9 @@ def share(errors, names, cm, deg):
     """Percent of `names` strictly within cm / deg (a missing or non-finite error is a miss)."""
     hits = sum(1 for n in names if n in errors and math.isfinite(errors[n][1]) and errors[n][1] < cm and errors[n][0] < deg)
     return 100.0 * hits / len(names) if names else 0.0
+
+
+def mean_spread(values, digits=1):
+    """A figure for the tables: one run's value, or several runs' (seeds') as mean ± population sd."""
+    mean = sum(values) / len(values)
+    return f"{mean:.{digits}f}" if len(values) == 1 else f"{mean:.{digits}f} ± {statistics.pstdev(values):.{digits}f}"
