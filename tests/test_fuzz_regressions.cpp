@@ -59,6 +59,9 @@ const Case kCases[] = {
     // Found by fuzz_checkpoint (2026-12-15): three settings all named "" decoded into one, so the
     // checkpoint did not encode back to its bytes; repeated or unsorted names are refused now.
     {"fuzz_checkpoint", "settings-repeated", "setting '' is repeated or out of order"},
+    // Found by fuzz_map in CI (2026-12-24): a views section of 111 bytes claiming 2^27 clusters'
+    // views; the reader sized the list (4 GiB) from the count before reading one of them.
+    {"fuzz_map", "views-count-4e9", "the section is too short for 134217728 clusters' views"},
 };
 
 fs::path regressions_dir() { return fs::path(FOCUSTUNE_SOURCE_DIR) / "tests/fuzz/regressions"; }

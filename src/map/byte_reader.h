@@ -18,6 +18,13 @@ class ByteReader {
   uint32_t u32() { return get<uint32_t>(); }
   uint64_t u64() { return get<uint64_t>(); }
   double f64() { return get<double>(); }
+  // A count of records that each take at least `min_bytes`: refused when the rest of the section
+  // cannot hold that many, so a damaged count never sizes an allocation.
+  uint32_t count(size_t min_bytes, const char* what) {
+    const uint32_t n = u32();
+    if (size_t(n) > (end_ - pos_) / min_bytes) bad("the section is too short for " + std::to_string(n) + " " + what);
+    return n;
+  }
   std::string str() {
     const uint32_t n = u32();
     need(n, "a string");

@@ -45,7 +45,7 @@ std::string encode_views(const std::vector<ClusterViews>& views) {
 }
 
 std::vector<ClusterViews> decode_views(ByteReader& r) {
-  std::vector<ClusterViews> views(r.u32());
+  std::vector<ClusterViews> views(r.count(8, "clusters' views"));
   for (ClusterViews& v : views) {
     const uint32_t frames = r.u32();
     v.dims = r.u32();
