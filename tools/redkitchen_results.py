@@ -68,10 +68,10 @@ def segments_of(names):
     return out
 
 
-def pose_errors(path):
-    """{name: (rotation deg, translation cm)} from a pose file as `eval --out` and ACE write it
-    (name qw qx qy qz tx ty tz r_err_deg t_err_m ...)."""
-    errors = {}
+def pose_rows(path):
+    """{name: fields} of a pose file as `eval --out` and ACE write it (name qw qx qy qz tx ty tz
+    r_err_deg t_err_m [inliers])."""
+    rows = {}
     with open(path) as f:
         for number, line in enumerate(f, 1):
             fields = line.split()
@@ -79,8 +79,18 @@ def pose_errors(path):
                 continue
             if len(fields) < 10:
                 raise ValueError(f"{path}:{number}: expected name, 7 pose values, r_err_deg, t_err_m")
-            errors[fields[0]] = (float(fields[8]), float(fields[9]) * 100.0)
-    return errors
+            rows[fields[0]] = fields
+    return rows
+
+
+def pose_errors(path):
+    """{name: (rotation deg, translation cm)} from a pose file (pose_rows)."""
+    return {n: (float(f[8]), float(f[9]) * 100.0) for n, f in pose_rows(path).items()}
+
+
+def pose_inliers(path):
+    """{name: RANSAC inliers} from a pose file that has them (`eval --out` writes them; 0 if absent)."""
+    return {n: int(f[10]) if len(f) > 10 else 0 for n, f in pose_rows(path).items()}
 
 
 def share(errors, names, cm, deg):
