@@ -28,8 +28,9 @@ OUT="$BUILD_DIR/bench_levers-$SPLIT"
 # shellcheck source=tools/redkitchen_budgets.sh
 source tools/redkitchen_budgets.sh
 # name | the budget it starts from | what the run changes in it (quick-epochs60-spi340 is the
-# fast budget: the run it was chosen by; fast-epochs30 with FOCUSTUNE_SEEDS=2 makes the two halves
-# of a seed ensemble at the fast budget's steps, which tools/ensemble_poses.py then scores)
+# fast budget: the run it was chosen by; fast-epochs30 and fast-width64 with FOCUSTUNE_SEEDS=2
+# make the two members of a seed ensemble at the fast budget's training time, half the steps or
+# half the width each, which tools/ensemble_poses.py then scores)
 RUNS=$(cat <<'LIST'
 ci|ci|
 uniform|ci|--sampling uniform
@@ -59,6 +60,7 @@ fast|fast|
 fast-buffer400k|fast|--buffer 400000 --epochs 30
 fast-buffer600k-epochs18|fast|--buffer 600000 --epochs 18
 fast-epochs30|fast|--epochs 30
+fast-width64|fast|--head-width 64
 LIST
 )
 
