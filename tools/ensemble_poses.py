@@ -7,23 +7,22 @@ of narrow heads at query time", on the validation folds of tools/bench_levers.sh
   tools/ensemble_poses.py OUT RUN RUN [RUN...]
 
 OUT is a bench_levers output folder ($FOCUSTUNE_BUILD_DIR/bench_levers-validation), each RUN a
-run in it (e.g. fast-epochs30 fast-epochs30-seed2090). For every fold all RUNs have poses of, it
+run in it (e.g. fast-epochs30 fast-epochs30-seed2090). For every fold all RUNs have results on, it
 prints each member's 5cm/5deg and 10cm/5deg shares, the ensemble's, and the oracle's (the member
 closest to the truth: what a perfect choice of member would reach), then their means over those
 folds. Only the standard library.
 """
 import os
-import re
 import sys
 
-from redkitchen_results import pose_errors, pose_inliers, share
+from redkitchen_results import fold_tags, pose_errors, pose_inliers, share
 
 THRESHOLDS = ((5.0, 5.0), (10.0, 5.0))  # cm, deg
 
 
 def fold_numbers(out, run):
-    pattern = re.compile(re.escape(run) + r"\.fold-(\d+)\.poses\.txt$")
-    return {int(m.group(1)) for f in os.listdir(out) if (m := pattern.match(f))}
+    """The folds RUN has been mapped and evaluated on (its poses are written with the metrics)."""
+    return {int(tag.rsplit("-", 1)[1]) for tag in fold_tags(out, run)}
 
 
 def ensemble(errors, inliers):
