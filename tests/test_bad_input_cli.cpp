@@ -43,6 +43,10 @@ class BadInputCli : public ::testing::Test {
 
   // `focustune map` of a (broken) copy: exit 3, every phrase in the message, no map written.
   void expect_map_refused(const fs::path& dir, const std::vector<std::string>& phrases, const std::string& extra = "") {
+    // `map` loads the backbone's weights before it reads the scene, so without them every case
+    // would fail on the weights instead of the broken input.
+    if (shared_path("weights/xfeat/xfeat.onnx").empty())
+      GTEST_SKIP() << "SHARED DATA MISSING: weights/xfeat/xfeat.onnx under " << shared_root();
     const std::string out = (dir / "out.map").string();
     const CliRun r = run_cli("-q map " + (dir / "train").string() + " " + out + " --sfm " + (dir / "sfm").string() +
                              " --height 48 --buffer 2000 --epochs 1 --batch 256 --head-width 16 " + extra);
