@@ -48,7 +48,9 @@ for t in "${TARGETS[@]}"; do
   corpus=$WORK/corpus/$t
   crashes=$WORK/crashes/$t
   mkdir -p "$corpus" "$crashes"
-  dirs=("$corpus" "$SEEDS/$t")
+  dirs=("$corpus")
+  # Some targets' seeds come from ../shared (its COLMAP model, NVM files, xfeat.onnx) only.
+  if [ -d "$SEEDS/$t" ]; then dirs+=("$SEEDS/$t"); else echo "fuzz.sh: SHARED DATA MISSING: no seeds for $t; it starts from the regression inputs"; fi
   [ -d "$ROOT/tests/fuzz/regressions/$t" ] && dirs+=("$ROOT/tests/fuzz/regressions/$t")
   # Inputs stay small so that mutations hit structure; XFeat's .onnx is 2.7 MB of which the
   # weights are most, so that target gets room for the real file.
