@@ -62,6 +62,9 @@ const Case kCases[] = {
     // Found by fuzz_map in CI (2026-12-24): a views section of 111 bytes claiming 2^27 clusters'
     // views; the reader sized the list (4 GiB) from the count before reading one of them.
     {"fuzz_map", "views-count-4e9", "the section is too short for 134217728 clusters' views"},
+    // Found by fuzz_onnx without ../shared's seeds (2026-12-24): an INT64 tensor whose shape says
+    // 2^30 values and that holds none; the reader reserved them (8 GiB) before comparing.
+    {"fuzz_onnx", "int64-shape-2pow30", "raw_data holds 0 bytes, shape [1073741824] needs 1073741824 values"},
 };
 
 fs::path regressions_dir() { return fs::path(FOCUSTUNE_SOURCE_DIR) / "tests/fuzz/regressions"; }

@@ -141,7 +141,7 @@ storage::TensorFile convert_tensor(const onnx::TensorProto& t, const std::string
       const bool wide = t.data_type() == onnx::TensorProto::INT64;
       out.dtype = wide ? storage::StoredType::I64 : storage::StoredType::I32;
       // Integers are read twice (exact and as float) so shape constants keep values like INT64_MAX.
-      out.int_data.reserve(numel);
+      // Nothing is reserved from the shape: fill_from checks the stored values against it first.
       const auto keep = [&out](auto v) {
         out.int_data.push_back(static_cast<int64_t>(v));
         return static_cast<float>(v);
