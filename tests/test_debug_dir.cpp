@@ -29,6 +29,7 @@
 #include "storage/npy.h"
 #include "jobs/map_job.h"
 #include "jobs/map_point_cloud.h"
+#include "map/map_file.h"
 #include "jobs/evaluate.h"
 #include "mapping/map_scene.h"
 #include "mapping/permutation.h"
@@ -265,7 +266,10 @@ SyntheticScene DebugDirTest::scene_;
 
 TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   const std::string dir = root_ + "/debug_map";
-  const mapping::MapOptions o = options(dir);
+  // A warm-up share other than ACE's, so the curve below checks that the schedule asked for is
+  // the one trained with.
+  mapping::MapOptions o = options(dir);
+  o.training.warmup = 0.1;
   const jobs::MapJobStats job = jobs::map_scene(ctx(), o);
   const mapping::MapStats& st = job.mapping;
   std::printf("[ map     ] %llu visits, allowed %.3f, %llu iterations, %llu points\n", (unsigned long long)st.visits,
@@ -277,6 +281,17 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
   plain.out = root_ + "/plain.map";
   jobs::map_scene(ctx(), plain).mapping;
   EXPECT_EQ(read_bytes(plain.out), read_bytes(o.out));
+  // ... and the warm-up reaches the trainer: ACE's 0.3 trains other weights.
+  mapping::MapOptions ace_warmup = plain;
+  ace_warmup.training.warmup = 0.3;
+  ace_warmup.out = root_ + "/ace_warmup.map";
+  jobs::map_scene(ctx(), ace_warmup);
+  const map::Map ours = map::read_map(o.out), ace = map::read_map(ace_warmup.out);
+  EXPECT_EQ(ours.metadata.at("warmup"), "0.1");
+  EXPECT_EQ(ace.metadata.count("warmup"), 0u);
+  ASSERT_EQ(ours.clusters.size(), 1u);
+  ASSERT_EQ(ace.clusters.size(), 1u);
+  EXPECT_NE(ours.clusters[0].layers[0].weight, ace.clusters[0].layers[0].weight);
 
   // buffer0_*.npy: every instance a cell centre of its visit, each visit's cells the ones its
   // picture below marks (the pictures come from the sampler's own output, not the buffer).
@@ -395,7 +410,7 @@ TEST_F(DebugDirTest, MapAndEvalPicturesShowWhatTheRunDid) {
       ASSERT_TRUE(row >> head >> it >> lr >> l >> valid) << line;
       EXPECT_EQ(head, 0u);
       EXPECT_EQ(it, loss.size());
-      EXPECT_NEAR(lr, train::one_cycle_lr(it, st.iterations, {o.training.max_lr}), 1e-5 * lr) << line;
+      EXPECT_NEAR(lr, train::one_cycle_lr(it, st.iterations, o.training.schedule()), 1e-5 * lr) << line;
       EXPECT_TRUE(valid >= 0 && valid <= 1) << line;
       loss.push_back(l);
     }

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "common/error.h"
+#include "common/number_text.h"
 #include "common/numeric.h"
 #include "common/random.h"
 #include "cpu_reference/adamw.h"
@@ -214,6 +215,19 @@ TEST(Schedules, OneCycleAndDyntanhHandValues) {
   EXPECT_NEAR(train::one_cycle_lr(999, total), 2e-8, 1e-18);
   // Half-way through the warm-up the cosine is at its midpoint.
   EXPECT_NEAR(train::one_cycle_lr(1, 10), (2e-4 + 5e-3) / 2, 1e-15);  // warm-up 0..2: step 1 is its midpoint
+  // A shorter warm-up (map --warmup 0.1): the peak at step 0.1 * 1000 - 1 = 99, the annealing's
+  // midpoint half-way from there to step 999, the same end.
+  train::OneCycle short_warmup;
+  short_warmup.pct_start = 0.1;
+  EXPECT_NEAR(train::one_cycle_lr(0, total, short_warmup), 2e-4, 1e-15);
+  EXPECT_NEAR(train::one_cycle_lr(99, total, short_warmup), 5e-3, 1e-15);
+  EXPECT_NEAR(train::one_cycle_lr(549, total, short_warmup), (5e-3 + 2e-8) / 2, 1e-15);
+  EXPECT_NEAR(train::one_cycle_lr(999, total, short_warmup), 2e-8, 1e-18);
+  // No warm-up: PyTorch's warm-up phase then ends at step -1, so step 0 is already 1/1000 of the
+  // way down the cosine from the peak.
+  short_warmup.pct_start = 0;
+  EXPECT_NEAR(train::one_cycle_lr(0, total, short_warmup), 2e-8 + (5e-3 - 2e-8) / 2 * (std::cos(M_PI / 1000) + 1), 1e-15);
+  EXPECT_NEAR(train::one_cycle_lr(999, total, short_warmup), 2e-8, 1e-18);
   EXPECT_NEAR(train::dyntanh_width(0, 100), 51, 1e-12);
   EXPECT_NEAR(train::dyntanh_width(100, 100), 1, 1e-12);
   EXPECT_NEAR(train::dyntanh_width(50, 100), std::sqrt(0.75) * 50 + 1, 1e-12);
@@ -226,22 +240,28 @@ TEST(Schedules, OneCycleMatchesPyTorch) {
 import sys, torch
 p = torch.nn.Parameter(torch.zeros(1))
 opt = torch.optim.AdamW([p], lr=5e-3)
-sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=5e-3, total_steps=2496, cycle_momentum=False)
+sched = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=5e-3, total_steps=2496, pct_start=float(sys.argv[2]),
+                                            cycle_momentum=False)
 with open(sys.argv[1], "w") as f:
     for step in range(2496):
         f.write("%.17g\n" % opt.param_groups[0]["lr"])
         opt.step()
         sched.step()
 )PY";
-  ASSERT_EQ(run_python(python, script, shell_quote(out)), 0);
-  std::ifstream f(out);
-  double lr;
-  uint64_t step = 0;
-  while (f >> lr) {
-    EXPECT_NEAR(train::one_cycle_lr(step, 2496), lr, 1e-12 * 5e-3 + 1e-9 * lr) << "step " << step;
-    ++step;
+  // ACE's warm-up share and two of `map --warmup`'s.
+  for (const double warmup : {0.3, 0.1, 0.0}) {
+    train::OneCycle c;
+    c.pct_start = warmup;
+    ASSERT_EQ(run_python(python, script, shell_quote(out) + " " + number_text(warmup, 17)), 0);
+    std::ifstream f(out);
+    double lr;
+    uint64_t step = 0;
+    while (f >> lr) {
+      EXPECT_NEAR(train::one_cycle_lr(step, 2496, c), lr, 1e-12 * 5e-3 + 1e-9 * lr) << "warm-up " << warmup << " step " << step;
+      ++step;
+    }
+    EXPECT_EQ(step, 2496u) << "warm-up " << warmup;
   }
-  EXPECT_EQ(step, 2496u);
   std::remove(out.c_str());
 }
 

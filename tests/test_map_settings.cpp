@@ -217,6 +217,11 @@ TEST(MapSettings, CheckpointsKeepTheTablesSettingsExactly) {
   EXPECT_EQ(uniform.count("radius"), 0u);
   EXPECT_EQ(uniform.count("seeds"), 0u);
   EXPECT_EQ(uniform.size(), focus.size() - 2);
+  // The warm-up share is recorded only when moved from ACE's 0.3 (older checkpoints read as before).
+  o.training.warmup = 0.1;
+  const auto warmup = mapping::checkpoint_settings(o, facts);
+  EXPECT_EQ(warmup.size(), uniform.size() + 1);
+  EXPECT_EQ(warmup.at("warmup"), "0.10000000000000001");
 }
 
 // A real map and its stats file: the metadata holds the table's metadata settings as they took

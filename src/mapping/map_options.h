@@ -38,6 +38,14 @@ struct TrainingOptions {
   uint32_t epochs = 16;
   uint32_t batch = 5120;                     // capped at the buffer's size
   double max_lr = train::OneCycle{}.max_lr;  // the one-cycle schedule's peak
+  double warmup = train::OneCycle{}.pct_start;  // the share of the steps before the peak
+
+  train::OneCycle schedule() const {
+    train::OneCycle c;
+    c.max_lr = max_lr;
+    c.pct_start = warmup;
+    return c;
+  }
 };
 
 // The RANSAC the map's queries use unless told otherwise, recorded in the map (its metadata's

@@ -103,6 +103,12 @@ void describe_training(std::vector<MapSetting>& s) {
                                 kShapes));
   s.push_back(number<MapOptions>("max_lr", FT_SETTING_FIELD(training.max_lr), 0, kInf, true,
                                  "Peak learning rate of the one-cycle schedule", kShapes));
+  // Recorded only when moved from ACE's 0.3, so maps and checkpoints of the default read as before.
+  s.push_back(number<MapOptions>("warmup", FT_SETTING_FIELD(training.warmup), 0, 1, false,
+                                 "Share of the training steps the one-cycle schedule warms up over, from "
+                                 "max-lr / 25 to max-lr, before annealing to max-lr / 250000",
+                                 kShapes)
+                  .applying_if([](const MapOptions& o) { return o.training.warmup != train::OneCycle{}.pct_start; }));
   s.push_back(count<MapOptions>("seed", FT_SETTING_FIELD(seed), 0, kNoMax, "Seed of every random choice", kShapes));
 }
 

@@ -55,7 +55,7 @@ TrainedHead train_head(HeadRun& run, const TrainingBuffer& buffer, uint32_t slot
     o.checkpoint = [&run](const TrainingProgress& current) { run.checkpoints.write(current); };
   }
   const auto record = [&run, c, iterations](uint64_t it, double loss, double valid) {
-    if (run.curve) run.curve->push_back({c, it, train::one_cycle_lr(it, iterations, {run.training.max_lr}), loss, valid});
+    if (run.curve) run.curve->push_back({c, it, train::one_cycle_lr(it, iterations, run.training.schedule()), loss, valid});
   };
   o.resume = run.checkpoints.resumed_head(slot);
   if (o.resume) {

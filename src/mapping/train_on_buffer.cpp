@@ -133,7 +133,7 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
 
   train::HeadTrainerOptions topt;
   topt.max_batch = batch;
-  topt.lr.max_lr = o.training.max_lr;
+  topt.lr = o.training.schedule();
   train::HeadTrainer trainer(ctx, init, topt);
   TrainingHistory history = start_training(trainer, o, total);
   const auto save = [&] {
