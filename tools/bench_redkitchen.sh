@@ -33,7 +33,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUDGET=${1:-ci}
 SEEDS=${2:-1}
-TABLE_ONLY=$([[ "${3:-}" == table ]] && echo 1 || true)
+TABLE_ONLY=0
+if [[ "${3:-}" == table ]]; then TABLE_ONLY=1; fi
 # shellcheck source=tools/redkitchen_common.sh
 source tools/redkitchen_common.sh
 SPLIT=${FOCUSTUNE_SPLIT:-test}

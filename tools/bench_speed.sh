@@ -27,7 +27,8 @@ trap 'rm -rf "$OUT"' EXIT
 
 # The first FRAMES mapping frames as their own split, so the fill visits each once.
 for part in rgb poses calibration; do mkdir -p "$OUT/train/$part"; done
-for image in $(ls "$SCENE/train/rgb" | head -n "$FRAMES"); do
+mapfile -t images < <(find "$SCENE/train/rgb" -maxdepth 1 -type f -printf '%f\n' | sort | head -n "$FRAMES")
+for image in "${images[@]}"; do
   key=${image%%.*}
   ln -s "$(realpath "$SCENE/train/rgb/$image")" "$OUT/train/rgb/$image"
   ln -s "$(realpath "$SCENE/train/poses/$key.pose.txt")" "$OUT/train/poses/"
@@ -41,7 +42,7 @@ $FT map "$OUT/train" "$OUT/speed.map" --sfm "$SCENE/sfm" --buffer $((FRAMES * 10
 $FT eval "$OUT/speed.map" "$SCENE/test" --limit 10 --json "$OUT/eval.json" > /dev/null
 /usr/bin/python3 tools/reference/pipeline_speed.py "$WEIGHTS" "$OUT/train" "$SCENE/sfm" "$FRAMES" "$THREADS" > "$OUT/torch.txt"
 
-device=$($BUILD_DIR/focustune devices 2>/dev/null | sed -n 's/.*focustune uses \[[0-9]*\] *\(.*\) (best.*/\1/p' | head -1)
+device=$("$BUILD_DIR/focustune" devices 2>/dev/null | sed -n 's/.*focustune uses \[[0-9]*\] *\(.*\) (best.*/\1/p' | head -1)
 /usr/bin/python3 - "$OUT" "$device" "$THREADS" "$(git rev-parse --short HEAD 2>/dev/null || echo unknown)" <<'PY'
 import json, sys
 out, device, threads, commit = sys.argv[1:5]

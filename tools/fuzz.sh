@@ -19,7 +19,11 @@ BUILD=${FUZZ_BUILD_DIR:-$ROOT/build-fuzz}
 WORK=${FUZZ_WORK:-$BUILD/work}
 SHARED=${FOCUSTUNE_SHARED:-$ROOT/../shared}
 CLANG=${CLANG:-$(command -v clang || command -v clang-14 || echo clang)}
-CLANGXX=${CLANGXX:-$(echo "$CLANG" | sed 's/clang\(-[0-9]*\)\{0,1\}$/clang++\1/')}
+# clang++ beside the clang found, with its version suffix: clang-14 -> clang++-14.
+if [[ -z "${CLANGXX:-}" ]]; then
+  CLANGXX=$CLANG
+  if [[ "$CLANG" =~ ^(.*clang)(-[0-9]+)?$ ]]; then CLANGXX="${BASH_REMATCH[1]}++${BASH_REMATCH[2]}"; fi
+fi
 ALL_TARGETS=(fuzz_map fuzz_checkpoint fuzz_colmap_text fuzz_colmap_binary fuzz_nvm fuzz_onnx fuzz_torch fuzz_pose)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL_TARGETS[@]}")

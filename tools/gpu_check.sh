@@ -22,7 +22,7 @@
 # The peak is measured (shaders/fma_peak.comp: independent multiply-add chains from registers),
 # not taken from a data sheet, since a device need not hold its boost clock.
 set -uo pipefail
-cd "$(dirname "$0")/.."
+cd "$(dirname "$0")/.." || exit 2
 MODE=${1:-default}
 case "$MODE" in default | paper | quick | table) ;; *) echo "gpu_check.sh: unknown mode '$MODE' (paper, quick, table)" >&2; exit 2 ;; esac
 BUILD_DIR=${FOCUSTUNE_BUILD_DIR:-build}

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by tools/bench_redkitchen.sh and tools/gpu_check.sh: the `map` flags of each named
 # budget, written once (what each budget is and why: tools/bench_redkitchen.sh's header).
 # budget_map_args BUDGET prints them; an unknown budget prints nothing and returns 2.

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by tools/bench_redkitchen.sh and tools/bench_levers.sh (from the repository root):
 # where the build and the shared scene are, the validation folds, and one map-then-evaluate step.
 BUILD_DIR=${FOCUSTUNE_BUILD_DIR:-build}
