@@ -32,7 +32,8 @@ source tools/redkitchen_budgets.sh
 # make the two members of a seed ensemble at the fast budget's training time, half the steps or
 # half the width each, which tools/ensemble_poses.py then scores; fast-augwide and fast-noaug move
 # the augmentation's scale and in-plane rotation ranges, ACE's 2/3-3/2 and 15 degrees, both ways;
-# fast-warmup0.1 peaks the one-cycle schedule at 10% of the steps instead of ACE's 30%)
+# fast-warmup0.1 and fast-warmup0.5 peak the one-cycle schedule at 10% and 50% of the steps
+# instead of ACE's 30%)
 RUNS=$(cat <<'LIST'
 ci|ci|
 uniform|ci|--sampling uniform
@@ -66,6 +67,7 @@ fast-width64|fast|--head-width 64
 fast-augwide|fast|--scale-min 0.5 --scale-max 2 --angle-max 30
 fast-noaug|fast|--scale-min 1 --scale-max 1 --angle-max 0
 fast-warmup0.1|fast|--warmup 0.1
+fast-warmup0.5|fast|--warmup 0.5
 LIST
 )
 
