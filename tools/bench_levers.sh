@@ -30,8 +30,9 @@ source tools/redkitchen_budgets.sh
 # name | the budget it starts from | what the run changes in it (quick-epochs60-spi340 is the
 # fast budget: the run it was chosen by; fast-epochs30 and fast-width64 with FOCUSTUNE_SEEDS=2
 # make the two members of a seed ensemble at the fast budget's training time, half the steps or
-# half the width each, which tools/ensemble_poses.py then scores; fast-augwide and fast-noaug move
-# the augmentation's scale and in-plane rotation ranges, ACE's 2/3-3/2 and 15 degrees, both ways;
+# half the width each, which tools/ensemble_poses.py then scores; fast-augwide, fast-noaug and
+# fast-aughalf move the augmentation's scale and in-plane rotation ranges, ACE's 2/3-3/2 and 15
+# degrees, both ways;
 # fast-warmup0.1 and fast-warmup0.5 peak the one-cycle schedule at 10% and 50% of the steps
 # instead of ACE's 30%)
 RUNS=$(cat <<'LIST'
@@ -66,6 +67,7 @@ fast-epochs30|fast|--epochs 30
 fast-width64|fast|--head-width 64
 fast-augwide|fast|--scale-min 0.5 --scale-max 2 --angle-max 30
 fast-noaug|fast|--scale-min 1 --scale-max 1 --angle-max 0
+fast-aughalf|fast|--scale-min 0.8 --scale-max 1.25 --angle-max 7.5
 fast-warmup0.1|fast|--warmup 0.1
 fast-warmup0.5|fast|--warmup 0.5
 LIST
