@@ -138,10 +138,11 @@ TEST(HeadReference, DehomogenisationJacobianIncludingTheClamp) {
 
 // d (sum_b g_b . scene_b) / d every parameter and input, against central differences.
 void check_backward(const head::HeadSpec& spec) {
+  SCOPED_TRACE("in " + std::to_string(spec.in_channels) + ", tail " + std::to_string(spec.tail_inputs));
   head::HeadParams head = head::init_head(spec, 3);
   head.mean = Eigen::Vector3d(0.5, -0.2, 1.0);
   const size_t batch = 5;
-  const std::vector<float> x = random_vector(batch * spec.in_channels, 17, -1.0f, 1.0f);
+  const std::vector<float> x = random_vector(batch * spec.input_channels(), 17, -1.0f, 1.0f);
   const std::vector<float> gf = random_vector(batch * 3, 18, -1.0f, 1.0f);
   const std::vector<double> g(gf.begin(), gf.end());
   auto objective = [&](const head::HeadParams& h, const std::vector<float>& in) {
@@ -151,7 +152,8 @@ void check_backward(const head::HeadSpec& spec) {
     return s;
   };
   const auto grads = cpu_reference::head_backward(head, cpu_reference::head_forward(head, x, batch), g);
-  size_t checked = 0;
+  const double base = objective(head, x);
+  size_t checked = 0, kinks = 0;
   for (size_t li = 0; li < head.layers.size(); ++li) {
     for (int which = 0; which < 2; ++which) {
       std::vector<float>& values = which ? head.layers[li].bias : head.layers[li].weight;
@@ -164,11 +166,20 @@ void check_backward(const head::HeadSpec& spec) {
         const double down = objective(head, x), hm = orig - double(values[k]);
         values[k] = orig;
         const double fd = (up - down) / (hp + hm);
+        // A ReLU crossing zero within the step makes the one-sided slopes differ by far more than
+        // the curvature does: the function has no derivative to compare there. A deeper net
+        // has more units to cross, so a few such steps are allowed, never many.
+        const double right = (up - base) / hp, left = (base - down) / hm;
+        if (std::abs(right - left) > 1e-3 * std::max(1.0, std::abs(fd))) {
+          ++kinks;
+          continue;
+        }
         EXPECT_NEAR(analytic[k], fd, 2e-5 * std::max(1.0, std::abs(fd))) << head.layers[li].name << (which ? ".bias[" : ".weight[") << k << "]";
         ++checked;
       }
     }
   }
+  EXPECT_LE(kinks * 20, checked) << kinks << " of " << checked + kinks << " steps crossed a ReLU kink";
   std::vector<float> xx = x;
   for (size_t k = 0; k < x.size(); ++k) {
     xx[k] = x[k] + 1e-3f;
@@ -185,6 +196,46 @@ TEST(HeadReference, BackwardMatchesFiniteDifferences) {
   check_backward(small_spec(5, true));   // projecting skip, homogeneous output
   check_backward(small_spec(8, true));   // identity skip
   check_backward(small_spec(6, false));  // plain 3-d output
+  // A tuned backbone tail in front (map --tune-backbone): its two layers and the patch input
+  // are checked against finite differences like the head's own.
+  head::HeadSpec tail = small_spec(5, true);
+  tail.tail_inputs = 9 * 5;  // a 3x3 patch of 5 channels
+  check_backward(tail);
+  tail.in_channels = 8;  // identity skip behind the tail
+  tail.tail_inputs = 16;
+  check_backward(tail);
+}
+
+TEST(HeadReference, TailLayersComeFirstAndKeepTheHeadsInitialisation) {
+  head::HeadSpec plain = small_spec(5, true);
+  head::HeadSpec tuned = plain;
+  tuned.tail_inputs = 45;
+  const std::vector<head::Layer> shapes = head::head_layer_shapes(tuned);
+  ASSERT_EQ(shapes.size(), head::head_layer_shapes(plain).size() + 2);
+  EXPECT_EQ(shapes[0].name, "tail.0");
+  EXPECT_EQ(shapes[0].in, 45u);
+  EXPECT_EQ(shapes[0].out, 5u);
+  EXPECT_TRUE(shapes[0].relu);
+  EXPECT_EQ(shapes[1].name, "tail.1");
+  EXPECT_EQ(shapes[1].in, 5u);
+  EXPECT_FALSE(shapes[1].relu);
+  EXPECT_EQ(tuned.input_channels(), 45u);
+  EXPECT_EQ(plain.input_channels(), 5u);
+  // The same seed gives the same head behind the tail.
+  const head::HeadParams a = head::init_head(plain, 7), b = head::init_head(tuned, 7);
+  for (size_t i = 0; i < a.layers.size(); ++i) {
+    EXPECT_EQ(b.layers[i + 2].name, a.layers[i].name);
+    EXPECT_EQ(b.layers[i + 2].weight, a.layers[i].weight);
+  }
+  // set_tail checks sizes and puts the weights in.
+  head::HeadParams c = b;
+  const std::vector<float> w0(45 * 5, 0.25f), b0(5, 0.5f), w1(25, -1.0f), b1(5, 2.0f);
+  head::set_tail(c, w0, b0, w1, b1);
+  EXPECT_EQ(c.layer("tail.0").weight, w0);
+  EXPECT_EQ(c.layer("tail.1").bias, b1);
+  EXPECT_THROW(head::set_tail(c, w1, b0, w1, b1), Error);
+  head::HeadParams d = a;
+  EXPECT_THROW(head::set_tail(d, w0, b0, w1, b1), Error);
 }
 
 TEST(HeadReference, InitialisationIsPyTorchsDefaultAndDeterministic) {

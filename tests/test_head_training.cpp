@@ -31,11 +31,13 @@ struct Case {
   // Parameters after three steps, error relative to the layer's largest: AdamW turns the ~1e-6
   // rounding of a near-zero gradient into a sizeable share of a step, more of them the wider the head.
   double step_tolerance = 1e-4;
+  uint32_t tail_inputs = 0;  // > 0: a backbone tail in front (map --tune-backbone), fed this many values
+  uint32_t inputs() const { return tail_inputs ? tail_inputs : in; }
 };
 
 std::ostream& operator<<(std::ostream& os, const Case& c) {
   return os << "in" << c.in << "_w" << c.width << (c.homogeneous ? "_hom" : "_xyz") << "_b" << c.batch << "_"
-            << nn::dtype_suffix(c.features) << "_off" << c.offset;
+            << nn::dtype_suffix(c.features) << "_off" << c.offset << (c.tail_inputs ? "_tail" : "");
 }
 
 // Host copy of one batch: instances spread over visits that give valid predictions, predictions
@@ -61,7 +63,7 @@ mapping::VisitRecord record(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, 
 
 HostBatch make_batch(const Case& c, uint32_t seed) {
   HostBatch h;
-  h.features = random_vector(size_t(c.batch) * c.in, seed);
+  h.features = random_vector(size_t(c.batch) * c.inputs(), seed);
   if (c.features == DType::F16) h.features = round_to_half(h.features);
   const Eigen::Matrix3d tilt = Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.3, 1, 0.1).normalized()).toRotationMatrix();
   const Eigen::Matrix3d flip = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
@@ -167,6 +169,7 @@ head::HeadParams make_head(const Case& c, uint64_t seed) {
   spec.width = c.width;
   spec.blocks = 1;
   spec.homogeneous = c.homogeneous;
+  spec.tail_inputs = c.tail_inputs;
   head::HeadParams p = head::init_head(spec, seed);
   p.mean = {0.3, -0.2, 0.5};
   return p;
@@ -345,7 +348,13 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{16, 16, true, 67, DType::F16, 5},   // (4) fp16 features, identity skip
                       Case{5, 8, true, 13, DType::F16, 0},     // (4) fp16 features, skip projection
                       Case{7, 24, false, 300, DType::F32, 0},  // bias sums over two passes
-                      Case{64, 128, true, 1024, DType::F16, 0, 3e-4}),  // a mapping run's shapes (Subgroup GEMMs)
+                      Case{64, 128, true, 1024, DType::F16, 0, 3e-4},  // a mapping run's shapes (Subgroup GEMMs)
+                      // A tuned backbone tail (map --tune-backbone): patches of 3x3 cells in front.
+                      Case{5, 8, true, 37, DType::F32, 0, 1e-4, 45},     // skip projection behind it
+                      // identity skip, fp16 patches: tail.0's 2,304 weights include some whose
+                      // gradient is rounding alone (the gradients themselves match to 1e-4 above)
+                      Case{16, 16, false, 29, DType::F16, 3, 3e-3, 144},
+                      Case{64, 128, true, 1024, DType::F16, 0, 3e-4, 576}),  // XFeat's fusion.1-2 with a mapping run's head
     case_name);
 
 INSTANTIATE_TEST_SUITE_P(

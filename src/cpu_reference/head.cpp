@@ -32,13 +32,12 @@ void add_into(std::vector<double>& a, const std::vector<double>& b) {
 
 HeadActivations head_forward(const head::HeadParams& head, const std::vector<float>& x, size_t batch) {
   const head::HeadSpec& spec = head.spec;
-  if (x.size() != batch * spec.in_channels)
-    fail(ErrorCode::InvalidArgument, "head_forward: input size does not match batch x in_channels");
+  if (x.size() != batch * spec.input_channels())
+    fail(ErrorCode::InvalidArgument, "head_forward: input size does not match batch x input_channels()");
   HeadActivations a;
   a.batch = batch;
   a.inputs.resize(head.layers.size());
   a.outputs.resize(head.layers.size());
-  const std::vector<double> input(x.begin(), x.end());
   size_t li = 0;
   auto run = [&](const std::vector<double>& in) -> const std::vector<double>& {
     const head::Layer& l = head.layers[li];
@@ -46,6 +45,8 @@ HeadActivations head_forward(const head::HeadParams& head, const std::vector<flo
     a.outputs[li] = linear(l, in, batch);
     return a.outputs[li++];
   };
+  std::vector<double> input(x.begin(), x.end());
+  if (spec.has_tail()) input = run(run(input));
   std::vector<double> skip;
   if (spec.has_skip_projection()) skip = run(input);
   else skip = input;
@@ -122,6 +123,10 @@ HeadGradients head_backward(const head::HeadParams& head, const HeadActivations&
   d_in = back(--li, d_in);
   if (spec.has_skip_projection()) add_into(d_in, back(--li, d_res));
   else add_into(d_in, d_res);
+  if (spec.has_tail()) {
+    d_in = back(--li, d_in);  // tail.1
+    d_in = back(--li, d_in);  // tail.0
+  }
   g.input = std::move(d_in);
   return g;
 }

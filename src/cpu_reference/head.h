@@ -17,12 +17,12 @@ struct HeadActivations {
   std::vector<double> scene;                // batch x 3: dehomogenised, plus the mean
 };
 
-// x: batch x in_channels descriptors.
+// x: batch x spec.input_channels() values (descriptors, or the tail's patches).
 HeadActivations head_forward(const head::HeadParams& head, const std::vector<float>& x, size_t batch);
 
 struct HeadGradients {
   std::vector<std::vector<double>> weight, bias;  // head.layers order and shapes
-  std::vector<double> input;                      // batch x in_channels
+  std::vector<double> input;                      // batch x spec.input_channels()
 };
 
 // Gradients of a loss with d loss / d scene = grad_scene (batch x 3).

@@ -34,6 +34,10 @@ std::vector<Layer> head_layer_shapes(const HeadSpec& s) {
   auto add = [&](const std::string& name, uint32_t in, uint32_t out, bool relu) {
     layers.push_back({name, in, out, relu, {}, {}});
   };
+  if (s.has_tail()) {
+    add("tail.0", s.tail_inputs, s.in_channels, true);
+    add("tail.1", s.in_channels, s.in_channels, false);
+  }
   if (s.has_skip_projection()) add("head_skip", s.in_channels, s.width, false);
   add("res3_conv1", s.in_channels, s.width, true);
   add("res3_conv2", s.width, s.width, true);
@@ -59,13 +63,33 @@ HeadParams init_head(const HeadSpec& spec, uint64_t seed) {
   for (size_t i = 0; i < p.layers.size(); ++i) {
     Layer& l = p.layers[i];
     const double bound = 1.0 / std::sqrt(double(l.in));
-    CounterRng rng(seed, 0x4ead, i);
+    // The head's own layers draw as they do without a tail, so a tuned map starts from the same
+    // head as the untuned one of its seed.
+    const size_t tail = spec.tail_layers();
+    CounterRng rng(seed, i < tail ? 0x7a11 : 0x4ead, i < tail ? i : i - tail);
     l.weight.resize(size_t(l.out) * l.in);
     for (float& w : l.weight) w = float((2 * rng.uniform() - 1) * bound);
     l.bias.resize(l.out);
     for (float& b : l.bias) b = float((2 * rng.uniform() - 1) * bound);
   }
   return p;
+}
+
+void set_tail(HeadParams& head, const std::vector<float>& first, const std::vector<float>& first_bias,
+              const std::vector<float>& second, const std::vector<float>& second_bias) {
+  if (!head.spec.has_tail()) fail(ErrorCode::InvalidArgument, "head: set_tail on a head without a tail");
+  Layer& a = head.layer("tail.0");
+  Layer& b = head.layer("tail.1");
+  if (first.size() != a.weight.size() || first_bias.size() != a.bias.size() || second.size() != b.weight.size() ||
+      second_bias.size() != b.bias.size())
+    fail(ErrorCode::InvalidArgument, "head: the backbone's tail weights (" + std::to_string(first.size()) + " + " +
+                                         std::to_string(second.size()) + ") do not match the head's tail (" +
+                                         std::to_string(a.weight.size()) + " + " + std::to_string(b.weight.size()) +
+                                         ")");
+  a.weight = first;
+  a.bias = first_bias;
+  b.weight = second;
+  b.bias = second_bias;
 }
 
 const Layer* first_non_finite_layer(const HeadParams& head) {

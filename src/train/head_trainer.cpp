@@ -85,7 +85,7 @@ HeadTrainer::HeadTrainer(gpu::Context& ctx, const head::HeadParams& init, const 
   }
   nn::checked_count(total_, kOp, "parameters");
   const uint64_t batch = options.max_batch, width = spec.width;
-  nn::checked_count(batch * std::max(width, uint64_t(spec.in_channels)), kOp, "activations");
+  nn::checked_count(batch * std::max(width, uint64_t(spec.input_channels())), kOp, "activations");
 
   std::vector<float> flat(total_);
   for (size_t i = 0; i < init.layers.size(); ++i) {
@@ -118,6 +118,9 @@ HeadTrainer::HeadTrainer(gpu::Context& ctx, const head::HeadParams& init, const 
   for (int i = 0; i < 2; ++i)
     g_res_[i] = ctx.create_buffer(batch * width * sizeof(float), "head residual gradient " + std::to_string(i));
   const uint64_t widest = std::max<uint64_t>(width, spec.outputs());
+  if (spec.has_tail())
+    for (int i = 0; i < 3; ++i)
+      tail_d_[i] = ctx.create_buffer(batch * spec.in_channels * sizeof(float), "tail gradient " + std::to_string(i));
   colsum_scratch_ = ctx.create_buffer(nn::ceil_div(batch, kChunkRows) * widest * sizeof(float), "head bias scratch");
 }
 
@@ -220,25 +223,32 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
                                          std::to_string(options_.max_batch) + ")");
   if (batch.visit_count == 0) fail(ErrorCode::InvalidArgument, kOp + ": empty visit table");
   // Checked here once; the GEMMs and kernels bind it themselves (from an aligned offset).
-  nn::checked_tensor(ctx_, batch.features, uint64_t(B) * spec.in_channels, batch.feature_type, kOp, "features");
+  nn::checked_tensor(ctx_, batch.features, uint64_t(B) * spec.input_channels(), batch.feature_type, kOp, "features");
   const gpu::BufferRange features{batch.features.buffer, batch.features.offset,
-                                  uint64_t(B) * spec.in_channels * nn::dtype_bytes(batch.feature_type)};
+                                  uint64_t(B) * spec.input_channels() * nn::dtype_bytes(batch.feature_type)};
   const nn::DType xt = batch.feature_type;
   const size_t L = init_.layers.size();
-  const size_t skip = 0, first = spec.has_skip_projection() ? 1 : 0;  // res3_conv1
+  const size_t tail = spec.tail_layers();
+  const size_t skip = tail, first = tail + (spec.has_skip_projection() ? 1 : 0);  // res3_conv1
   const size_t fc1 = L - 3;
-  const uint64_t bw = uint64_t(B) * W;
+  const uint64_t bw = uint64_t(B) * W, bc = uint64_t(B) * spec.in_channels;
 
-  // Forward.
-  if (spec.has_skip_projection()) linear_forward(s, skip, features, xt, B);
-  linear_forward(s, first, features, xt, B);
+  // Forward. With a tail, the head reads the tail's fp32 output instead of the batch's features.
+  if (tail) {
+    linear_forward(s, 0, features, xt, B);
+    linear_forward(s, 1, whole(outputs_[0], bc), nn::DType::F32, B);
+  }
+  const gpu::BufferRange head_in = tail ? whole(outputs_[1], bc) : features;
+  const nn::DType hin_t = tail ? nn::DType::F32 : xt;
+  if (spec.has_skip_projection()) linear_forward(s, skip, head_in, hin_t, B);
+  linear_forward(s, first, head_in, hin_t, B);
   linear_forward(s, first + 1, whole(outputs_[first], bw), nn::DType::F32, B);
   linear_forward(s, first + 2, whole(outputs_[first + 1], bw), nn::DType::F32, B);
   if (spec.has_skip_projection())
     nn::add(s, whole(outputs_[skip], bw), whole(outputs_[first + 2], bw), whole(residual_[0], bw), uint32_t(bw),
             nn::DType::F32);
   else  // identity skip from features that may be fp16
-    relu_backward(s, features, xt, &outputs_[first + 2], nullptr, residual_[0], uint32_t(bw));
+    relu_backward(s, head_in, hin_t, &outputs_[first + 2], nullptr, residual_[0], uint32_t(bw));
   for (uint32_t b = 0; b < spec.blocks; ++b) {
     const size_t c0 = first + 3 + 3 * b;
     linear_forward(s, c0, whole(residual_[b], bw), nn::DType::F32, B);
@@ -317,9 +327,17 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
   relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[first + 1], d_, uint32_t(bw));
   linear_backward(s, first + 1, whole(d_, bw), whole(outputs_[first], bw), nn::DType::F32, &t_, B);
   relu_backward(s, whole(t_, bw), nn::DType::F32, nullptr, &outputs_[first], d_, uint32_t(bw));
-  // The features are frozen (the backbone is not trained): no d input for the first layers.
-  linear_backward(s, first, whole(d_, bw), features, xt, nullptr, B);
-  if (spec.has_skip_projection()) linear_backward(s, skip, whole(g_res_[cur], bw), features, xt, nullptr, B);
+  // Without a tail the features are frozen (the backbone is not trained): no d input for the
+  // first layers. With one, both paths into the head's input reach the tail.
+  linear_backward(s, first, whole(d_, bw), head_in, hin_t, tail ? &tail_d_[0] : nullptr, B);
+  if (spec.has_skip_projection())
+    linear_backward(s, skip, whole(g_res_[cur], bw), head_in, hin_t, tail ? &tail_d_[1] : nullptr, B);
+  if (!tail) return;
+  relu_backward(s, whole(tail_d_[0], bc), nn::DType::F32, spec.has_skip_projection() ? &tail_d_[1] : &g_res_[cur],
+                nullptr, tail_d_[2], uint32_t(bc));
+  linear_backward(s, 1, whole(tail_d_[2], bc), whole(outputs_[0], bc), nn::DType::F32, &tail_d_[0], B);
+  relu_backward(s, whole(tail_d_[0], bc), nn::DType::F32, nullptr, &outputs_[0], tail_d_[1], uint32_t(bc));
+  linear_backward(s, 0, whole(tail_d_[1], bc), features, xt, nullptr, B);
 }
 
 void HeadTrainer::record_update(gpu::Stream& s, uint64_t iteration, uint64_t total) {

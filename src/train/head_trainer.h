@@ -28,7 +28,7 @@ namespace focustune::train {
 // One batch of training instances, contiguous (the layout of mapping::TrainingBuffer chunks).
 struct HeadBatch {
   uint32_t size = 0;              // instances
-  gpu::BufferRange features;      // size x in_channels, of feature_type
+  gpu::BufferRange features;      // size x spec.input_channels(), of feature_type
   nn::DType feature_type = nn::DType::F16;
   // size x 3 32-bit words: the target pixel (x, y as fp32), then the row in visit_table (uint32)
   gpu::BufferRange targets;
@@ -133,6 +133,7 @@ class HeadTrainer {
   gpu::BufferRange instance_stats(uint32_t batch) const;
   gpu::Buffer stats_, reduce_scratch_;
   gpu::Buffer t_, d_, g_res_[2];       // backward scratch, max_batch x width each
+  gpu::Buffer tail_d_[3];              // with a tail: its backward scratch, max_batch x in_channels each
   gpu::Buffer colsum_scratch_;
   uint32_t last_batch_ = 0;
 };
