@@ -35,7 +35,7 @@ class Evaluate : public test::GpuTest {
   // Random descriptors of `cells` cells, channel-major like the backbone's output; the reference
   // wants one row per cell.
   void check_inference(const head::HeadParams& h, uint32_t cells, uint32_t seed, double tolerance) {
-    const uint32_t c = h.spec.in_channels;
+    const uint32_t c = h.spec.input_channels();
     std::mt19937 rng(seed);
     std::normal_distribution<float> nd(0.0f, 1.0f);
     std::vector<float> cm(size_t(c) * cells), rows(size_t(c) * cells);
@@ -82,6 +82,19 @@ TEST_F(Evaluate, HeadInferenceMatchesReferenceIdentitySkip) {
   spec.blocks = 0;
   spec.homogeneous = false;
   check_inference(head::init_head(spec, 3), 13, 2, 1e-5);
+}
+
+TEST_F(Evaluate, HeadInferenceMatchesReferenceWithTail) {
+  // A tuned backbone tail (map --tune-backbone) reads channel-major 3x3 patches.
+  head::HeadSpec spec;
+  spec.in_channels = 12;
+  spec.tail_inputs = 9 * 12;
+  spec.width = 24;
+  head::HeadParams h = head::init_head(spec, 5);
+  h.mean = {0.1, 0.2, -0.3};
+  check_inference(h, 77, 4, 1e-5);
+  spec.width = 12;  // identity skip behind the tail
+  check_inference(head::init_head(spec, 6), 19, 5, 1e-5);
 }
 
 TEST_F(Evaluate, HeadInferenceMatchesReferenceAceHead) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstring>
 
 #include "expect_error.h"
 #include "cli_runner.h"
@@ -56,6 +57,35 @@ TEST(MapFile, RoundTripStoresWeightsInFp16) {
   // Writing what was read gives the same bytes: fp16 rounding is idempotent.
   EXPECT_EQ(map::encode_map(r), read_bytes(path));
   std::remove(path.c_str());
+}
+
+TEST(MapFile, TunedBackboneTailRoundTripsAsVersionTwo) {
+  map::Map m = sample_map(16, 2);
+  for (auto& c : m.clusters) {
+    c.spec.tail_inputs = 144;
+    const Eigen::Vector3d mean = c.mean;
+    c = head::init_head(c.spec, 3);
+    c.mean = mean;
+  }
+  const std::string bytes = map::encode_map(m);
+  uint32_t version = 0;
+  std::memcpy(&version, bytes.data() + 8, 4);
+  EXPECT_EQ(version, 2u);
+  const map::Map r = map::decode_map(bytes, "t.map");
+  ASSERT_EQ(r.clusters.size(), 2u);
+  EXPECT_EQ(r.clusters[1].spec.tail_inputs, 144u);
+  EXPECT_EQ(r.clusters[1].layers[0].name, "tail.0");
+  EXPECT_EQ(r.clusters[1].layers[0].weight, round_to_half(m.clusters[1].layers[0].weight));
+  EXPECT_EQ(map::encode_map(r), bytes);
+  // A map without a tail stays version 1, readable by the focustune that wrote version 1.
+  const std::string plain = map::encode_map(sample_map(16, 1));
+  std::memcpy(&version, plain.data() + 8, 4);
+  EXPECT_EQ(version, 1u);
+  // A tail in a map that says version 1 is damage, not a head to guess at.
+  std::string old = bytes;
+  old[8] = 1;
+  old = fuzz::with_checksum(reinterpret_cast<const uint8_t*>(old.data()), old.size());
+  EXPECT_NE(error_of([&] { map::decode_map(old, "t.map"); }).find("backbone tail"), std::string::npos);
 }
 
 TEST(MapFile, SizeIsAboutFourMegabytesFor512dFeatures) {

@@ -19,6 +19,11 @@ struct FeatureSize {
   uint32_t height = 0, width = 0;
 };
 
+// What forward() writes. TailPatches (XFeat only): the 3x3 patch of every cell of fusion.0's
+// output, 576 channels (nn/ops/patches.h), for a head that tunes the backbone's last two layers
+// itself (head/head_spec.h's tail, `map --tune-backbone`).
+enum class BackboneOutput { Descriptors, TailPatches };
+
 struct BackboneOptions {
   // "xfeat" or "xfeat-multiscale" (XFeat's ONNX weights, backbone/xfeat.h), or "ace" (ACE's
   // encoder .pt)
@@ -29,7 +34,18 @@ struct BackboneOptions {
   // The weights themselves: a map's embedded copy, or what io::load_backbone_weights read from
   // `weights` (the runtime reads no weights file itself).
   std::shared_ptr<const weights::BackboneWeights> in_memory;
+  BackboneOutput output = BackboneOutput::Descriptors;
 };
+
+// The layers a TailPatches backbone leaves to the head, as the head's tail takes them: the 3x3
+// layer's weight [C x 9 C'] (its [out][in][ky][kx] order, the patches' channel order) and the
+// 1x1 layer's [C x C], with biases; inputs = 9 C'.
+struct TailWeights {
+  uint32_t inputs = 0, channels = 0;
+  std::vector<float> first, first_bias, second, second_bias;
+};
+// Error(Unsupported) for a backbone without a tail to tune (ace, xfeat-multiscale).
+TailWeights tail_weights(const std::string& name, const weights::BackboneWeights& weights);
 
 class Backbone {
  public:

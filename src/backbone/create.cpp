@@ -29,8 +29,32 @@ std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptio
                                          (o.weights.empty() ? std::string("none named") : o.weights + " not read") + ")");
   weights::check_architecture(o.name, *w, o.weights);
   const nn::DType activations = nn::storage_type(o.precision, ctx);
+  if (o.output == BackboneOutput::TailPatches) {
+    tail_weights(o.name, *w);  // refuses backbones without one
+    return create_xfeat(ctx, *w, activations, false, BackboneOutput::TailPatches);
+  }
   if (weights::is_xfeat(o.name)) return create_xfeat(ctx, *w, activations, o.name == "xfeat-multiscale");
   return create_ace_encoder(ctx, w->layers, activations);
+}
+
+TailWeights tail_weights(const std::string& name, const weights::BackboneWeights& w) {
+  if (name != "xfeat")
+    fail(ErrorCode::Unsupported, "backbone '" + name + "' has no tail to tune (only xfeat: its fusion.1 and fusion.2)");
+  const weights::ConvLayer* first = nullptr;
+  const weights::ConvLayer* second = nullptr;
+  for (const weights::ConvLayer& l : w.layers) {
+    if (l.name == "fusion.1") first = &l;
+    if (l.name == "fusion.2") second = &l;
+  }
+  if (!first || !second) fail(ErrorCode::InvalidArgument, "xfeat: the weights lack fusion.1 or fusion.2");
+  TailWeights t;
+  t.channels = uint32_t(first->out_channels());
+  t.inputs = uint32_t(first->in_channels() * first->kernel() * first->kernel());
+  t.first = first->weight.data;
+  t.first_bias = first->bias.data;
+  t.second = second->weight.data;
+  t.second_bias = second->bias.data;
+  return t;
 }
 
 }  // namespace focustune::backbone

@@ -4,6 +4,7 @@
 #include "common/error.h"
 #include "nn/ops/copy_window.h"
 #include "nn/ops/normalize.h"
+#include "nn/ops/patches.h"
 #include "nn/ops/pool.h"
 #include "nn/ops/resize.h"
 
@@ -13,16 +14,17 @@ namespace {
 
 class XFeat final : public Backbone {
  public:
-  XFeat(gpu::Context& ctx, const weights::BackboneWeights& w, nn::DType activations, bool multiscale)
+  XFeat(gpu::Context& ctx, const weights::BackboneWeights& w, nn::DType activations, bool multiscale, bool patches)
       : name_(multiscale ? "xfeat-multiscale" : "xfeat"),
         multiscale_(multiscale),
+        patches_(patches),
         stack_(ctx, w.layers, activations),
         eps_(w.instance_norm_epsilon) {
     activations_ = activations;
     weights_hash_ = stack_.hash();
   }
   const std::string& name() const override { return name_; }
-  uint32_t channels() const override { return multiscale_ ? 192 : 64; }
+  uint32_t channels() const override { return multiscale_ ? 192 : patches_ ? 64 * 9 : 64; }
   image::GrayConversion gray_conversion() const override { return {image::GrayMode::MeanRgb, 0.0f, 1.0f}; }
 
   void forward(gpu::Stream& s, gpu::BufferRange gray, uint32_t h, uint32_t w, gpu::BufferRange features) override {
@@ -78,6 +80,12 @@ class XFeat final : public Backbone {
     }
     Activation f = stack_.add(s, "fusion.in", stack_.add(s, "fusion.sum", x3, up4), up5);
     f = stack_.conv(s, "fusion.0", f);
+    if (patches_) {
+      // The patches come from the whole padded map, so cells at the crop's edge see the padded
+      // image's cells beyond it, as fusion.1 does; zeros only beyond the padded map.
+      nn::patches(s, {64, f.height, f.width, out.height, out.width, 3, t, f.range(), features});
+      return;
+    }
     f = stack_.conv(s, "fusion.1", f);
 
     if (out.height == f.height && out.width == f.width) {
@@ -90,7 +98,7 @@ class XFeat final : public Backbone {
 
  private:
   std::string name_;
-  bool multiscale_;
+  bool multiscale_, patches_;
   ConvStack stack_;
   float eps_;
   gpu::Buffer scratch_;
@@ -99,8 +107,10 @@ class XFeat final : public Backbone {
 }  // namespace
 
 std::unique_ptr<Backbone> create_xfeat(gpu::Context& ctx, const weights::BackboneWeights& weights, nn::DType activations,
-                                       bool multiscale) {
-  return std::make_unique<XFeat>(ctx, weights, activations, multiscale);
+                                       bool multiscale, BackboneOutput output) {
+  if (multiscale && output == BackboneOutput::TailPatches)
+    fail(ErrorCode::Unsupported, "xfeat-multiscale has no tail to tune");
+  return std::make_unique<XFeat>(ctx, weights, activations, multiscale, output == BackboneOutput::TailPatches);
 }
 
 }  // namespace focustune::backbone

@@ -28,9 +28,16 @@ HeadInference::HeadInference(gpu::Context& ctx, const head::HeadParams& head) : 
         l.weight.size() != size_t(l.in) * l.out || l.bias.size() != l.out)
       fail(ErrorCode::InvalidArgument, std::string(kOp) + ": layer " + std::to_string(i) + " ('" + l.name +
                                            "') does not match the spec's '" + shapes[i].name + "'");
-    layers_.push_back({nn::upload_floats(ctx, l.weight, nn::DType::F32, "head " + l.name + " weight"),
+    // tail.0 reads the channel-major patches as they are (a TN GEMM), so its weight goes up
+    // transposed, [in x out].
+    std::vector<float> w = l.weight;
+    if (head.spec.has_tail() && i == 0)
+      for (uint32_t o = 0; o < l.out; ++o)
+        for (uint32_t k = 0; k < l.in; ++k) w[size_t(k) * l.out + o] = l.weight[size_t(o) * l.in + k];
+    layers_.push_back({nn::upload_floats(ctx, w, nn::DType::F32, "head " + l.name + " weight"),
                        nn::upload_floats(ctx, l.bias, nn::DType::F32, "head " + l.name + " bias")});
   }
+  if (head.spec.has_tail()) return;
   const uint32_t c = head.spec.in_channels;
   std::vector<float> eye(size_t(c) * c, 0.0f);
   for (uint32_t i = 0; i < c; ++i) eye[size_t(i) * c + i] = 1.0f;
@@ -45,6 +52,7 @@ void HeadInference::ensure_capacity(uint32_t cells) {
   t0_ = ctx_.create_buffer(n * w * 4, "head t0");
   t1_ = ctx_.create_buffer(n * w * 4, "head t1");
   raw_ = ctx_.create_buffer(n * head_.spec.outputs() * 4, "head raw");
+  if (head_.spec.has_tail()) tail_ = ctx_.create_buffer(n * head_.spec.in_channels * 4, "head tail");
   capacity_ = cells;
 }
 
@@ -75,7 +83,8 @@ void HeadInference::forward(gpu::Stream& s, gpu::BufferRange features, nn::DType
   if (cells == 0) fail(ErrorCode::InvalidArgument, std::string(kOp) + ": no cells");
   const head::HeadSpec& spec = head_.spec;
   const uint64_t c = spec.in_channels;
-  nn::checked_range(features, uint64_t(cells) * c * nn::dtype_bytes(feature_type), kOp, "features");
+  nn::checked_range(features, uint64_t(cells) * spec.input_channels() * nn::dtype_bytes(feature_type), kOp,
+                    "features");
   ensure_capacity(cells);
   const uint64_t wb = uint64_t(cells) * spec.width * 4;
   const gpu::BufferRange res = first_bytes(res_, wb), t0 = first_bytes(t0_, wb), t1 = first_bytes(t1_, wb);
@@ -83,17 +92,27 @@ void HeadInference::forward(gpu::Stream& s, gpu::BufferRange features, nn::DType
   // Channel-major -> row per cell, as C = A^T I (TN) with A the [C x cells] map. Costs cells * C^2
   // multiply-adds, under 1% of the head, and needs no kernel of its own; it also widens fp16.
   // With an identity skip the rows are the residual stream itself.
+  // A tail's first layer does that turn itself: [cells x C] = patches^T [cells x P] W^T [P x C].
   const gpu::BufferRange rows = spec.has_skip_projection() ? first_bytes(rows_, uint64_t(cells) * c * 4) : res;
   nn::GemmArgs t;
   t.form = nn::GemmForm::TN;
   t.m = cells;
   t.n = uint32_t(c);
-  t.k = uint32_t(c);
+  t.k = spec.input_channels();
   t.a_dtype = feature_type;
   t.a = features;
-  t.b = {&identity_};
-  t.c = rows;
-  nn::gemm(s, t);
+  if (spec.has_tail()) {
+    t.b = {&layers_[0].weight};
+    t.bias = {&layers_[0].bias};
+    t.relu = true;
+    t.c = first_bytes(tail_, uint64_t(cells) * c * 4);
+    nn::gemm(s, t);
+    linear(s, "tail.1", t.c, cells, rows, false);
+  } else {
+    t.b = {&identity_};
+    t.c = rows;
+    nn::gemm(s, t);
+  }
 
   if (spec.has_skip_projection()) linear(s, "head_skip", rows, cells, res, false);
   linear(s, "res3_conv1", rows, cells, t0, false);

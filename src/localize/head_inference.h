@@ -19,7 +19,7 @@ class HeadInference {
   // head_layer_shapes(head.spec).
   HeadInference(gpu::Context& ctx, const head::HeadParams& head);
 
-  // Records the forward pass over `cells` cells: `features` holds in_channels x cells values of
+  // Records the forward pass over `cells` cells: `features` holds input_channels() x cells values of
   // `feature_type`, channel-major (the backbone's layout). The raw fc3 outputs (cells x outputs())
   // stay in an internal buffer that the next forward() overwrites; submit, then call
   // download_scene_coordinates().
@@ -44,8 +44,9 @@ class HeadInference {
   head::HeadParams head_;
   std::vector<DeviceLayer> layers_;  // head_.layers order
   gpu::Buffer identity_;             // in_channels x in_channels: turns the features row-major via a TN GEMM
+                                     // (without a tail: tail.0 does that)
   uint32_t capacity_ = 0, last_cells_ = 0;
-  gpu::Buffer rows_, res_, t0_, t1_, raw_;
+  gpu::Buffer rows_, res_, t0_, t1_, raw_, tail_;
 };
 
 }  // namespace focustune::localize

@@ -81,15 +81,18 @@ Localizer::Localizer(gpu::Context& ctx, const HeadSource& source, const Localize
   options_.ransac = query_ransac(options.ransac, source);
   if (source.heads.empty()) fail(ErrorCode::InvalidArgument, "localize: " + source.origin + " holds no head");
   if (height_ < 8) fail(ErrorCode::InvalidArgument, "localize: the query height must be at least 8 rows");
-  net_ = backbone::create_backbone(ctx, source.backbone);
+  // A map with a tuned tail runs the backbone up to the tail and the tail in its heads.
+  backbone::BackboneOptions bo = source.backbone;
+  if (source.heads.front().spec.has_tail()) bo.output = backbone::BackboneOutput::TailPatches;
+  net_ = backbone::create_backbone(ctx, bo);
   // A map's own embedded weights may be rounded to fp16, so their hash is not the mapping one.
   if (source.backbone_hash && !source.embedded_weights && *source.backbone_hash != net_->weights_hash())
     fail(ErrorCode::InvalidArgument, "localize: " + source.origin + " was made with other " + source.backbone.name +
                                          " weights than " + source.backbone.weights + " (weights hash differs)");
   for (const head::HeadParams& h : source.heads) {
-    if (net_->channels() != h.spec.in_channels)
+    if (net_->channels() != h.spec.input_channels())
       fail(ErrorCode::InvalidArgument, "localize: the head of " + source.origin + " takes " +
-                                           std::to_string(h.spec.in_channels) + "-d input but backbone " +
+                                           std::to_string(h.spec.input_channels()) + "-d input but backbone " +
                                            net_->name() + " gives " + std::to_string(net_->channels()));
     heads_.push_back(std::make_unique<HeadInference>(ctx, h));
   }

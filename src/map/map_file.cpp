@@ -63,7 +63,7 @@ std::vector<ClusterViews> decode_views(ByteReader& r) {
 }
 
 bool same_spec(const head::HeadSpec& a, const head::HeadSpec& b) {
-  return a.in_channels == b.in_channels && a.width == b.width && a.blocks == b.blocks &&
+  return a.in_channels == b.in_channels && a.tail_inputs == b.tail_inputs && a.width == b.width && a.blocks == b.blocks &&
          a.homogeneous == b.homogeneous && a.max_scale == b.max_scale && a.min_scale == b.min_scale &&
          a.beta() == b.beta();
 }
@@ -98,10 +98,13 @@ std::string encode_map(const Map& m) {
   hs.f64(spec.max_scale);
   hs.f64(spec.min_scale);
   hs.f64(spec.beta());
+  if (spec.has_tail()) hs.u32(spec.tail_inputs);
 
   storage::ByteWriter w;
   w.raw(kMagic, 8);
-  w.u32(kMapVersion);
+  // The oldest version that holds what this map does: a reader of version 1 reads a map without
+  // a tuned tail, and refuses one with it (naming the version) instead of misreading its layers.
+  w.u32(spec.has_tail() ? kMapVersion : 1);
   w.u32(uint32_t(2 + m.clusters.size() + (m.embedded_backbone ? 1 : 0) + (m.views.empty() ? 0 : 1)));
   section(w, kMeta, meta.bytes());
   section(w, kHead, hs.bytes());
@@ -173,6 +176,8 @@ Map decode_map(const std::string& b, const std::string& name) {
       spec.max_scale = sr.f64();
       spec.min_scale = sr.f64();
       spec.beta_override = sr.f64();
+      if (!sr.done()) spec.tail_inputs = sr.u32();  // version 2: a tuned backbone tail
+      if (spec.has_tail() && (version < 2 || spec.tail_inputs > 65536 * 9)) sr.bad("implausible backbone tail");
       if (spec.in_channels == 0 || spec.width == 0 || spec.in_channels > 65536 || spec.width > 65536 ||
           spec.blocks > 64 || !(spec.max_scale > 0) || !(spec.min_scale > 0) || !(spec.beta_override > 0))
         sr.bad("implausible head configuration");

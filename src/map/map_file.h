@@ -22,7 +22,9 @@
 
 namespace focustune::map {
 
-constexpr uint32_t kMapVersion = 1;
+// The newest version this reader knows. 2 adds a tuned backbone tail to the head (map
+// --tune-backbone); maps without one are still written as version 1.
+constexpr uint32_t kMapVersion = 2;
 
 // One cluster's mapping views: the global descriptors (backbone/global_descriptor.h) of its
 // frames, which a query is compared with to choose the heads to run (localize/cluster_selection.h).

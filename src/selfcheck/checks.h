@@ -27,6 +27,7 @@ void check_conv2d(gpu::Context& ctx, Results& out);
 void check_pool_resize(gpu::Context& ctx, Results& out);
 void check_normalize_reduce(gpu::Context& ctx, Results& out);
 void check_copy_window(gpu::Context& ctx, Results& out);
+void check_patches(gpu::Context& ctx, Results& out);
 void check_image_warp(gpu::Context& ctx, Results& out);
 
 // Runs all of the above; a thrown error becomes a failed result for that family.

@@ -12,6 +12,7 @@ Results run_all(gpu::Context& ctx) {
       {"pool_resize", check_pool_resize},
       {"normalize_reduce", check_normalize_reduce},
       {"copy_window", check_copy_window},
+      {"patches", check_patches},
       {"image_warp", check_image_warp},
   };
   Results out;
