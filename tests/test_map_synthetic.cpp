@@ -392,4 +392,53 @@ TEST_F(TinyMapTest, MultiscaleBackboneMapsAndLocalizes) {
   EXPECT_THROW(localize::Localizer(ctx(), source), Error);
 }
 
+// --tune-backbone end to end: the head carries XFeat's fusion.1 and fusion.2 as its tail, started
+// from XFeat's own weights (a peak learning rate of 1e-12 leaves them as they are, to the fp16
+// bit) and moved by training at the default; the map records the setting, is version 2, and the
+// one Localizer runs the backbone up to the tail and localizes with it.
+TEST_F(TinyMapTest, TunedBackboneTailStartsFromXFeatAndLocalizes) {
+  mapping::MapOptions o = tiny_map_options(scene_, weights_);
+  o.training.tune_backbone = true;
+  o.training.max_lr = 1e-12;
+  jobs::map_scene(ctx(), o).mapping;
+  const auto xfeat = io::load_backbone_weights("xfeat", weights_);
+  const backbone::TailWeights tw = backbone::tail_weights("xfeat", *xfeat);
+  map::Map m = map::read_map(o.out);
+  ASSERT_EQ(m.clusters.size(), 1u);
+  const head::HeadSpec& spec = m.clusters[0].spec;
+  EXPECT_EQ(spec.tail_inputs, 576u);
+  EXPECT_EQ(spec.in_channels, 64u);
+  EXPECT_EQ(m.metadata.at("tune_backbone"), "true");
+  EXPECT_EQ(m.clusters[0].layer("tail.0").weight, round_to_half(tw.first));
+  EXPECT_EQ(m.clusters[0].layer("tail.1").bias, round_to_half(tw.second_bias));
+
+  o.training.max_lr = 0.005;
+  jobs::map_scene(ctx(), o).mapping;
+  m = map::read_map(o.out);
+  double moved = 0;
+  const std::vector<float>& w = m.clusters[0].layer("tail.0").weight;
+  for (size_t k = 0; k < w.size(); ++k) moved = std::max(moved, double(std::fabs(w[k] - tw.first[k])));
+  EXPECT_GT(moved, 1e-3) << "training moves the tail";
+
+  localize::HeadSource source = localize::head_source_from_map(o.out);
+  jobs::choose_backbone_weights(source, "", [&] { return weights_; });
+  localize::Localizer localizer(ctx(), source);
+  const scene::Dataset test = io::read_ace_split(scene_.test());
+  ASSERT_FALSE(test.frames.empty());
+  const image::RgbaImage img = io::load_image(test.frames[0].image_path);
+  const localize::Localization l = localizer.localize(img, test.frames[0].intrinsics(img.width, img.height));
+  ASSERT_EQ(l.scene_coordinates.size(), size_t(l.cells_x) * l.cells_y * 3);
+  for (double v : l.scene_coordinates) ASSERT_TRUE(std::isfinite(v));
+  // The untuned map of the same run has no tail and records no such setting.
+  o.training.tune_backbone = false;
+  jobs::map_scene(ctx(), o).mapping;
+  const map::Map plain = map::read_map(o.out);
+  EXPECT_FALSE(plain.clusters[0].spec.has_tail());
+  EXPECT_EQ(plain.metadata.count("tune_backbone"), 0u);
+  // Multi-scale XFeat has no tail to tune (nor has ACE's encoder): the run says so before filling.
+  o.training.tune_backbone = true;
+  o.backbone.name = "xfeat-multiscale";
+  EXPECT_THROW(jobs::map_scene(ctx(), o), Error);
+}
+
 }  // namespace focustune::test

@@ -34,7 +34,8 @@ source tools/redkitchen_budgets.sh
 # fast-aughalf move the augmentation's scale and in-plane rotation ranges, ACE's 2/3-3/2 and 15
 # degrees, both ways;
 # fast-warmup0.1 and fast-warmup0.5 peak the one-cycle schedule at 10% and 50% of the steps
-# instead of ACE's 30%)
+# instead of ACE's 30%; fast-tune trains XFeat's last two layers with the head, issue 24's
+# backbone fine-tuning)
 RUNS=$(cat <<'LIST'
 ci|ci|
 uniform|ci|--sampling uniform
@@ -70,6 +71,7 @@ fast-noaug|fast|--scale-min 1 --scale-max 1 --angle-max 0
 fast-aughalf|fast|--scale-min 0.8 --scale-max 1.25 --angle-max 7.5
 fast-warmup0.1|fast|--warmup 0.1
 fast-warmup0.5|fast|--warmup 0.5
+fast-tune|fast|--tune-backbone
 LIST
 )
 
@@ -79,9 +81,13 @@ merge_args() {
   local -A value
   local -a order words
   read -r -a words <<< "$1 $2"
-  for ((i = 0; i < ${#words[@]}; i += 2)); do
-    [[ -v "value[${words[i]}]" ]] || order+=("${words[i]}")
-    value[${words[i]}]=${words[i + 1]}
+  local f v
+  for ((i = 0; i < ${#words[@]}; )); do
+    # A switch (--tune-backbone) stands alone: no value follows it.
+    f=${words[i]} v=
+    if ((i + 1 < ${#words[@]})) && [[ ${words[i + 1]} != --* ]]; then v=${words[i + 1]}; ((i += 2)); else ((i += 1)); fi
+    [[ -v "value[$f]" ]] || order+=("$f")
+    value[$f]=$v
   done
   for f in "${order[@]}"; do printf '%s %s ' "$f" "${value[$f]}"; done
 }

@@ -30,6 +30,9 @@ int cmd_info(const GlobalOptions&, const std::string& path) {
   std::printf("head           %u -> %u%s, %u residual block(s), %s output, %zu parameters per head (fp16)\n",
               s.in_channels, s.width, s.has_skip_projection() ? " (projected skip)" : "", s.blocks,
               s.homogeneous ? "homogeneous" : "3-d", m.clusters[0].parameter_count());
+  if (s.has_tail())
+    std::printf("               tuned backbone tail in front: %u -> %u -> %u (tail.0, tail.1)\n", s.tail_inputs,
+                s.in_channels, s.in_channels);
   if (s.homogeneous)
     std::printf("               scale clamp [%g, %g], softplus beta %.6g\n", s.min_scale, s.max_scale, s.beta());
   std::printf("clusters       %zu\n", m.clusters.size());

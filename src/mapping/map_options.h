@@ -39,6 +39,10 @@ struct TrainingOptions {
   uint32_t batch = 5120;                     // capped at the buffer's size
   double max_lr = train::OneCycle{}.max_lr;  // the one-cycle schedule's peak
   double warmup = train::OneCycle{}.pct_start;  // the share of the steps before the peak
+  // Train the backbone's last two layers (XFeat's fusion.1 and fusion.2) with each head, from
+  // XFeat's weights: the buffer holds fusion.0's 3x3 patches (576 values an instance, 9x the
+  // descriptors') and the map stores the tuned layers as its heads' tail (head/head_spec.h).
+  bool tune_backbone = false;
 
   train::OneCycle schedule() const {
     train::OneCycle c;

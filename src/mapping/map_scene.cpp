@@ -166,7 +166,15 @@ MappedScene map_scene(gpu::Context& ctx, const MapInputs& in, const MapOptions& 
   MapStats st;
   const auto t_fill = SteadyClock::now();
   for (uint32_t c : mapped) st.images += in.clustering.sizes[c];
-  const std::unique_ptr<backbone::Backbone> net = backbone::create_backbone(ctx, o.backbone);
+  // Tuning the tail: the buffer holds what the tail reads, and each head starts its tail from the
+  // backbone's own layers.
+  backbone::BackboneOptions bo = o.backbone;
+  std::optional<backbone::TailWeights> tail;
+  if (o.training.tune_backbone) {
+    bo.output = backbone::BackboneOutput::TailPatches;
+    tail = backbone::tail_weights(o.backbone.name, *o.backbone.in_memory);
+  }
+  const std::unique_ptr<backbone::Backbone> net = backbone::create_backbone(ctx, bo);
   std::optional<FocusSeeds> seeds;
   if (in.model) seeds.emplace(ctx, *in.model);
   const std::optional<MapCheckpoint> resumed = read_resume_checkpoint(o.checkpoint);
@@ -189,7 +197,8 @@ MappedScene map_scene(gpu::Context& ctx, const MapInputs& in, const MapOptions& 
   std::vector<records::TrainingRow> curve;
   const bool rows = observer && observer->wants_training_rows();
   const TrainedHeads trained =
-      train_heads(ctx, buffers, mapped, in.clustering, o.training, o.seed, checkpoints, monitor, rows ? &curve : nullptr);
+      train_heads(ctx, buffers, mapped, in.clustering, o.training, o.seed, checkpoints, monitor, rows ? &curve : nullptr,
+                  tail ? &*tail : nullptr);
   add_training_stats(st, trained, mapped, in, buffers);
   MappedScene out;
   const PartRecord part{in.plan_id, o.part.cluster, ctx.info().name + " (" + ctx.info().driver_info + ")"};

@@ -109,6 +109,12 @@ void describe_training(std::vector<MapSetting>& s) {
                                  "max-lr / 25 to max-lr, before annealing to max-lr / 250000",
                                  kShapes)
                   .applying_if([](const MapOptions& o) { return o.training.warmup != train::OneCycle{}.pct_start; }));
+  // Recorded only when set, so maps and checkpoints without it read as before.
+  s.push_back(flag<MapOptions>("tune_backbone", FT_SETTING_FIELD(training.tune_backbone),
+                               "Train XFeat's last two layers (fusion.1, fusion.2) with the head, per scene: the "
+                               "buffer holds 9x the values an instance and training steps cost about a fifth more",
+                               kShapes)
+                  .applying_if([](const MapOptions& o) { return o.training.tune_backbone; }));
   s.push_back(count<MapOptions>("seed", FT_SETTING_FIELD(seed), 0, kNoMax, "Seed of every random choice", kShapes));
 }
 

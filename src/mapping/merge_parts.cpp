@@ -87,9 +87,10 @@ void check_same_as(const NamedPart& p, const NamedPart& first) {
   };
   if (embedded(a) != embedded(b)) differs("embedded backbone", embedded(a), embedded(b));
   const head::HeadSpec &s = a.clusters[0].spec, &t = b.clusters[0].spec;
-  if (s.in_channels != t.in_channels || s.width != t.width || s.blocks != t.blocks || s.homogeneous != t.homogeneous)
-    differs("head", std::to_string(s.in_channels) + "->" + std::to_string(s.width),
-            std::to_string(t.in_channels) + "->" + std::to_string(t.width));
+  if (s.in_channels != t.in_channels || s.tail_inputs != t.tail_inputs || s.width != t.width || s.blocks != t.blocks ||
+      s.homogeneous != t.homogeneous)
+    differs("head", std::to_string(s.input_channels()) + "->" + std::to_string(s.width),
+            std::to_string(t.input_channels()) + "->" + std::to_string(t.width));
   // The batch is each head's own (at most its buffer); the map records the last head's.
   std::map<std::string, std::string> x = settings_of(p), y = settings_of(first);
   x.erase("batch");

@@ -90,9 +90,17 @@ TrainedHead train_head(HeadRun& run, const TrainingBuffer& buffer, uint32_t slot
 TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, const std::vector<uint32_t>& clusters,
                          const Clustering& clustering,
                          const TrainingOptions& training, uint64_t seed, TrainingCheckpoints& checkpoints,
-                         const MapMonitor& monitor, std::vector<records::TrainingRow>* curve) {
+                         const MapMonitor& monitor, std::vector<records::TrainingRow>* curve,
+                         const backbone::TailWeights* tail) {
   head::HeadSpec spec;
   spec.in_channels = buffers.at(0)->channels();
+  if (tail) {
+    spec.in_channels = tail->channels;
+    spec.tail_inputs = tail->inputs;
+    if (buffers.at(0)->channels() != tail->inputs)
+      fail(ErrorCode::Internal, "training: the buffer holds " + std::to_string(buffers.at(0)->channels()) +
+                                    " values an instance, the tail reads " + std::to_string(tail->inputs));
+  }
   spec.width = training.head_width;
   HeadRun run{ctx, training, seed, uint32_t(clustering.means.size()), checkpoints, monitor, curve};
   std::vector<uint64_t> iterations;
@@ -104,6 +112,7 @@ TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, cons
   for (uint32_t k = 0; k < buffers.size(); ++k) {
     const uint32_t c = clusters.at(k);
     head::HeadParams init = head::init_head(spec, seed + c);
+    if (tail) head::set_tail(init, tail->first, tail->first_bias, tail->second, tail->second_bias);
     init.mean = clustering.means[c];
     out.heads.push_back(train_head(run, *buffers[k], k, c, init, iterations[k]));
   }

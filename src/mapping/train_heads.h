@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "backbone/backbone.h"
 #include "gpu/context.h"
 #include "mapping/clusters.h"
 #include "mapping/map_monitor.h"
@@ -28,10 +29,13 @@ struct TrainedHeads {
 // when a checkpoint's heads do not fit this training; Error(InvalidArgument) when a head's
 // weights overflowed (its checkpoint is removed: it holds the same weights).
 // buffers[k] belongs to cluster clusters[k] (all of them, or a plan's part): its init, shuffle
-// and mean are that cluster's, whatever else the run trains.
+// and mean are that cluster's, whatever else the run trains. `tail` (with
+// training.tune_backbone): the backbone's layers each head's tail starts from; the buffers then
+// hold the tail's inputs.
 TrainedHeads train_heads(gpu::Context& ctx, const TrainingBuffers& buffers, const std::vector<uint32_t>& clusters,
                          const Clustering& clustering,
                          const TrainingOptions& training, uint64_t seed, TrainingCheckpoints& checkpoints,
-                         const MapMonitor& monitor, std::vector<records::TrainingRow>* curve);
+                         const MapMonitor& monitor, std::vector<records::TrainingRow>* curve,
+                         const backbone::TailWeights* tail = nullptr);
 
 }  // namespace focustune::mapping

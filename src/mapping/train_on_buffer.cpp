@@ -120,8 +120,8 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
   if (buffer.size() == 0) fail(ErrorCode::InvalidArgument, "training: the buffer is empty");
   if (o.training.batch == 0 || o.training.epochs == 0)
     fail(ErrorCode::InvalidArgument, "training: batch and epochs must be positive");
-  if (init.spec.in_channels != buffer.channels())
-    fail(ErrorCode::InvalidArgument, "training: the head takes " + std::to_string(init.spec.in_channels) +
+  if (init.spec.input_channels() != buffer.channels())
+    fail(ErrorCode::InvalidArgument, "training: the head takes " + std::to_string(init.spec.input_channels()) +
                                          " channels, the buffer holds " + std::to_string(buffer.channels()));
   TrainedHead out;
   const uint32_t size = static_cast<uint32_t>(buffer.size());
