@@ -79,8 +79,9 @@ TEST(MapSettings, EveryMemberOfMapOptionsIsDescribedOnce) {
   // stop_requested, on_resume), which are not settings.
   EXPECT_EQ(member_count<MapOptions>(), settings_under("") + 9 + 3);
   EXPECT_EQ(member_count<mapping::InputOptions>(), settings_under("input"));
-  // + in_memory: weights handed over in memory (a map's embedded copy), not a setting.
-  EXPECT_EQ(member_count<backbone::BackboneOptions>(), settings_under("backbone") + 1);
+  // + in_memory: weights handed over in memory (a map's embedded copy), not a setting; + output:
+  // what the mapping asks of the backbone (training.tune_backbone decides it).
+  EXPECT_EQ(member_count<backbone::BackboneOptions>(), settings_under("backbone") + 2);
   EXPECT_EQ(member_count<mapping::SamplingOptions>(), settings_under("sampling"));
   EXPECT_EQ(member_count<mapping::FillOptions>(), settings_under("fill") + 1);  // + augmentation
   EXPECT_EQ(member_count<image::AugmentationRanges>(), settings_under("fill.augmentation"));
