@@ -5,7 +5,8 @@
 //   p <- p - lr / (1 - b1^t) * m / (sqrt(v) / sqrt(1 - b2^t) + eps)
 // The host folds the learning rate and the bias corrections into `decay`, `step_size` and
 // `inv_sqrt_c2` (computed in double), so the kernel needs no step count. adamw_q4 takes a quad of
-// parameters per invocation (see relu_backward.comp).
+// parameters per invocation (see relu_backward.comp). A dispatch may update a part of the vector
+// (`first`, `n`): a tuned backbone tail steps at its own learning rate.
 //! variant adamw:
 //! variant adamw_q4: QUADS
 #extension GL_GOOGLE_include_directive : require
@@ -20,8 +21,9 @@ layout(std430, binding = 3) readonly buffer G { F32_Q grad[]; };
 #include "push_constants/adamw.h"
 
 void main() {
-  const uint i = flat_invocation_index();
-  if (i >= p.n) return;
+  const uint k = flat_invocation_index();
+  if (k >= p.n) return;
+  const uint i = p.first + k;
   const F32_Q g = grad[i];
   const F32_Q m = p.beta1 * m1[i] + (1.0 - p.beta1) * g;
   const F32_Q v = p.beta2 * m2[i] + (1.0 - p.beta2) * g * g;

@@ -126,6 +126,7 @@ RefGradients ref_gradients(const head::HeadParams& p, const HostBatch& h, uint32
 struct RefOptimiser {
   head::HeadParams params;
   std::vector<std::vector<double>> p, m, v;  // 2 per layer
+  double tail_lr_scale = 1;                  // the learning rate of tail.0 and tail.1, relative
 
   explicit RefOptimiser(const head::HeadParams& init) : params(init) {
     for (const head::Layer& l : init.layers)
@@ -138,8 +139,9 @@ struct RefOptimiser {
   void step(const HostBatch& h, uint32_t batch, uint64_t it, uint64_t total) {
     const RefGradients g = ref_gradients(params, h, batch, it, total);
     train::AdamWOptions o;
-    o.lr = train::one_cycle_lr(it, total);
+    const double lr = train::one_cycle_lr(it, total);
     for (size_t i = 0; i < params.layers.size(); ++i) {
+      o.lr = i < params.spec.tail_layers() ? lr * tail_lr_scale : lr;
       cpu_reference::adamw_step(p[2 * i], m[2 * i], v[2 * i], g.grads.weight[i], it + 1, o);
       cpu_reference::adamw_step(p[2 * i + 1], m[2 * i + 1], v[2 * i + 1], g.grads.bias[i], it + 1, o);
       head::Layer& l = params.layers[i];
@@ -482,5 +484,39 @@ TEST_P(GatherBatchTest, CopiesRowsAndTargetsExactly) {
 
 INSTANTIATE_TEST_SUITE_P(Types, GatherBatchTest, ::testing::Values(DType::F32, DType::F16),
                          [](const ::testing::TestParamInfo<DType>& info) { return nn::dtype_suffix(info.param); });
+
+// A tail at a tenth of the head's learning rate (map --tune-lr-scale): its parameters are a
+// separate AdamW group, the head's step as at scale 1. At 0 the tail's weights stay put but for
+// the weight decay of a zero rate, i.e. exactly.
+TEST_F(HeadTrainingDeterminism, TailStepsAtItsOwnLearningRate) {
+  const Case c{5, 8, true, 37, DType::F32, 0, 1e-4, 45};
+  const head::HeadParams head = make_head(c, 12);
+  const HostBatch h = make_batch(c, 22);
+  DeviceBatch d = upload_batch(ctx(), h, c);
+  for (double scale : {0.1, 0.0}) {
+    train::HeadTrainerOptions o;
+    o.max_batch = c.batch;
+    o.tail_lr_scale = scale;
+    train::HeadTrainer trainer(ctx(), head, o);
+    RefOptimiser ref(head);
+    ref.tail_lr_scale = scale;
+    for (uint64_t it = 0; it < 3; ++it) {
+      gpu::Stream s(ctx());
+      trainer.step(s, d.batch, it, 10);
+      s.submit();
+      ref.step(h, c.batch, it, 10);
+    }
+    const head::HeadParams got = trainer.download_params();
+    for (size_t i = 0; i < head.layers.size(); ++i) {
+      EXPECT_LE(scaled_error(got.layers[i].weight, ref.p[2 * i]), c.step_tolerance) << head.layers[i].name << " at " << scale;
+      EXPECT_LE(scaled_error(got.layers[i].bias, ref.p[2 * i + 1]), c.step_tolerance) << head.layers[i].name << " at " << scale;
+    }
+    if (scale == 0) {
+      EXPECT_EQ(got.layers[0].weight, head.layers[0].weight);
+      EXPECT_EQ(got.layers[1].bias, head.layers[1].bias);
+      EXPECT_NE(got.layers[2].weight, head.layers[2].weight);
+    }
+  }
+}
 
 }  // namespace focustune::test

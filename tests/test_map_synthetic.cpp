@@ -409,6 +409,7 @@ TEST_F(TinyMapTest, TunedBackboneTailStartsFromXFeatAndLocalizes) {
   EXPECT_EQ(spec.tail_inputs, 576u);
   EXPECT_EQ(spec.in_channels, 64u);
   EXPECT_EQ(m.metadata.at("tune_backbone"), "true");
+  EXPECT_EQ(m.metadata.at("tune_lr_scale"), "0.1");
   EXPECT_EQ(m.clusters[0].layer("tail.0").weight, round_to_half(tw.first));
   EXPECT_EQ(m.clusters[0].layer("tail.1").bias, round_to_half(tw.second_bias));
 
@@ -435,6 +436,7 @@ TEST_F(TinyMapTest, TunedBackboneTailStartsFromXFeatAndLocalizes) {
   const map::Map plain = map::read_map(o.out);
   EXPECT_FALSE(plain.clusters[0].spec.has_tail());
   EXPECT_EQ(plain.metadata.count("tune_backbone"), 0u);
+  EXPECT_EQ(plain.metadata.count("tune_lr_scale"), 0u);
   // Multi-scale XFeat has no tail to tune (nor has ACE's encoder): the run says so before filling.
   o.training.tune_backbone = true;
   o.backbone.name = "xfeat-multiscale";

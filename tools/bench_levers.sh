@@ -34,8 +34,8 @@ source tools/redkitchen_budgets.sh
 # fast-aughalf move the augmentation's scale and in-plane rotation ranges, ACE's 2/3-3/2 and 15
 # degrees, both ways;
 # fast-warmup0.1 and fast-warmup0.5 peak the one-cycle schedule at 10% and 50% of the steps
-# instead of ACE's 30%; fast-tune trains XFeat's last two layers with the head, issue 24's
-# backbone fine-tuning)
+# instead of ACE's 30%; fast-tune trains XFeat's last two layers with the head at a tenth of its
+# learning rate, issue 24's backbone fine-tuning, fast-tune-lr1 at the head's own)
 RUNS=$(cat <<'LIST'
 ci|ci|
 uniform|ci|--sampling uniform
@@ -72,6 +72,7 @@ fast-aughalf|fast|--scale-min 0.8 --scale-max 1.25 --angle-max 7.5
 fast-warmup0.1|fast|--warmup 0.1
 fast-warmup0.5|fast|--warmup 0.5
 fast-tune|fast|--tune-backbone
+fast-tune-lr1|fast|--tune-backbone --tune-lr-scale 1
 LIST
 )
 

@@ -43,6 +43,8 @@ struct TrainingOptions {
   // XFeat's weights: the buffer holds fusion.0's 3x3 patches (576 values an instance, 9x the
   // descriptors') and the map stores the tuned layers as its heads' tail (head/head_spec.h).
   bool tune_backbone = false;
+  // Their learning rate as a share of the head's (the same schedule, scaled).
+  double tune_lr_scale = 0.1;
 
   train::OneCycle schedule() const {
     train::OneCycle c;

@@ -115,6 +115,11 @@ void describe_training(std::vector<MapSetting>& s) {
                                "buffer holds 9x the values an instance and training steps cost about a fifth more",
                                kShapes)
                   .applying_if([](const MapOptions& o) { return o.training.tune_backbone; }));
+  s.push_back(number<MapOptions>("tune_lr_scale", FT_SETTING_FIELD(training.tune_lr_scale), 0, 1e3, false,
+                                 "With --tune-backbone: the tuned layers' learning rate (and so their weight decay) "
+                                 "as a share of the head's",
+                                 kShapes)
+                  .applying_if([](const MapOptions& o) { return o.training.tune_backbone; }));
   s.push_back(count<MapOptions>("seed", FT_SETTING_FIELD(seed), 0, kNoMax, "Seed of every random choice", kShapes));
 }
 

@@ -134,6 +134,7 @@ TrainedHead train_on_buffer(gpu::Context& ctx, const TrainingBuffer& buffer, con
   train::HeadTrainerOptions topt;
   topt.max_batch = batch;
   topt.lr = o.training.schedule();
+  topt.tail_lr_scale = o.training.tune_lr_scale;
   train::HeadTrainer trainer(ctx, init, topt);
   TrainingHistory history = start_training(trainer, o, total);
   const auto save = [&] {

@@ -343,18 +343,32 @@ void HeadTrainer::record_gradients(gpu::Stream& s, const HeadBatch& batch, uint6
 void HeadTrainer::record_update(gpu::Stream& s, uint64_t iteration, uint64_t total) {
   using Push = push_constants::AdamWPush;
   const AdamWOptions& o = options_.adamw;
-  const double lr = one_cycle_lr(iteration, total, options_.lr);
   const double t = double(iteration + 1);
   const double c1 = 1 - std::pow(o.beta1, t), c2 = 1 - std::pow(o.beta2, t);
-  const uint32_t q = nn::quad_width(total_);
-  const uint32_t n = static_cast<uint32_t>(total_ / q);
-  const Push push{n,           float(1 - lr * o.weight_decay), float(o.beta1), float(o.beta2), float(lr / c1),
-                  float(1 / std::sqrt(c2)), float(o.eps)};
   const uint32_t local = nn::local_size_1d(ctx_);
-  const gpu::Pipeline& p = ctx_.pipeline({nn::quad_variant("adamw", q), {local, 1, 1}, {}, 0, 4, sizeof(Push)});
-  // 13 FLOPs a parameter: the two moments (7) and the decayed, normalised step (6, the sqrt as one).
-  s.dispatch(p, {gpu::inout(params_), gpu::inout(m_), gpu::inout(v_), gpu::in(grads_)}, push,
-             gpu::fold_groups(nn::ceil_div(n, local), ctx_), gpu::Work{13.0 * double(total_)});
+  // Parameters [first, first + count) at learning rate lr (a PyTorch parameter group).
+  const auto update = [&](uint64_t first, uint64_t count, double lr) {
+    if (count == 0) return;
+    const uint32_t q = nn::quad_width(count, first);
+    const uint32_t n = static_cast<uint32_t>(count / q);
+    const Push push{n,
+                    static_cast<uint32_t>(first / q),
+                    float(1 - lr * o.weight_decay),
+                    float(o.beta1),
+                    float(o.beta2),
+                    float(lr / c1),
+                    float(1 / std::sqrt(c2)),
+                    float(o.eps)};
+    const gpu::Pipeline& p = ctx_.pipeline({nn::quad_variant("adamw", q), {local, 1, 1}, {}, 0, 4, sizeof(Push)});
+    // 13 FLOPs a parameter: the two moments (7) and the decayed, normalised step (6, the sqrt as one).
+    s.dispatch(p, {gpu::inout(params_), gpu::inout(m_), gpu::inout(v_), gpu::in(grads_)}, push,
+               gpu::fold_groups(nn::ceil_div(n, local), ctx_), gpu::Work{13.0 * double(count)});
+  };
+  const double lr = one_cycle_lr(iteration, total, options_.lr);
+  // A tail's layers come first in the flat layout; they step at their own rate when it differs.
+  const uint64_t tail = options_.tail_lr_scale != 1 && init_.spec.has_tail() ? slots_[2].weight : 0;
+  update(0, tail, lr * options_.tail_lr_scale);
+  update(tail, total_ - tail, lr);
 }
 
 void HeadTrainer::step(gpu::Stream& s, const HeadBatch& batch, uint64_t iteration, uint64_t total) {

@@ -62,6 +62,9 @@ struct HeadTrainerOptions {
   AdamWOptions adamw;  // its lr is ignored: the one-cycle schedule sets it
   LossConstants loss;
   double soft_clamp = 50, soft_clamp_min = 1;  // dyntanh width from 51 px down to 1 px
+  // A backbone tail's learning rate (and so its weight decay) as a share of the head's: pretrained
+  // layers are tuned, not learnt anew.
+  double tail_lr_scale = 1;
 };
 
 struct HeadStepStats {

@@ -5,6 +5,7 @@
 
 FT_PUSH_CONSTANTS(AdamWPush)
   FT_UINT(n)  // parameters, or quads in adamw_q4
+  FT_UINT(first)  // where they start in all four buffers, in the same units
   FT_FLOAT(decay)        // 1 - lr * weight_decay
   FT_FLOAT(beta1) FT_FLOAT(beta2)
   FT_FLOAT(step_size)    // lr / (1 - beta1^t)
