@@ -368,6 +368,20 @@ TEST_F(TinyMapTest, OverflowingTrainingFailsTheCommandAndSaysWhy) {
   EXPECT_NE(read_bytes(json).find("\"diverged\": false"), std::string::npos) << read_bytes(json);
 }
 
+// The first test frame of the tiny scene localized with `source`: every cell gets a finite
+// scene coordinate.
+static void expect_first_test_frame_localizes(gpu::Context& ctx, const SyntheticScene& scene,
+                                              const localize::HeadSource& source) {
+  localize::Localizer localizer(ctx, source);
+  const scene::Dataset test = io::read_ace_split(scene.test());
+  ASSERT_FALSE(test.frames.empty());
+  const image::RgbaImage img = io::load_image(test.frames[0].image_path);
+  const localize::Localization l = localizer.localize(img, test.frames[0].intrinsics(img.width, img.height));
+  ASSERT_EQ(l.scene_coordinates.size(), size_t(l.cells_x) * l.cells_y * 3);
+  EXPECT_GT(l.cells_x * l.cells_y, 0u);
+  for (double v : l.scene_coordinates) ASSERT_TRUE(std::isfinite(v));
+}
+
 // The multi-scale XFeat backbone end to end: the map records it, its head takes 192 channels,
 // and the one Localizer builds the same backbone from the map and localizes with it.
 TEST_F(TinyMapTest, MultiscaleBackboneMapsAndLocalizes) {
@@ -379,14 +393,7 @@ TEST_F(TinyMapTest, MultiscaleBackboneMapsAndLocalizes) {
   EXPECT_EQ(m.clusters.at(0).spec.in_channels, 192u);
   localize::HeadSource source = localize::head_source_from_map(o.out);
   jobs::choose_backbone_weights(source, "", [&] { return weights_; });
-  localize::Localizer localizer(ctx(), source);
-  const scene::Dataset test = io::read_ace_split(scene_.test());
-  ASSERT_FALSE(test.frames.empty());
-  const image::RgbaImage img = io::load_image(test.frames[0].image_path);
-  const localize::Localization l = localizer.localize(img, test.frames[0].intrinsics(img.width, img.height));
-  ASSERT_EQ(l.scene_coordinates.size(), size_t(l.cells_x) * l.cells_y * 3);
-  EXPECT_GT(l.cells_x * l.cells_y, 0u);
-  for (double v : l.scene_coordinates) ASSERT_TRUE(std::isfinite(v));
+  expect_first_test_frame_localizes(ctx(), scene_, source);
   // The plain XFeat backbone's 64-d features do not fit this head.
   source.backbone.name = "xfeat";
   EXPECT_THROW(localize::Localizer(ctx(), source), Error);
@@ -423,13 +430,7 @@ TEST_F(TinyMapTest, TunedBackboneTailStartsFromXFeatAndLocalizes) {
 
   localize::HeadSource source = localize::head_source_from_map(o.out);
   jobs::choose_backbone_weights(source, "", [&] { return weights_; });
-  localize::Localizer localizer(ctx(), source);
-  const scene::Dataset test = io::read_ace_split(scene_.test());
-  ASSERT_FALSE(test.frames.empty());
-  const image::RgbaImage img = io::load_image(test.frames[0].image_path);
-  const localize::Localization l = localizer.localize(img, test.frames[0].intrinsics(img.width, img.height));
-  ASSERT_EQ(l.scene_coordinates.size(), size_t(l.cells_x) * l.cells_y * 3);
-  for (double v : l.scene_coordinates) ASSERT_TRUE(std::isfinite(v));
+  expect_first_test_frame_localizes(ctx(), scene_, source);
   // The untuned map of the same run has no tail and records no such setting.
   o.training.tune_backbone = false;
   jobs::map_scene(ctx(), o).mapping;

@@ -35,7 +35,8 @@ source tools/redkitchen_budgets.sh
 # degrees, both ways;
 # fast-warmup0.1 and fast-warmup0.5 peak the one-cycle schedule at 10% and 50% of the steps
 # instead of ACE's 30%; fast-tune trains XFeat's last two layers with the head at a tenth of its
-# learning rate, issue 24's backbone fine-tuning, fast-tune-lr1 at the head's own)
+# learning rate, issue 24's backbone fine-tuning, fast-tune-lr1 and fast-tune-lr0.01 at the
+# head's own and a hundredth of it)
 RUNS=$(cat <<'LIST'
 ci|ci|
 uniform|ci|--sampling uniform
@@ -73,6 +74,7 @@ fast-warmup0.1|fast|--warmup 0.1
 fast-warmup0.5|fast|--warmup 0.5
 fast-tune|fast|--tune-backbone
 fast-tune-lr1|fast|--tune-backbone --tune-lr-scale 1
+fast-tune-lr0.01|fast|--tune-backbone --tune-lr-scale 0.01
 LIST
 )
 
