@@ -20,6 +20,15 @@ const std::string& weights_help() {
 
 uint64_t weights_hash(const weights::BackboneWeights& w) { return layers_hash(w.layers); }
 
+namespace {
+
+void refuse_without_tail(const std::string& name) {
+  if (name != "xfeat")
+    fail(ErrorCode::Unsupported, "backbone '" + name + "' has no tail to tune (only xfeat: its fusion.1 and fusion.2)");
+}
+
+}  // namespace
+
 std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptions& o) {
   if (!weights::is_xfeat(o.name) && o.name != "ace")
     fail(ErrorCode::InvalidArgument, "unknown backbone '" + o.name + "' (expected " + or_list(weights::backbone_names()) + ")");
@@ -30,7 +39,7 @@ std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptio
   weights::check_architecture(o.name, *w, o.weights);
   const nn::DType activations = nn::storage_type(o.precision, ctx);
   if (o.output == BackboneOutput::TailPatches) {
-    tail_weights(o.name, *w);  // refuses backbones without one
+    refuse_without_tail(o.name);
     return create_xfeat(ctx, *w, activations, false, BackboneOutput::TailPatches);
   }
   if (weights::is_xfeat(o.name)) return create_xfeat(ctx, *w, activations, o.name == "xfeat-multiscale");
@@ -38,8 +47,7 @@ std::unique_ptr<Backbone> create_backbone(gpu::Context& ctx, const BackboneOptio
 }
 
 TailWeights tail_weights(const std::string& name, const weights::BackboneWeights& w) {
-  if (name != "xfeat")
-    fail(ErrorCode::Unsupported, "backbone '" + name + "' has no tail to tune (only xfeat: its fusion.1 and fusion.2)");
+  refuse_without_tail(name);
   const weights::ConvLayer* first = nullptr;
   const weights::ConvLayer* second = nullptr;
   for (const weights::ConvLayer& l : w.layers) {

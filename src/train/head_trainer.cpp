@@ -366,7 +366,8 @@ void HeadTrainer::record_update(gpu::Stream& s, uint64_t iteration, uint64_t tot
   };
   const double lr = one_cycle_lr(iteration, total, options_.lr);
   // A tail's layers come first in the flat layout; they step at their own rate when it differs.
-  const uint64_t tail = options_.tail_lr_scale != 1 && init_.spec.has_tail() ? slots_[2].weight : 0;
+  const uint64_t tail =
+      options_.tail_lr_scale != 1 && init_.spec.has_tail() ? slots_[init_.spec.tail_layers()].weight : 0;
   update(0, tail, lr * options_.tail_lr_scale);
   update(tail, total_ - tail, lr);
 }
