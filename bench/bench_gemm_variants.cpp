@@ -1,5 +1,6 @@
 // The gemm kernels side by side at the ACE head's shapes, with OpenBLAS in the same run:
-//   focustune_tiled       the SharedTiles kernel at its default tiling
+//   focustune_tiled       the SharedTiles kernel at the tiling of products this size
+//   focustune_default     whatever gemm() picks for the shape (gemm_default_tiling())
 //   focustune_sg<TM>x<TN>s<S>  the Subgroup kernel: TM rows per lane, TN columns, S subgroups
 //                         per work group
 // Shapes: 5120 sampled rows through layers 512 -> 512 and 128 -> 128, in the forms a training step
@@ -28,11 +29,19 @@ const Shape kShapes[] = {
     {"nt_5120x128x128", {nn::GemmForm::NT, 5120, 128, 128, nn::DType::F32, true}},
     {"nn_5120x128x128", {nn::GemmForm::NN, 5120, 128, 128}},
     {"tn_128x128x5120", {nn::GemmForm::TN, 128, 128, 5120}},
+    // The output layer of the `fast` budget's head (batch 1024, width 128, 4 outputs).
+    {"nt_1024x4x128", {nn::GemmForm::NT, 1024, 4, 128, nn::DType::F32, true}},
+    {"nn_1024x128x4", {nn::GemmForm::NN, 1024, 128, 4}},
+    {"tn_4x128x1024", {nn::GemmForm::TN, 4, 128, 1024}},
 };
 
 void run_device(benchmark::State& state, Shape sh, bool subgroup, nn::GemmTiling tiling) {
   gpu::Context& ctx = context();
   const GemmOperands ops(ctx, sh.shape);
+  if (!subgroup && tiling.kernel == nn::GemmKernel::Subgroup) {  // the default's marker
+    time_gemm(state, ctx, ops.args, nullptr);
+    return;
+  }
   if (!subgroup) {
     // The SharedTiles default for products of this size (gemm_default_tiling() may pick Subgroup).
     tiling = nn::GemmTiling{32, 64, 16, 8, 16};
@@ -72,6 +81,11 @@ const bool kRegistered = [] {
     const std::string base = std::string("gemmv_") + sh.name;
     benchmark::RegisterBenchmark((base + "/openblas").c_str(), run_openblas, sh)->UseRealTime()->MinTime(0.5);
     benchmark::RegisterBenchmark((base + "/focustune_tiled").c_str(), run_device, sh, false, nn::GemmTiling{})
+        ->UseRealTime()
+        ->MinTime(0.5);
+    nn::GemmTiling default_marker;
+    default_marker.kernel = nn::GemmKernel::Subgroup;
+    benchmark::RegisterBenchmark((base + "/focustune_default").c_str(), run_device, sh, false, default_marker)
         ->UseRealTime()
         ->MinTime(0.5);
     for (const nn::GemmTiling& t : tilings) {

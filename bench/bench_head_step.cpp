@@ -1,8 +1,9 @@
-// One ACE head training iteration (forward, loss, backward, AdamW) at ACE's batch of 5120 and
-// width 512 with 64-d fp16 features (XFeat's), ours on the Vulkan device against the same step in
-// PyTorch on the CPU of this machine (Debian's python3-torch, an embedded script run through
-// /usr/bin/python3), measured in the same run. Rows "head_step_b5120_w512/focustune" and
-// ".../pytorch"; the GFLOPS counter counts the GEMM work of the step.
+// One ACE head training iteration (forward, loss, backward, AdamW) with 64-d fp16 features
+// (XFeat's), ours on the Vulkan device against the same step in PyTorch on the CPU of this machine
+// (Debian's python3-torch, an embedded script run through /usr/bin/python3), measured in the same
+// run, at two shapes: ACE's batch of 5120 and width 512 ("head_step_b5120_w512/focustune" and
+// ".../pytorch") and the `fast` budget's batch of 1024 and width 128 ("head_step_b1024_w128/...").
+// The GFLOPS counter counts the GEMM work of the step.
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -20,44 +21,50 @@
 namespace focustune::bench {
 namespace {
 
-constexpr uint32_t kBatch = 5120, kIn = 64, kWidth = 512;
+constexpr uint32_t kIn = 64;
 
-head::HeadSpec spec() {
+struct StepShape {
+  uint32_t batch, width;
+  int pytorch_steps;  // timed steps of the PyTorch script
+};
+
+head::HeadSpec spec(const StepShape& sh) {
   head::HeadSpec s;
   s.in_channels = kIn;
-  s.width = kWidth;
+  s.width = sh.width;
   return s;
 }
 
 // Forward 2 B in out per layer; backward a weight-gradient GEMM per layer and a data-gradient
 // GEMM for every layer but those reading the (frozen) features.
-double step_flops() {
+double step_flops(const StepShape& sh) {
   double f = 0;
-  for (const head::Layer& l : head::head_layer_shapes(spec())) {
-    const double one = 2.0 * kBatch * l.in * l.out;
+  for (const head::Layer& l : head::head_layer_shapes(spec(sh))) {
+    const double one = 2.0 * sh.batch * l.in * l.out;
     f += (l.in == kIn) ? 2 * one : 3 * one;
   }
   return f;
 }
 
-void ours(benchmark::State& state) {
+void ours(benchmark::State& state, StepShape sh) {
+  const uint32_t batch = sh.batch;
   gpu::Context& ctx = context();
   if (!ctx.info().storage_16bit) return state.SkipWithError("no 16-bit storage");
-  const head::HeadParams init = head::init_head(spec(), 1);
+  const head::HeadParams init = head::init_head(spec(sh), 1);
   train::HeadTrainerOptions o;
-  o.max_batch = kBatch;
+  o.max_batch = batch;
   train::HeadTrainer trainer(ctx, init, o);
-  gpu::Buffer features = nn::upload_floats(ctx, random_vector(size_t(kBatch) * kIn, 2), nn::DType::F16, "features");
+  gpu::Buffer features = nn::upload_floats(ctx, random_vector(size_t(batch) * kIn, 2), nn::DType::F16, "features");
   // Targets: a pixel (x, y as fp32) and visit row 0 per instance.
-  const std::vector<float> pixels = random_vector(size_t(kBatch) * 2, 3, 0, 480);
+  const std::vector<float> pixels = random_vector(size_t(batch) * 2, 3, 0, 480);
   std::vector<float> targets;
-  for (size_t i = 0; i < kBatch; ++i) targets.insert(targets.end(), {pixels[2 * i], pixels[2 * i + 1], 0.0f});
+  for (size_t i = 0; i < batch; ++i) targets.insert(targets.end(), {pixels[2 * i], pixels[2 * i + 1], 0.0f});
   gpu::Buffer gtargets = nn::upload_floats(ctx, targets, nn::DType::F32, "targets");  // 0.0f is visit 0's bits
   mapping::VisitRecord r{{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 2}, {500, 500, 320, 240}};
   gpu::Buffer table = ctx.create_buffer(sizeof r, "visit table");
   ctx.upload(table, &r, sizeof r);
   train::HeadBatch b;
-  b.size = kBatch;
+  b.size = batch;
   b.features = {&features};
   b.feature_type = nn::DType::F16;
   b.targets = {&gtargets};
@@ -70,13 +77,13 @@ void ours(benchmark::State& state) {
     s.submit();
   }
   ctx.profiler().clear();
+  gpu::Stream s(ctx);  // one stream for all steps, as mapping's training loop holds
   for (auto _ : state) {
-    gpu::Stream s(ctx);
     trainer.step(s, b, it++, 1000);
     s.submit();
   }
   if (ctx.options().profile) ctx.profiler().print(std::cerr);  // FOCUSTUNE_PROFILE=1: where a step goes
-  state.counters["GFLOPS"] = flops_counter(step_flops());
+  state.counters["GFLOPS"] = flops_counter(step_flops(sh));
 }
 
 const char* kScript = R"PY(
@@ -118,15 +125,16 @@ for _ in range(iters): step(50.0)
 print("head_step", (time.time() - t0) / iters * 1000.0)
 )PY";
 
-void pytorch(benchmark::State& state) {
+void pytorch(benchmark::State& state, StepShape sh) {
   char path[] = "/tmp/focustune_bench_head_stepXXXXXX";
   const int fd = mkstemp(path);
   if (fd < 0) return state.SkipWithError("cannot create a temporary file for the PyTorch script");
   const std::string script = kScript;
   const bool written = write(fd, script.data(), script.size()) == ssize_t(script.size());
   close(fd);
-  const std::string cmd = std::string("/usr/bin/python3 ") + path + " " + std::to_string(kBatch) + " " +
-                          std::to_string(kIn) + " " + std::to_string(kWidth) + " 3 2>&1";
+  const std::string cmd = std::string("/usr/bin/python3 ") + path + " " + std::to_string(sh.batch) + " " +
+                          std::to_string(kIn) + " " + std::to_string(sh.width) + " " +
+                          std::to_string(sh.pytorch_steps) + " 2>&1";
   for (auto _ : state) {
     FILE* p = written ? popen(cmd.c_str(), "r") : nullptr;
     char line[512] = {0};
@@ -141,14 +149,20 @@ void pytorch(benchmark::State& state) {
     state.SetIterationTime(ms / 1000.0);
   }
   unlink(path);
-  state.counters["GFLOPS"] = flops_counter(step_flops());
+  state.counters["GFLOPS"] = flops_counter(step_flops(sh));
 }
 
 const bool registered = [] {
   using benchmark::kMillisecond;
-  benchmark::RegisterBenchmark("head_step_b5120_w512/focustune", ours)->Unit(kMillisecond)->UseRealTime()->MinTime(2.0);
-  benchmark::RegisterBenchmark("head_step_b5120_w512/pytorch", pytorch)
-      ->Unit(kMillisecond)->UseManualTime()->Iterations(1);
+  for (const StepShape sh : {StepShape{5120, 512, 3}, StepShape{1024, 128, 50}}) {
+    const std::string name = "head_step_b" + std::to_string(sh.batch) + "_w" + std::to_string(sh.width);
+    benchmark::RegisterBenchmark((name + "/focustune").c_str(), ours, sh)
+        ->Unit(kMillisecond)
+        ->UseRealTime()
+        ->MinTime(2.0);
+    benchmark::RegisterBenchmark((name + "/pytorch").c_str(), pytorch, sh)
+        ->Unit(kMillisecond)->UseManualTime()->Iterations(1);
+  }
   return true;
 }();
 

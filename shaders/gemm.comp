@@ -4,7 +4,11 @@
 //   NT: A[M,K]   B[N,K]^T  (forward, Y = X W^T, as PyTorch's Linear)
 //   TN: A[K,M]^T B[K,N]    (weight gradient, dW = dY^T X)
 // epilogue(v) = relu?(v + bias[n]); with `accumulate` the result is added to C (gradient
-// accumulation). Row-major views with row strides lda, ldb, ldc in elements.
+// accumulation). Row-major views with row strides lda, ldb, ldc in elements. With `row_sums` the
+// kernel also writes s[m] = sum_k op(A)[m,k] (added to s with `accumulate`): for a weight
+// gradient that is the bias gradient, sum over the batch of dY, which then costs no pass of its
+// own. They are written through C's binding (from element sums_first), so that the kernel stays
+// within the 4 storage buffers every Vulkan device offers.
 //
 // Same structure as conv2d_gemm.comp: each K step stages a BK x BM slice of op(A) and a BK x BN
 // slice of op(B) in shared memory, stored [k][quad of m or n] so the inner loop reads vec4s, and
@@ -103,6 +107,11 @@ void main() {
   vec4 acc[TM][TN4];
   for (uint i = 0; i < TM; ++i)
     for (uint j = 0; j < TN4; ++j) acc[i][j] = vec4(0.0);
+  // The row sums: each row once, by the first column of invocations of the first column tile,
+  // in order of k like the products (every kernel and staging path gives the same bits).
+  const bool sums_here = p.row_sums != 0u && tile_n == 0u && tx == 0u;
+  float rs[TM];
+  for (uint i = 0; i < TM; ++i) rs[i] = 0.0;
 
   for (uint k0 = 0; k0 < p.k; k0 += BK) {
     if (A_KQ) {
@@ -183,6 +192,8 @@ void main() {
         vec4 av[TM4], bv[TN4];
         for (uint i = 0; i < TM4; ++i) av[i] = sA[kk * AS4 + i * TY + ty];
         for (uint j = 0; j < TN4; ++j) bv[j] = sB[kk * BN4 + j * TX + tx];
+        if (sums_here)
+          for (uint i = 0; i < TM; ++i) rs[i] += av[i / 4][i % 4];
         for (uint i = 0; i < TM; ++i)
           for (uint j = 0; j < TN4; ++j) acc[i][j] = fma(vec4(av[i / 4][i % 4]), bv[j], acc[i][j]);
       }
@@ -210,6 +221,8 @@ void main() {
           }
         }
       }
+      if (sums_here)
+        for (uint i = 0; i < TM; ++i) rs[i] = (((rs[i] + af[0][i]) + af[1][i]) + af[2][i]) + af[3][i];
       for (uint q = 0; q < 4; ++q)
         for (uint i = 0; i < TM; ++i)
           for (uint j = 0; j < TN4; ++j)
@@ -223,6 +236,11 @@ void main() {
   for (uint i = 0; i < TM; ++i) {
     const uint m = m0 + ((i / 4) * TY + ty) * 4 + i % 4;
     if (m >= p.m) continue;
+    if (sums_here) {
+      float s = rs[i];
+      if (p.accumulate != 0u) s += c[p.sums_first + m];
+      c[p.sums_first + m] = s;
+    }
     for (uint j = 0; j < TN4; ++j)
       for (uint q = 0; q < 4; ++q) {
         const uint n = n0 + (j * TX + tx) * 4 + q;

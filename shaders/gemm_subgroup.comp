@@ -1,5 +1,5 @@
 #version 450
-// The dense products of gemm.comp (same forms, epilogue and push constants; see there), laid out
+// The dense products of gemm.comp (same forms, epilogue, row sums and push constants; see there), laid out
 // for CPU Vulkan drivers such as lavapipe, where a subgroup is one SIMD register of lanes and every
 // storage or shared-memory access becomes a loop over the lanes with a bounds check per lane
 // (two orders of magnitude dearer than an FMA), while moving a value between lanes is one
@@ -81,6 +81,11 @@ void main() {
   float acc[TM][TN];
   [[unroll]] for (uint i = 0; i < TM; ++i)
     [[unroll]] for (uint j = 0; j < TN; ++j) acc[i][j] = 0.0;
+  // The row sums, by the tiles of the first column block (subgroup-uniform), in order of k as in
+  // gemm.comp.
+  const bool sums_here = p.row_sums != 0u && n0 == 0u;
+  float rs[TM];
+  [[unroll]] for (uint i = 0; i < TM; ++i) rs[i] = 0.0;
 
   // Quad indices of the loads that do not depend on k, clamped into the matrix (tails compute
   // on duplicated rows and columns and are not stored).
@@ -148,6 +153,8 @@ void main() {
         }
       }
     }
+    if (sums_here)
+      [[unroll]] for (uint i = 0; i < TM; ++i) rs[i] = (((rs[i] + av[i][0]) + av[i][1]) + av[i][2]) + av[i][3];
     // k innermost: each accumulator is read and written once per quad of k, not once per k (on a
     // CPU the tile lives in stack memory, and that traffic bounded the loop: 1.3-1.6x on lavapipe).
     // Two quads per step measured no faster again.
@@ -162,6 +169,16 @@ void main() {
     // which on a CPU driver costs as much as a buffer access.
     const uint m = row_of(m0, i, l);
     const uint row = p.c_first + m * p.ldc;
+    if (sums_here && m < p.m) {
+      float s = rs[i];
+#ifdef C_VEC4
+      if (p.accumulate != 0u) s += c4[(p.sums_first + m) / 4u][(p.sums_first + m) % 4u];
+      c4[(p.sums_first + m) / 4u][(p.sums_first + m) % 4u] = s;
+#else
+      if (p.accumulate != 0u) s += c[p.sums_first + m];
+      c[p.sums_first + m] = s;
+#endif
+    }
 #ifdef C_VEC4
     [[unroll]] for (uint j = 0; j < TN; j += 4u) {
       const uint n = n0 + j;

@@ -69,6 +69,16 @@ std::vector<Case> all_cases() {
     cases.push_back({f, 13, 68, 20, F32, F32, false, true, false});
     cases.push_back({f, 36, 13, 20, F32, F32, false, false, true});
   }
+  // Row sums of op(A) (the bias gradient of a weight-gradient product) on every form: tails
+  // against the blocks, K = 1, both staging paths, with and without accumulate, at offsets, and
+  // beside a ReLU (which acts on C only).
+  for (GemmForm f : {GemmForm::NN, GemmForm::NT, GemmForm::TN}) {
+    cases.push_back({f, 13, 127, 33, F32, F32, false, false, false, 0, 0, true});
+    cases.push_back({f, 129, 65, 127, F16, F32, false, true, true, 0, 0, true});
+    cases.push_back({f, 127, 129, 1, F32, F16, false, false, true, 0, 0, true});
+    cases.push_back({f, 36, 68, 20, F32, F32, false, false, false, 4, 8, true});
+    cases.push_back({f, 65, 1, 13, F16, F16, false, false, true, 3, 5, true});
+  }
   return cases;
 }
 
@@ -189,6 +199,16 @@ TEST_F(GemmFixture, RejectsBadArguments) {
   a = good();
   a.a = {};
   expect_error(a, "no A buffer");
+  a = good();
+  a.row_sums = {&gbias, 0, m * 4};  // m = 8 floats fit the 12 of the bias buffer
+  expect_error(a, "row sums outside C's buffer");
+  a.row_sums = {&gc, 0, m * 4};
+  expect_error(a, "row sums overlap C");
+  a.c = {&big, 0, m * n * 4};
+  a.row_sums = {&big, m * n * 4, m * 4 - 4};
+  expect_error(a, "row sums shorter than M");
+  a.row_sums = {&big, m * n * 4 + 2, m * 4};
+  expect_error(a, "row sums offset not a multiple of 4");
   a = good();
   const nn::GemmTiling odd{64, 64, 16, 6, 8};
   expect_error(a, "micro-tile not a multiple of 4", ErrorCode::InvalidArgument, &odd);

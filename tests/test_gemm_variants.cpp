@@ -77,6 +77,13 @@ std::vector<Case> cases() {
   out.push_back({{GemmForm::NT, 40, 33, 12, F32, F16, false, true, false, 0, 4}});  // scalar C
   // fp16 quads at 24 bytes: the texel views start 8 bytes before A and B (16-byte alignment).
   out.push_back({{GemmForm::NN, 20, 36, 24, F16, F16, true, false, true, 0, 12}});
+  // Row sums of op(A) (a weight gradient's bias gradient): several column tiles, of which only the
+  // first sums; TN's K tail; fp16 A; accumulate at offsets; 8 rows a lane.
+  out.push_back({{GemmForm::NT, 37, 72, 36, F32, F32, false, true, false, 0, 0, true}});
+  out.push_back({{GemmForm::NN, 20, 36, 24, F16, F16, false, false, true, 0, 12, true}});
+  out.push_back({{GemmForm::TN, 36, 44, 37, F32, F32, false, false, false, 0, 0, true}});
+  out.push_back({{GemmForm::TN, 68, 72, 130, F16, F32, false, false, true, 4, 4, true}});
+  out.push_back({{GemmForm::TN, 4, 132, 257, F32, F32, false, false, false, 0, 0, true}, 8, 0, 1});
   // The tilings the bench compares (bench/bench_gemm_variants.cpp), on head-like shapes.
   for (GemmForm f : {GemmForm::NN, GemmForm::NT, GemmForm::TN}) {
     out.push_back({{f, 96, 72, 64, F32, F32, true, true, false, 0, 0}, 8, 0, 4});

@@ -84,13 +84,13 @@ TEST(SpirvReflection, TellsTexelBuffersFromStorageBuffers) {
   EXPECT_EQ(iface.texel_buffer_bindings, (std::vector<uint32_t>{0, 1}));
   EXPECT_EQ(iface.storage_buffer_bindings, (std::vector<uint32_t>{2, 3}));
   EXPECT_TRUE(iface.other_bindings.empty());
-  EXPECT_EQ(iface.push_constant_bytes, 60u);
+  EXPECT_EQ(iface.push_constant_bytes, 68u);
 }
 
 // Shared memory is sized by the host (it depends on specialization constants), so a shader that
 // declares it must come with a size, or its limit could not be checked.
 TEST(SpirvReflection, SeesSharedMemoryAndPipelinesMustSizeIt) {
-  for (const char* with : {"reduce_sum_f32", "sample_cells", "bias_grad", "gemm_f32_f32", "conv2d_gemm_f32"}) {
+  for (const char* with : {"reduce_sum_f32", "sample_cells", "gemm_f32_f32", "conv2d_gemm_f32"}) {
     const auto& s = gpu::find_shader(with);
     EXPECT_TRUE(gpu::reflect_spirv(s.code, s.words, with).uses_shared_memory) << with;
   }
@@ -117,14 +117,14 @@ TEST_F(RuntimeTest, TexelBufferArgumentsAreChecked) {
   const gpu::DeviceInfo& info = ctx().info();
   if (!info.uniform_texel_floats) GTEST_SKIP() << info.name << " has no RGBA32F uniform texel buffers";
   const uint32_t sg = info.subgroup_size ? info.subgroup_size : 8;
-  const gpu::PipelineDesc desc{"gemm_sg", {sg, 1, 1}, {sg, 4, 4 * sg, 0, 1, 0}, 0, 4, 60};
+  const gpu::PipelineDesc desc{"gemm_sg", {sg, 1, 1}, {sg, 4, 4 * sg, 0, 1, 0}, 0, 4, 68};
   const gpu::Pipeline& p = ctx().pipeline(desc);
   ASSERT_EQ(p.binding_types.size(), 4u);
   EXPECT_EQ(p.binding_types[0], VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER);
   EXPECT_EQ(p.binding_types[2], VK_DESCRIPTOR_TYPE_STORAGE_BUFFER);
 
   gpu::Buffer a = ctx().create_buffer(4096, "a"), c = ctx().create_buffer(4096, "c");
-  const uint32_t push[15] = {};
+  const uint32_t push[17] = {};
   const VkFormat f32x4 = VK_FORMAT_R32G32B32A32_SFLOAT;
   gpu::Stream s(ctx());
   const auto error_of = [&](std::initializer_list<gpu::Arg> args, ErrorCode code) {

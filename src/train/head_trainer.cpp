@@ -10,7 +10,6 @@
 #include "nn/ops/launch.h"
 #include "nn/ops/reduce.h"
 #include "push_constants/adamw.h"
-#include "push_constants/bias_grad.h"
 #include "push_constants/gather_rows.h"
 #include "push_constants/head_loss.h"
 #include "push_constants/relu_backward.h"
@@ -20,11 +19,6 @@ namespace focustune::train {
 namespace {
 
 const std::string kOp = "head_trainer";
-
-// Column sums: work groups of kColsX columns x kColsY row lanes, each summing kChunkRows rows.
-// Two passes cover up to kChunkRows^2 rows, the batch limit.
-constexpr uint32_t kColsX = 32, kColsY = 4, kChunkRows = 256;
-static_assert(kMaxBatch == kChunkRows * kChunkRows, "two column-sum passes cover the largest batch");
 
 gpu::BufferRange whole(const gpu::Buffer& b, uint64_t floats) { return {&b, 0, floats * sizeof(float)}; }
 
@@ -117,11 +111,9 @@ HeadTrainer::HeadTrainer(gpu::Context& ctx, const head::HeadParams& init, const 
   d_ = ctx.create_buffer(batch * width * sizeof(float), "head backward d");
   for (int i = 0; i < 2; ++i)
     g_res_[i] = ctx.create_buffer(batch * width * sizeof(float), "head residual gradient " + std::to_string(i));
-  const uint64_t widest = std::max<uint64_t>(width, spec.outputs());
   if (spec.has_tail())
     for (int i = 0; i < 3; ++i)
       tail_d_[i] = ctx.create_buffer(batch * spec.in_channels * sizeof(float), "tail gradient " + std::to_string(i));
-  colsum_scratch_ = ctx.create_buffer(nn::ceil_div(batch, kChunkRows) * widest * sizeof(float), "head bias scratch");
 }
 
 gpu::BufferRange HeadTrainer::weight(const gpu::Buffer& b, size_t layer) const {
@@ -162,8 +154,8 @@ void HeadTrainer::linear_backward(gpu::Stream& s, size_t layer, gpu::BufferRange
   gw.a = d_out;
   gw.b = in;
   gw.c = weight(grads_, layer);
+  gw.row_sums = bias(grads_, layer);  // d bias [out] = the sums of d_out over the batch
   nn::gemm(s, gw);
-  column_sums(s, d_out, batch, l.out, bias(grads_, layer));
   if (!d_in) return;
   nn::GemmArgs gx;  // d in [batch x in] = d_out [batch x out] W [out x in]
   gx.form = nn::GemmForm::NN;
@@ -174,29 +166,6 @@ void HeadTrainer::linear_backward(gpu::Stream& s, size_t layer, gpu::BufferRange
   gx.b = weight(params_, layer);
   gx.c = whole(*d_in, uint64_t(batch) * l.in);
   nn::gemm(s, gx);
-}
-
-void HeadTrainer::column_sums(gpu::Stream& s, gpu::BufferRange in, uint32_t rows, uint32_t cols,
-                              gpu::BufferRange out) {
-  using Push = push_constants::BiasGradPush;
-  const gpu::Pipeline& p = ctx_.pipeline(
-      {"bias_grad", {kColsX, kColsY, 1}, {}, kColsX * kColsY * uint32_t(sizeof(float)), 2, sizeof(Push)});
-  const uint32_t chunks = static_cast<uint32_t>(nn::ceil_div(rows, kChunkRows));
-  const nn::ElementBinding src = nn::element_binding(
-      ctx_, nn::checked_range(in, uint64_t(rows) * cols * sizeof(float), kOp, "d out"), sizeof(float), kOp, "d out");
-  const nn::ElementBinding dst = nn::element_binding(ctx_, nn::checked_range(out, uint64_t(cols) * sizeof(float), kOp, "bias gradient"),
-                                                     sizeof(float), kOp, "bias gradient");
-  const gpu::GroupCount tiles{static_cast<uint32_t>(nn::ceil_div(cols, kColsX)), chunks, 1};
-  const gpu::Work work{double(rows) * cols};
-  if (chunks == 1) {
-    s.dispatch(p, {gpu::in(src.range), gpu::out(dst.range)}, Push{rows, cols, kChunkRows, src.first, dst.first}, tiles,
-               work);
-    return;
-  }
-  const gpu::BufferRange partial = whole(colsum_scratch_, uint64_t(chunks) * cols);
-  s.dispatch(p, {gpu::in(src.range), gpu::out(partial)}, Push{rows, cols, kChunkRows, src.first, 0}, tiles, work);
-  s.dispatch(p, {gpu::in(partial), gpu::out(dst.range)}, Push{chunks, cols, kChunkRows, 0, dst.first},
-             gpu::GroupCount{tiles.x, 1, 1}, gpu::Work{double(chunks) * cols});
 }
 
 void HeadTrainer::relu_backward(gpu::Stream& s, gpu::BufferRange a, nn::DType a_type, const gpu::Buffer* b,

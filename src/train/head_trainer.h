@@ -53,7 +53,7 @@ struct GatherArgs {
 };
 void gather_batch(gpu::Stream& s, const GatherArgs& args);
 
-// The largest batch a step takes (two passes of the gradient's column sums cover it).
+// The largest batch a step takes.
 constexpr uint32_t kMaxBatch = 65536;
 
 struct HeadTrainerOptions {
@@ -114,7 +114,6 @@ class HeadTrainer {
   // Gradients of `layer` from d out (already through its ReLU); d input into `d_in` unless null.
   void linear_backward(gpu::Stream& s, size_t layer, gpu::BufferRange d_out, gpu::BufferRange in, nn::DType in_type,
                        const gpu::Buffer* d_in, uint32_t batch);
-  void column_sums(gpu::Stream& s, gpu::BufferRange in, uint32_t rows, uint32_t cols, gpu::BufferRange out);
   void relu_backward(gpu::Stream& s, gpu::BufferRange a, nn::DType a_type, const gpu::Buffer* b,
                      const gpu::Buffer* mask, const gpu::Buffer& y, uint32_t n);
   std::vector<float> download_flat(const gpu::Buffer& b) const;
@@ -137,7 +136,6 @@ class HeadTrainer {
   gpu::Buffer stats_, reduce_scratch_;
   gpu::Buffer t_, d_, g_res_[2];       // backward scratch, max_batch x width each
   gpu::Buffer tail_d_[3];              // with a tail: its backward scratch, max_batch x in_channels each
-  gpu::Buffer colsum_scratch_;
   uint32_t last_batch_ = 0;
 };
 

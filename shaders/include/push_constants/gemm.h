@@ -11,6 +11,8 @@ FT_PUSH_CONSTANTS(GemmPush)
   FT_UINT(a_first) FT_UINT(b_first) FT_UINT(c_first) FT_UINT(bias_first)
   FT_UINT(relu) FT_UINT(has_bias) FT_UINT(accumulate)
   FT_UINT(tiles_m) FT_UINT(tiles_n)
+  // row_sums != 0: also the row sums of op(A), into C's binding from element sums_first
+  FT_UINT(row_sums) FT_UINT(sums_first)
 FT_END_PUSH_CONSTANTS(GemmPush)
 
 #endif

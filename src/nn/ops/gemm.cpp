@@ -128,12 +128,11 @@ GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
   // second and waste little on tails.
   GemmTiling t;
   const uint32_t sg = ctx.info().subgroup_size;
-  if (ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU && uint64_t(a.m) * a.n * a.k >= (uint64_t(1) << 22) &&
-      gemm_subgroup_applies(ctx, a)) {
+  const uint64_t fmas = uint64_t(a.m) * a.n * a.k;
+  if (ctx.info().type == VK_PHYSICAL_DEVICE_TYPE_CPU && gemm_subgroup_applies(ctx, a)) {
     // On lavapipe (bench/bench_gemm_variants.cpp, head shapes) 32 columns with 8 or 16 rows per
-    // lane ran 2.2x (NN) to 4x (NT) faster than the shared-memory kernel. The size test counts
-    // multiply-adds, not outputs: a 128-wide head's weight gradient (128 x 128 outputs over a
-    // batch of 1024) also runs 2x faster here than on shared tiles. Lavapipe compiles a pipeline
+    // lane ran 2.2x (NN) to 4x (NT) faster than the shared-memory kernel, and a 128-wide head's
+    // weight gradient (128 x 128 outputs over a batch of 1024) 2x faster. Lavapipe compiles a pipeline
     // at its first dispatch, and the compile grows with the register tile: 16 rows took 13-22 s
     // per variant with a cold Mesa cache, 8 rows 3-5 s (2026-12-18). 16 rows pay only on the
     // 512-wide products (5120x512x512: NN 45.5 vs 38.8 GFLOP/s, TN 35.4 vs 29.3, NT 35.0 vs 39.4),
@@ -144,13 +143,19 @@ GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& a) {
     // NT (every forward pass, the query's head inference among them) ran slower with 16 rows
     // even at 512 wide, so only the backward forms of the 512-wide heads take them; the query's
     // first run no longer compiles a 16-row variant (12.7 s with a cold cache, ACE's head).
-    t.tile_m = a.form != GemmForm::NT && uint64_t(a.m) * a.n * a.k >= (uint64_t(1) << 28) ? 16 : 8;
+    //
+    // Small products take it too, at 4 rows a lane: the head's output layer (4 outputs at the
+    // `fast` budget's batch 1024 and width 128, bench gemmv_*_1024x4x128 and kin) ran 2.9 (NT),
+    // 3.4 (NN) and 2.0 ms (TN) a product on shared tiles against 0.55, 0.75 and 0.26 ms here
+    // (2026-12-25), about 14% of a training step; 4 rows waste least on TN's 4-row output.
+    t.tile_m = a.form != GemmForm::NT && fmas >= (uint64_t(1) << 28) ? 16 : fmas >= (uint64_t(1) << 22) ? 8 : 4;
     t.tile_n = 32 % (4 * sg) == 0 ? 32 : 4 * sg;
     t.subgroups = 1;
     return t;
   }
-  // Under 2^22 multiply-adds (the head's output layer: K = 3) the product costs little on any
-  // tile, while the 8 x 16 micro-tile took lavapipe 5 s to compile against 0.5 s for 4 x 4.
+  // Under 2^22 multiply-adds (a head's output layer on a GPU, or one of 3 outputs) the product
+  // costs little on any tile, while the 8 x 16 micro-tile took lavapipe 5 s to compile against
+  // 0.5 s for 4 x 4.
   if (uint64_t(a.m) * a.n <= 256 * 256 || uint64_t(a.m) * a.n * a.k < (uint64_t(1) << 22)) {
     t = {16, 16, 16, 4, 4};
   } else {
@@ -188,8 +193,7 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
 
   const ElementBinding ba = bind(ctx, a.a, va, a.a_dtype, "A", true, subgroup ? texel_alignment(ctx, a.a_dtype) : 0);
   const ElementBinding bb = bind(ctx, a.b, vb, a.b_dtype, "B", true, subgroup ? texel_alignment(ctx, a.b_dtype) : 0);
-  const ElementBinding bc = bind(ctx, a.c, vc, DType::F32, "C");
-  const bool has_bias = a.bias.buffer != nullptr;
+  const bool has_bias = a.bias.buffer != nullptr, row_sums = a.row_sums.buffer != nullptr;
   // Without a bias, A is bound in its place (never read): every binding must be valid.
   const ElementBinding bbias =
       has_bias ? bind(ctx, a.bias, View{1, a.n, a.n}, DType::F32, "bias") : bind(ctx, a.a, va, a.a_dtype, "A", true);
@@ -198,9 +202,29 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
     return gpu::BufferRange{r.buffer, r.offset, v.elements() * dtype_bytes(t)};
   };
   const gpu::BufferRange sc = span(a.c, vc, DType::F32);
-  if (overlap(sc, span(a.a, va, a.a_dtype)) || overlap(sc, span(a.b, vb, a.b_dtype)) ||
-      (has_bias && overlap(sc, span(a.bias, View{1, a.n, a.n}, DType::F32))))
+  const gpu::BufferRange sa = span(a.a, va, a.a_dtype), sb = span(a.b, vb, a.b_dtype);
+  if (overlap(sc, sa) || overlap(sc, sb) || (has_bias && overlap(sc, span(a.bias, View{1, a.n, a.n}, DType::F32))))
     bad("the output C overlaps an input range");
+  // The row sums are written through C's binding (the kernels stay within 4 storage buffers), so
+  // they lie in C's buffer, and C's binding spans both.
+  ElementBinding bc;
+  uint32_t sums_first = 0;
+  if (row_sums) {
+    if (a.row_sums.buffer != a.c.buffer)
+      bad("the row sums must lie in C's buffer (they are written through its binding)");
+    if (a.row_sums.offset % sizeof(float) != 0)
+      bad("row sums offset " + std::to_string(a.row_sums.offset) + " is not a multiple of 4");
+    const gpu::BufferRange ss = span(checked_range(a.row_sums, uint64_t(a.m) * 4, kOp, "row sums"), View{1, a.m, a.m},
+                                     DType::F32);
+    if (overlap(ss, sa) || overlap(ss, sb) || overlap(ss, sc)) bad("the row sums overlap A, B or C");
+    const VkDeviceSize lo = std::min(sc.offset, ss.offset), hi = std::max(sc.offset + sc.size, ss.offset + ss.size);
+    bc = element_binding(ctx, {a.c.buffer, lo, hi - lo}, sizeof(float), kOp, "C and the row sums");
+    checked_count((hi - lo) / 4 + bc.first, kOp, "C and the row sums");
+    sums_first = static_cast<uint32_t>(bc.first + (ss.offset - lo) / 4);
+    bc.first += static_cast<uint32_t>((sc.offset - lo) / 4);
+  } else {
+    bc = bind(ctx, a.c, vc, DType::F32, "C");
+  }
 
   using Push = push_constants::GemmPush;
   const uint32_t sg = ctx.info().subgroup_size;
@@ -220,7 +244,9 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
                   has_bias ? 1u : 0u,
                   a.accumulate ? 1u : 0u,
                   tiles_m,
-                  tiles_n};
+                  tiles_n,
+                  row_sums ? 1u : 0u,
+                  sums_first};
 
   // Quads of a view stay inside one row when its base, stride and row length are multiples of 4.
   const auto quads = [](const ElementBinding& e, const View& v) {
@@ -232,8 +258,10 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
     if (ba.first % 4 != 0 || bb.first % 4 != 0)
       fail(ErrorCode::Unsupported, "gemm: the subgroup kernel needs A and B bound at whole quads on " +
                                        ctx.info().name);
-    // C a quad at a time where its base, stride and row length allow (the view then spans whole quads).
-    const bool c4 = bc.first % 4 == 0 && vc.ld % 4 == 0 && vc.cols % 4 == 0;
+    // C a quad at a time where its base, stride and row length allow (the view then spans whole
+    // quads), and the row sums' base and count too.
+    const bool c4 = bc.first % 4 == 0 && vc.ld % 4 == 0 && vc.cols % 4 == 0 &&
+                    (!row_sums || (sums_first % 4 == 0 && a.m % 4 == 0));
     const gpu::PipelineDesc desc{c4 ? "gemm_sg_c4" : "gemm_sg",
                                  {sg * t.subgroups, 1, 1},
                                  {sg, t.tile_m, t.tile_n, static_cast<uint32_t>(a.form), t.subgroups,

@@ -6,6 +6,8 @@
 // Row-major views with row strides in elements. A and B are fp32 or fp16 storage each (fp32
 // arithmetic and accumulation); C and the bias are fp32. Fused epilogue:
 //   C = (accumulate ? C : 0) + relu?(op(A) op(B) + bias[n])
+// and, on request, the row sums of op(A), s[m] = (accumulate ? s[m] : 0) + sum_k op(A)[m,k]: for a
+// weight gradient dW = dY^T X they are the bias gradient, summed while dY is read anyway.
 #include <algorithm>
 #include <cstdint>
 
@@ -27,6 +29,10 @@ struct GemmArgs {
   gpu::BufferRange a, b;  // values of a_dtype / b_dtype; offsets a multiple of the element size
   gpu::BufferRange c;     // fp32; read as well when accumulate is set
   gpu::BufferRange bias;  // n floats added to every row; buffer == nullptr means no bias
+  // m floats (fp32) written with the row sums of op(A); buffer == nullptr means none. In C's
+  // buffer, outside C's view: the kernels write them through C's binding (4 storage buffers, the
+  // Vulkan minimum), e.g. a layer's bias gradient right after its weight gradient.
+  gpu::BufferRange row_sums;
   bool relu = false;
   bool accumulate = false;
 
@@ -77,7 +83,8 @@ bool gemm_subgroup_applies(const gpu::Context& ctx, const GemmArgs& args);
 GemmTiling gemm_default_tiling(const gpu::Context& ctx, const GemmArgs& args);
 
 // Records the product on `s`. Throws Error(InvalidArgument) for an empty shape, a stride below the
-// row length, a range too small for the view, C overlapping an input, or a view too large for
+// row length, a range too small for the view, C or the row sums overlapping an input or each other,
+// row sums outside C's buffer, or a view too large for
 // 32-bit indexing; Error(Unsupported) for fp16 on a device without 16-bit storage or a tiling the
 // device cannot run. `tiling` overrides the default (tests and tuning).
 void gemm(gpu::Stream& s, const GemmArgs& args, const GemmTiling* tiling = nullptr);
