@@ -209,6 +209,9 @@ TEST_F(GemmFixture, RejectsBadArguments) {
   expect_error(a, "row sums shorter than M");
   a.row_sums = {&big, m * n * 4 + 2, m * 4};
   expect_error(a, "row sums offset not a multiple of 4");
+  a.c = {&big, 0, m * n * 4 - 4};  // C's own range is still checked against its view
+  a.row_sums = {&big, m * n * 4, m * 4};
+  expect_error(a, "C shorter than its view, with row sums");
   a = good();
   const nn::GemmTiling odd{64, 64, 16, 6, 8};
   expect_error(a, "micro-tile not a multiple of 4", ErrorCode::InvalidArgument, &odd);

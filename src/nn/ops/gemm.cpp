@@ -206,8 +206,8 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
   if (overlap(sc, sa) || overlap(sc, sb) || (has_bias && overlap(sc, span(a.bias, View{1, a.n, a.n}, DType::F32))))
     bad("the output C overlaps an input range");
   // The row sums are written through C's binding (the kernels stay within 4 storage buffers), so
-  // they lie in C's buffer, and C's binding spans both.
-  ElementBinding bc;
+  // they lie in C's buffer, and C's binding is widened to span both.
+  ElementBinding bc = bind(ctx, a.c, vc, DType::F32, "C");
   uint32_t sums_first = 0;
   if (row_sums) {
     if (a.row_sums.buffer != a.c.buffer)
@@ -222,8 +222,6 @@ void gemm(gpu::Stream& s, const GemmArgs& a, const GemmTiling* tiling) {
     checked_count((hi - lo) / 4 + bc.first, kOp, "C and the row sums");
     sums_first = static_cast<uint32_t>(bc.first + (ss.offset - lo) / 4);
     bc.first += static_cast<uint32_t>((sc.offset - lo) / 4);
-  } else {
-    bc = bind(ctx, a.c, vc, DType::F32, "C");
   }
 
   using Push = push_constants::GemmPush;
